@@ -171,14 +171,17 @@ class Arith(Expr):
 
 @dataclass(frozen=True)
 class Aggregate(Expr):
-    """``all(C)``, ``any(C)``, ``count(C)`` over the members of a signal family."""
+    """``all(C)``, ``any(C)``, ``count(C)`` over the members of a family (signals or places).
+
+    A member counts as true when its value is truthy: a true signal, a place holding a token.
+    """
 
     func: str
     family: str
-    members: tuple[str, ...]
+    operands: tuple[Expr, ...]
 
     def evaluate(self, scope: Scope) -> Value:
-        values = (bool(scope.signals[m]) for m in self.members)
+        values = (bool(o.evaluate(scope)) for o in self.operands)
         if self.func == "all":
             return all(values)
         if self.func == "any":
@@ -186,7 +189,10 @@ class Aggregate(Expr):
         return sum(values)
 
     def signals(self) -> frozenset[str]:
-        return frozenset(self.members)
+        return frozenset().union(*(o.signals() for o in self.operands))
+
+    def places(self) -> frozenset[str]:
+        return frozenset().union(*(o.places() for o in self.operands))
 
     def __str__(self) -> str:
         return f"{self.func}({self.family})"

@@ -1,0 +1,330 @@
+"""Text -> syntax nodes. The only place lark is used; its errors become ``DSLSyntaxError``."""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib import resources
+from typing import Any
+
+from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, v_args
+from lark.exceptions import UnexpectedToken, VisitError
+
+from petrigrasp.dsl import syntax as S
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, Span
+
+# Names of terminals as a user reads them in "expected one of" lists.
+_READABLE = {"NAME": "a name", "INT": "an integer", "NUMBER": "a number", "COMP_OP": "a comparison",
+             "ADD_OP": "'+' or '-'", "MUL_OP": "'*'", "AGG_FUNC": "all/any/count", "$END": "end of file"}
+
+
+@cache
+def grammar_text() -> str:
+    return resources.files("petrigrasp.dsl").joinpath("grammar.lark").read_text(encoding="utf-8")
+
+
+@cache
+def _parser(strict: bool = False) -> Lark:
+    return Lark(grammar_text(), parser="lalr", propagate_positions=True, maybe_placeholders=False,
+                strict=strict)
+
+
+def build_parser(strict: bool = True) -> Lark:
+    """A fresh parser; ``strict`` makes lark refuse any shift/reduce conflict (the grammar test)."""
+    return _parser(strict)
+
+
+def _describe_terminal(name: str) -> str:
+    if name in _READABLE:
+        return _READABLE[name]
+    for term in _parser().terminals:
+        if term.name == name:
+            return f"'{term.pattern.value}'" if term.pattern.type == "str" else name.lower()
+    return name.lower()
+
+
+def _expected_list(expected: set[str] | frozenset[str]) -> str:
+    items = sorted({_describe_terminal(e) for e in expected if not e.startswith("__")})
+    if len(items) > 12:
+        items = [*items[:12], "..."]
+    return ", ".join(items)
+
+
+def _token_text(tok: Token) -> str:
+    if tok.type == "$END":
+        return "end of file"
+    return f"'{tok.value}'"
+
+
+def _span_of(meta: Any, filename: str | None) -> Span:
+    return Span(filename, meta.line, meta.column, meta.end_line, meta.end_column)
+
+
+def _tok_span(tok: Token, filename: str | None) -> Span:
+    return Span(filename, tok.line or 1, tok.column or 1, tok.end_line, tok.end_column)
+
+
+def parse(text: str, filename: str | None = None) -> S.SourceFile:
+    """Parse a source text into syntax nodes; raises ``DSLSyntaxError`` with position and expectations."""
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as exc:
+        raise _syntax_error(exc, text, filename) from None
+    try:
+        nets = _ToSyntax(filename).transform(tree)
+    except VisitError as exc:
+        if isinstance(exc.orig_exc, DSLSemanticError | DSLSyntaxError):
+            err = exc.orig_exc
+            err.source = text
+            raise err from None
+        raise
+    return S.SourceFile(tuple(nets), filename, text)
+
+
+def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> DSLSyntaxError:
+    line = getattr(exc, "line", None) or 1
+    column = getattr(exc, "column", None) or 1
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        if tok.type == "$END":
+            lines = text.splitlines() or [""]
+            line, column = len(lines), len(lines[-1]) + 1
+        message = f"unexpected {_token_text(tok)}; expected one of: {_expected_list(exc.expected)}"
+    elif isinstance(exc, UnexpectedCharacters):
+        char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
+        allowed = exc.allowed or set()
+        message = f"unexpected character {char!r}"
+        if allowed:
+            message += f"; expected one of: {_expected_list(allowed)}"
+    elif isinstance(exc, UnexpectedEOF):
+        lines = text.splitlines() or [""]
+        line, column = len(lines), len(lines[-1]) + 1
+        message = f"unexpected end of file; expected one of: {_expected_list(set(exc.expected))}"
+    else:  # pragma: no cover - lark has no other kinds today
+        message = str(exc).splitlines()[0]
+    hint = None
+    if isinstance(exc, UnexpectedToken) and "END" in exc.expected and exc.token.type == "$END":
+        hint = "every 'net' block closes with 'end'"
+    return DSLSyntaxError(message, Span(filename, line, column), source=text, hint=hint)
+
+
+@v_args(meta=True)
+class _ToSyntax(Transformer):
+    """lark tree -> syntax nodes, one method per grammar alias."""
+
+    def __init__(self, filename: str | None) -> None:
+        super().__init__()
+        self.filename = filename
+
+    def _span(self, meta: Any) -> Span:
+        return _span_of(meta, self.filename)
+
+    # file structure
+    def file(self, meta: Any, items: list) -> list:
+        return items
+
+    def item_net(self, meta: Any, children: list) -> S.NetBlock:
+        return children[0]
+
+    def net_block(self, meta: Any, children: list) -> S.NetBlock:
+        name = children[0]
+        rest = children[1:]
+        index_set, members = None, None
+        if rest and isinstance(rest[0], tuple) and rest[0] and rest[0][0] == "over":
+            _, index_set, members = rest[0]
+            rest = rest[1:]
+        statements: list = []
+        for stmt in rest:  # a 'place a, b' statement declares several
+            statements.extend(stmt if isinstance(stmt, list) else [stmt])
+        return S.NetBlock(str(name), index_set, members, tuple(statements), self._span(meta))
+
+    def over_default(self, meta: Any, c: list) -> tuple:
+        return ("over", str(c[0]), None)
+
+    def over_members(self, meta: Any, c: list) -> tuple:
+        return ("over", str(c[0]), c[1])
+
+    def name_list(self, meta: Any, c: list) -> tuple[str, ...]:
+        return tuple(str(t) for t in c)
+
+    def binder(self, meta: Any, c: list) -> S.Binder:
+        return S.Binder(str(c[0]), str(c[1]), self._span(meta))
+
+    # signals
+    def signal_decl(self, meta: Any, c: list) -> list:
+        return c  # flattened in net_block consumers below
+
+    def signal_item(self, meta: Any, c: list) -> S.SignalDecl:
+        name = str(c[0])
+        binder = next((x for x in c[1:] if isinstance(x, S.Binder)), None)
+        kind, domain = next(x for x in c[1:] if isinstance(x, tuple))
+        init = next((x[1] for x in c[1:] if isinstance(x, list) and x and x[0] == "init"), None)
+        return S.SignalDecl(name, binder, kind, domain, init, self._span(meta))
+
+    def type_bool(self, meta: Any, c: list) -> tuple:
+        return ("bool", None)
+
+    def type_int(self, meta: Any, c: list) -> tuple:
+        lo, hi = c
+        if lo > hi:
+            raise DSLSemanticError(f"empty signal domain {lo}..{hi}", self._span(meta))
+        return ("int", (lo, hi))
+
+    def type_real(self, meta: Any, c: list) -> tuple:
+        return ("real", None)
+
+    def signal_init(self, meta: Any, c: list) -> list:
+        return ["init", c[0]]
+
+    def lit_true(self, meta: Any, c: list) -> bool:
+        return True
+
+    def lit_false(self, meta: Any, c: list) -> bool:
+        return False
+
+    def lit_int(self, meta: Any, c: list) -> int:
+        return c[0]
+
+    def pos_int(self, meta: Any, c: list) -> int:
+        return int(c[0])
+
+    def neg_int(self, meta: Any, c: list) -> int:
+        return -int(c[0])
+
+    # places
+    def place_decl(self, meta: Any, c: list) -> list:
+        return c
+
+    def place_item(self, meta: Any, c: list) -> S.PlaceDecl:
+        name = str(c[0])
+        binder = next((x for x in c[1:] if isinstance(x, S.Binder)), None)
+        initial = next((x[1] for x in c[1:] if isinstance(x, tuple) and x[0] == "marking"), 0)
+        capacity = next((x[1] for x in c[1:] if isinstance(x, tuple) and x[0] == "capacity"), None)
+        return S.PlaceDecl(name, binder, initial, capacity, self._span(meta))
+
+    def marking(self, meta: Any, c: list) -> tuple:
+        return ("marking", c[0])
+
+    def capacity(self, meta: Any, c: list) -> tuple:
+        return ("capacity", c[0])
+
+    # transitions
+    def trans_decl(self, meta: Any, c: list) -> S.TransDecl:
+        name = str(c[0])
+        i = 1
+        binder = None
+        if i < len(c) and isinstance(c[i], S.Binder):
+            binder = c[i]
+            i += 1
+        inputs, outputs = c[i], c[i + 1]
+        guard, priority = None, 0
+        for extra in c[i + 2:]:
+            if extra[0] == "guard":
+                guard = extra[1]
+            else:
+                priority = extra[1]
+        return S.TransDecl(name, binder, tuple(inputs), tuple(outputs), guard, priority, self._span(meta))
+
+    def arcs(self, meta: Any, c: list) -> list:
+        return c
+
+    def arc_single(self, meta: Any, c: list) -> S.ArcDecl:
+        return c[0]
+
+    def arc_forall(self, meta: Any, c: list) -> S.ArcDecl:
+        arc: S.ArcDecl = c[0]
+        return S.ArcDecl(arc.kind, arc.node, arc.weight, (str(c[1]), str(c[2])), self._span(meta))
+
+    def arc_plain(self, meta: Any, c: list) -> S.ArcDecl:
+        return S.ArcDecl("normal", c[0], 1, None, self._span(meta))
+
+    def arc_weighted(self, meta: Any, c: list) -> S.ArcDecl:
+        return S.ArcDecl("normal", c[0], c[-1], None, self._span(meta))
+
+    def arc_read(self, meta: Any, c: list) -> S.ArcDecl:
+        return S.ArcDecl("read", c[0], int(c[-1]), None, self._span(meta))
+
+    def arc_inhibit(self, meta: Any, c: list) -> S.ArcDecl:
+        return S.ArcDecl("inhibit", c[0], int(c[-1]), None, self._span(meta))
+
+    def arc_reset(self, meta: Any, c: list) -> S.ArcDecl:
+        return S.ArcDecl("reset", c[0], 1, None, self._span(meta))
+
+    def node_plain(self, meta: Any, c: list) -> S.NodeRef:
+        return S.NodeRef(str(c[0]), None, self._span(meta))
+
+    def node_indexed(self, meta: Any, c: list) -> S.NodeRef:
+        return S.NodeRef(str(c[0]), str(c[1]), self._span(meta))
+
+    def guard(self, meta: Any, c: list) -> tuple:
+        return ("guard", c[0])
+
+    def priority(self, meta: Any, c: list) -> tuple:
+        return ("priority", c[0])
+
+    # environment and final markings
+    def env_decl(self, meta: Any, c: list) -> S.EnvDecl:
+        name = str(c[0])
+        binder = c[1] if len(c) > 1 and isinstance(c[1], S.Binder) else None
+        rise = fall = None
+        for clause in c[1 + (binder is not None):]:
+            kind, expr, span = clause
+            if kind == "rise":
+                if rise is not None:
+                    raise DSLSemanticError(f"signal '{name}' has two 'rise' clauses", span)
+                rise = expr
+            else:
+                if fall is not None:
+                    raise DSLSemanticError(f"signal '{name}' has two 'fall' clauses", span)
+                fall = expr
+        return S.EnvDecl(name, binder, rise, fall, self._span(meta))
+
+    def env_rise(self, meta: Any, c: list) -> tuple:
+        return ("rise", c[0], self._span(meta))
+
+    def env_fall(self, meta: Any, c: list) -> tuple:
+        return ("fall", c[0], self._span(meta))
+
+    def final_decl(self, meta: Any, c: list) -> S.FinalDecl:
+        return S.FinalDecl(c[0], self._span(meta))
+
+    # expressions
+    def or_op(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary("or", c[0], c[1], self._span(meta))
+
+    def and_op(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary("and", c[0], c[1], self._span(meta))
+
+    def not_op(self, meta: Any, c: list) -> S.XUnary:
+        return S.XUnary("not", c[0], self._span(meta))
+
+    def negate(self, meta: Any, c: list) -> S.XUnary:
+        return S.XUnary("-", c[0], self._span(meta))
+
+    def compare(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary(str(c[1]), c[0], c[2], self._span(meta))
+
+    def arith(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary(str(c[1]), c[0], c[2], self._span(meta))
+
+    def number(self, meta: Any, c: list) -> S.XNumber:
+        text = str(c[0])
+        value: int | float = float(text) if any(ch in text for ch in ".eE") else int(text)
+        return S.XNumber(value, self._span(meta))
+
+    def true(self, meta: Any, c: list) -> S.XBool:
+        return S.XBool(True, self._span(meta))
+
+    def false(self, meta: Any, c: list) -> S.XBool:
+        return S.XBool(False, self._span(meta))
+
+    def ref(self, meta: Any, c: list) -> S.XRef:
+        return S.XRef(c[0], self._span(meta))
+
+    def aggregate(self, meta: Any, c: list) -> S.XAggregate:
+        return S.XAggregate(str(c[0]), str(c[1]), self._span(meta))
+
+    def size(self, meta: Any, c: list) -> S.XSize:
+        return S.XSize(str(c[0]), self._span(meta))
+
+    def paren(self, meta: Any, c: list) -> Any:
+        return c[0]
