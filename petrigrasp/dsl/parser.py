@@ -13,8 +13,8 @@ from petrigrasp.dsl import syntax as S
 from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, Span
 
 # Names of terminals as a user reads them in "expected one of" lists.
-_READABLE = {"NAME": "a name", "INT": "an integer", "NUMBER": "a number", "COMP_OP": "a comparison",
-             "ADD_OP": "'+' or '-'", "MUL_OP": "'*'", "AGG_FUNC": "all/any/count", "$END": "end of file"}
+_READABLE = {"NAME": "a name", "INT": "an integer", "FLOAT": "a number", "COMP_OP": "a comparison",
+             "AGG_FUNC": "all/any/count", "$END": "end of file"}
 
 
 @cache
@@ -24,8 +24,8 @@ def grammar_text() -> str:
 
 @cache
 def _parser(strict: bool = False) -> Lark:
-    return Lark(grammar_text(), parser="lalr", propagate_positions=True, maybe_placeholders=False,
-                strict=strict)
+    return Lark(grammar_text(), parser="lalr", lexer="basic", propagate_positions=True,
+                maybe_placeholders=False, strict=strict)
 
 
 def build_parser(strict: bool = True) -> Lark:
@@ -43,7 +43,7 @@ def _describe_terminal(name: str) -> str:
 
 
 def _expected_list(expected: set[str] | frozenset[str]) -> str:
-    items = sorted({_describe_terminal(e) for e in expected if not e.startswith("__")})
+    items = sorted({_describe_terminal(e) for e in expected})
     if len(items) > 12:
         items = [*items[:12], "..."]
     return ", ".join(items)
@@ -88,7 +88,15 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> DSLS
         if tok.type == "$END":
             lines = text.splitlines() or [""]
             line, column = len(lines), len(lines[-1]) + 1
-        message = f"unexpected {_token_text(tok)}; expected one of: {_expected_list(exc.expected)}"
+        expected: set[str] | frozenset[str] = exc.expected
+        if exc.interactive_parser is not None:
+            # LALR merges states, so exc.expected can list tokens that could not follow here; ask the
+            # parser which ones it would really accept.
+            try:
+                expected = exc.interactive_parser.accepts() or expected
+            except Exception:  # pragma: no cover - best effort only
+                expected = exc.expected
+        message = f"unexpected {_token_text(tok)}; expected one of: {_expected_list(expected)}"
     elif isinstance(exc, UnexpectedCharacters):
         char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
         allowed = exc.allowed or set()
@@ -303,8 +311,14 @@ class _ToSyntax(Transformer):
     def compare(self, meta: Any, c: list) -> S.XBinary:
         return S.XBinary(str(c[1]), c[0], c[2], self._span(meta))
 
-    def arith(self, meta: Any, c: list) -> S.XBinary:
-        return S.XBinary(str(c[1]), c[0], c[2], self._span(meta))
+    def add(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary("+", c[0], c[1], self._span(meta))
+
+    def sub(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary("-", c[0], c[1], self._span(meta))
+
+    def mul(self, meta: Any, c: list) -> S.XBinary:
+        return S.XBinary("*", c[0], c[1], self._span(meta))
 
     def number(self, meta: Any, c: list) -> S.XNumber:
         text = str(c[0])

@@ -136,7 +136,9 @@ class _Resolver:
             raise self.error(f"unknown {' or '.join(want)} '{ref.name}'", ref.span,
                              did_you_mean(ref.name, candidates))
         if fam.kind not in want:
-            raise self.error(f"'{ref.name}' is a {fam.kind}, expected a {' or '.join(want)}", ref.span)
+            hint = (f"a guard reads signals; test a place with a read arc ('{ref.name}?1') instead"
+                    if fam.kind == "place" and want == ("signal",) else None)
+            raise self.error(f"'{ref.name}' is a {fam.kind}, expected a {' or '.join(want)}", ref.span, hint)
         if fam.indexed and ref.index is None:
             raise self.error(f"'{ref.name}' is declared over {self.set_name}; write {ref.name}[...] "
                              f"or all({ref.name})", ref.span)
@@ -262,7 +264,8 @@ class _Resolver:
     def expr(self, x: S.SyntaxExpr, env: dict[str, str], context: str) -> Expr:
         """``context``: guard (signals only), predicate (places and signals), final (places only)."""
         want = {"guard": ("signal",), "predicate": ("place", "signal"), "final": ("place",)}[context]
-        e, _ = self._expr(x, env, want)
+        e, t = self._expr(x, env, want)
+        self._want_bool(t, x, "when" if context == "guard" else context)
         return e
 
     def _expr(self, x: S.SyntaxExpr, env: dict[str, str], want: tuple[str, ...]) -> tuple[Expr, str]:

@@ -1,0 +1,106 @@
+"""Firing rules on small nets whose outcomes are computed by hand from the textbook definitions."""
+
+from __future__ import annotations
+
+import pytest
+
+from petrigrasp.errors import LivelockError, ModelError, NotEnabledError
+from petrigrasp.model import Marking, Net, Place, SignalRef, enabled, enabled_transitions, fire, step
+from petrigrasp.model.net import Signal
+
+
+def net_of(places, transitions, **kw) -> Net:
+    return Net.build("n", places, transitions, **kw)
+
+
+def test_weighted_arcs_consume_and_produce() -> None:
+    n = net_of([("a", 3), "b"], [{"name": "t", "inputs": {"a": 2}, "outputs": {"b": 3}}])
+    m = fire(n, n.initial_marking, "t")
+    assert m == Marking((1, 3))  # 3 - 2 = 1 in a, 0 + 3 = 3 in b
+    with pytest.raises(NotEnabledError, match="'t' is not enabled"):
+        fire(n, m, "t")  # a holds 1 < 2
+
+
+def test_read_arc_tests_without_consuming() -> None:
+    n = net_of([("a", 2), "b"], [{"name": "t", "reads": {"a": 2}, "outputs": {"b": 1}}])
+    assert fire(n, n.initial_marking, "t") == Marking((2, 1))
+    assert not enabled(n, n.marking({"a": 1}), "t")
+
+
+def test_inhibitor_arc_honours_its_weight() -> None:
+    # enabled iff m(a) < 2 (Tina's semantics)
+    n = net_of(["a", "b"], [{"name": "t", "inhibitors": {"a": 2}, "outputs": {"b": 1}}])
+    assert enabled(n, n.marking({"a": 1}), "t")
+    assert not enabled(n, n.marking({"a": 2}), "t")
+
+
+def test_reset_arc_empties_after_consumption_before_production() -> None:
+    n = net_of([("a", 4), ("b", 1)], [{"name": "t", "inputs": {"b": 1}, "resets": ["a", "b"],
+                                       "outputs": {"b": 1}}])
+    assert fire(n, n.initial_marking, "t") == Marking((0, 1))
+
+
+def test_capacity_disables_overflowing_firing() -> None:
+    n = net_of([Place("a", 1), Place("b", 1, capacity=1)], [{"name": "t", "inputs": {"a": 1},
+                                                            "outputs": {"b": 1}}])
+    assert not enabled(n, n.initial_marking, "t")
+
+
+def test_priority_masks_lower_transitions() -> None:
+    n = net_of([("a", 1), "b", "c"], [{"name": "low", "inputs": {"a": 1}, "outputs": {"b": 1}},
+                                      {"name": "high", "inputs": {"a": 1}, "outputs": {"c": 1},
+                                       "priority": 1}])
+    assert enabled_transitions(n, n.initial_marking) == [1]
+
+
+def test_markings_are_values_and_never_negative() -> None:
+    assert Marking((1, 2)) == Marking((1, 2)) and hash(Marking((1, 2))) == hash(Marking((1, 2)))
+    with pytest.raises(ModelError):
+        Marking((0, -1))
+
+
+def test_nets_are_value_equal() -> None:
+    spec = [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 1}}]
+    assert net_of([("a", 1), "b"], spec) == net_of([("a", 1), "b"], spec)
+    assert net_of([("a", 1), "b"], spec) != net_of([("a", 2), "b"], spec)
+
+
+def test_incidence_matrix_is_post_minus_pre() -> None:
+    n = net_of([("a", 1), "b"], [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 2}},
+                                 {"name": "u", "inputs": {"b": 1}, "outputs": {"a": 1}}])
+    assert n.incidence.tolist() == [[-1, 1], [2, -1]]
+
+
+def test_step_fires_until_stable_in_priority_then_declaration_order() -> None:
+    n = net_of([("a", 1), "b", "c", "d"], [
+        {"name": "t1", "inputs": {"a": 1}, "outputs": {"b": 1}},
+        {"name": "t2", "inputs": {"b": 1}, "outputs": {"c": 1}},
+        {"name": "t0", "inputs": {"a": 1}, "outputs": {"d": 1}},
+    ])
+    r = step(n, n.initial_marking)
+    assert [n.transitions[i].name for i in r.fired] == ["t1", "t2"]
+    assert r.marking == n.marking({"c": 1})
+
+
+def test_step_reports_a_cycle_as_livelock() -> None:
+    n = net_of([("a", 1), "b"], [{"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}},
+                                 {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}}])
+    with pytest.raises(LivelockError, match="go -> back"):
+        step(n, n.initial_marking)
+
+
+def test_step_reports_unbounded_firing_as_livelock() -> None:
+    n = net_of(["a"], [{"name": "gen", "outputs": {"a": 1}}])
+    with pytest.raises(LivelockError, match="gen"):
+        step(n, n.initial_marking, max_firings=100)
+
+
+def test_guard_needs_signal_values() -> None:
+    n = net_of([("a", 1), "b"], [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 1},
+                                  "guard": SignalRef("C")}], signals=(Signal("C"),))
+    assert enabled(n, n.initial_marking, "t", {"C": True})
+    assert not enabled(n, n.initial_marking, "t", {"C": False})
+    with pytest.raises(ModelError, match="signal values are needed"):
+        enabled(n, n.initial_marking, "t")
+    with pytest.raises(ModelError, match="no value"):
+        enabled(n, n.initial_marking, "t", {"D": True})
