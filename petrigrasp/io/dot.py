@@ -1,0 +1,72 @@
+"""Graphviz DOT drawing of a net and a marking.
+
+Places are circles holding their tokens (dots up to three, a number above) with the name beside them;
+transitions are boxes labelled with their name, guard and priority. Arc weights above 1 are edge labels;
+read arcs are dashed lines without arrowhead, inhibitor arcs end in a circle (``odot``), reset arcs in a
+double arrowhead with the label ``reset``. Node ids are ``p<i>``/``t<i>``, so any name is safe (and a
+place and a transition may share one).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from petrigrasp.errors import InterchangeError
+from petrigrasp.model.net import Marking, Net
+
+
+def _q(text: str) -> str:
+    """A DOT double-quoted string; backslashes are doubled so no name turns into a Graphviz escape."""
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\r", "").replace("\n", "\\n") + '"'
+
+
+def _tokens(count: int) -> str:
+    return "\u2022" * count if count <= 3 else str(count)
+
+
+def net_to_dot(net: Net, marking: Marking | Mapping[str, int] | None = None) -> str:
+    """The net as a DOT digraph, showing ``marking`` (default: the initial marking)."""
+    if marking is None:
+        m = net.initial_marking
+    elif isinstance(marking, Marking):
+        m = marking
+    else:
+        m = net.marking(marking)
+    if len(m) != len(net.places):
+        raise InterchangeError(f"marking has {len(m)} places, net '{net.name}' has {len(net.places)}")
+    out = [f"digraph {_q(net.name)} {{", "  rankdir=LR;", '  node [fontname="Helvetica"];',
+           '  edge [fontname="Helvetica"];']
+    for i, p in enumerate(net.places):
+        name = p.name if p.capacity is None else f"{p.name} (cap {p.capacity})"
+        out.append(f"  p{i} [shape=circle, width=0.5, fixedsize=true, label={_q(_tokens(m[i]))}, "
+                   f"xlabel={_q(name)}];")
+    for i, t in enumerate(net.transitions):
+        label = t.name
+        if t.guard is not None:
+            label += f"\n[{t.guard}]"
+        if t.priority:
+            label += f"\nprio {t.priority}"
+        out.append(f"  t{i} [shape=box, label={_q(label)}];")
+    for i, t in enumerate(net.transitions):
+        for p, w in t.inputs:
+            out.append(f"  p{p} -> t{i}" + (f" [label={_q(str(w))}]" if w != 1 else "") + ";")
+        for p, w in t.outputs:
+            out.append(f"  t{i} -> p{p}" + (f" [label={_q(str(w))}]" if w != 1 else "") + ";")
+        for p, w in t.reads:
+            out.append(f"  p{p} -> t{i} [style=dashed, dir=none" + (f", label={_q(str(w))}" if w != 1 else "")
+                       + "];")
+        for p, w in t.inhibitors:
+            out.append(f"  p{p} -> t{i} [arrowhead=odot" + (f", label={_q(str(w))}" if w != 1 else "") + "];")
+        for p in t.resets:
+            out.append(f'  p{p} -> t{i} [arrowhead=normalnormal, label="reset"];')
+    out += ["}", ""]
+    return "\n".join(out)
+
+
+def write_dot(net: Net, path: str | Path, marking: Marking | Mapping[str, int] | None = None) -> None:
+    """Write the DOT drawing of ``net`` to ``path``."""
+    try:
+        Path(path).write_text(net_to_dot(net, marking), encoding="utf-8")
+    except OSError as exc:
+        raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
