@@ -1,0 +1,452 @@
+#!/usr/bin/env python3
+"""State-space benchmark: ``petrigrasp check`` against pm4py, SNAKES and a plain Python BFS.
+
+For each Model Checking Contest net in ``../shared/mcc`` this times whole processes (start-up, imports,
+PNML parsing, exploration, output), each in its own child process:
+
+* ours: ``petrigrasp check NET --format json --max-states N`` (the console script next to this
+  interpreter, else ``python -m petrigrasp.cli``);
+* pm4py: ``peers/pm4py_rg.py`` (``construct_reachability_graph``);
+* SNAKES: ``peers/snakes_sg.py`` (``StateGraph.build``);
+* plain BFS: ``peers/plain_bfs.py`` (tuples, a set and a deque), on Kanban-PT-00005 only.
+
+Wall time is ``time.perf_counter`` around the child, from spawn to reaping; peak memory is the child's
+``ru_maxrss`` from ``os.wait4`` (the largest resident set of the process or of any descendant it
+waited for). Every tool's state and edge counts are checked against ``oracle.csv``: a wrong count is a
+FAIL, never a speed-up. The targets (DESIGN section 9): at least 10x pm4py and 50x SNAKES on every net
+they finish, and on Kanban-PT-00005 at least 8x the plain BFS with a peak under 2 GiB.
+
+It reports; it does not gate: the exit status is 0 unless the command line is misused (2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import csv
+import json
+import os
+import resource
+import shlex
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent
+DEFAULT_MCC = REPO.parent / "shared" / "mcc"
+PEERS = HERE / "peers"
+
+BIG_STATES = 1_000_000  # nets above this run once, and without the pm4py and SNAKES peers by default
+LONG_RUN_S = 30.0  # a run longer than this is not repeated
+MAX_STATES = 100_000_000  # --max-states passed to petrigrasp check (the benchmark must not hit a budget)
+PLAIN_BFS_NETS = ("Kanban-PT-00005",)
+
+# Targets of DESIGN section 9: minimum speed-up over each peer, and the peak-memory cap on Kanban.
+TARGET_PM4PY = 10.0
+TARGET_SNAKES = 50.0
+TARGET_PLAIN = 8.0
+PEAK_CAP_MIB = 2048.0
+
+
+@dataclass
+class Oracle:
+    model: str
+    states: int
+    edges: int
+
+
+@dataclass
+class Run:
+    """One child process: its wall time, peak RSS, exit code and output."""
+
+    wall_s: float
+    peak_mib: float
+    returncode: int | None
+    timed_out: bool
+    stdout: str
+    stderr: str
+
+
+@dataclass
+class Result:
+    """The median of the repeated runs of one tool on one net, and what it counted."""
+
+    tool: str
+    status: str  # "ok", "timeout", "error", "skipped", "unavailable"
+    wall_s: float | None = None
+    peak_mib: float | None = None
+    states: int | None = None
+    edges: int | None = None
+    runs: int = 0
+    message: str = ""
+    extra: dict[str, object] = field(default_factory=dict)
+
+    def counts_ok(self, oracle: Oracle) -> bool:
+        return self.states == oracle.states and self.edges == oracle.edges
+
+    def finished_right(self, oracle: Oracle) -> bool:
+        return self.status == "ok" and self.counts_ok(oracle)
+
+
+def run_once(cmd: list[str], timeout: float) -> Run:
+    """Run ``cmd`` in a new session; kill its process group after ``timeout`` seconds."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        start = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out, stderr=err, start_new_session=True)
+        reaped: list[tuple[float, int, resource.struct_rusage]] = []
+
+        def reap() -> None:
+            _pid, status, usage = os.wait4(proc.pid, 0)
+            reaped.append((time.perf_counter(), status, usage))
+
+        waiter = threading.Thread(target=reap, daemon=True)
+        waiter.start()
+        waiter.join(timeout)
+        timed_out = waiter.is_alive()
+        if timed_out:
+            with contextlib.suppress(ProcessLookupError):  # it may have ended just now
+                os.killpg(proc.pid, signal.SIGKILL)
+            waiter.join()
+        end, status, usage = reaped[0]
+        proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+        out.seek(0)
+        err.seek(0)
+        return Run(
+            wall_s=end - start,
+            peak_mib=usage.ru_maxrss / 1024.0,  # KiB on Linux
+            returncode=None if timed_out else proc.returncode,
+            timed_out=timed_out,
+            stdout=out.read().decode("utf-8", "replace"),
+            stderr=err.read().decode("utf-8", "replace"),
+        )
+
+
+def last_json_object(text: str) -> dict[str, object] | None:
+    """The last line of ``text`` that parses as a JSON object, or the whole text as one."""
+    for candidate in [text, *reversed(text.strip().splitlines())]:
+        try:
+            value = json.loads(candidate)
+        except ValueError:
+            continue
+        if isinstance(value, dict):
+            return value
+    return None
+
+
+def parse_counts(tool: str, data: dict[str, object]) -> tuple[int | None, int | None]:
+    """States and edges from a tool's JSON (ours nests them under ``state_space``)."""
+    src = data.get("state_space", data) if tool == "ours" else data
+    if not isinstance(src, dict):
+        return None, None
+    states, edges = src.get("states"), src.get("edges")
+    return (states if isinstance(states, int) else None, edges if isinstance(edges, int) else None)
+
+
+def last_line(text: str, limit: int = 100) -> str:
+    lines = [ln.strip() for ln in text.strip().splitlines() if ln.strip()]
+    line = lines[-1] if lines else ""
+    return line if len(line) <= limit else line[: limit - 3] + "..."
+
+
+def measure(tool: str, cmd: list[str], repeat: int, timeout: float, ok_codes: tuple[int, ...]) -> Result:
+    """Run ``cmd`` up to ``repeat`` times; the median wall time, the largest peak, the counts."""
+    walls: list[float] = []
+    peaks: list[float] = []
+    counts: tuple[int | None, int | None] = (None, None)
+    extra: dict[str, object] = {}
+    for _ in range(repeat):
+        run = run_once(cmd, timeout)
+        if run.timed_out:
+            return Result(
+                tool,
+                "timeout",
+                wall_s=run.wall_s,
+                peak_mib=run.peak_mib,
+                runs=len(walls) + 1,
+                message=f"killed after {timeout:g} s",
+            )
+        data = last_json_object(run.stdout)
+        if run.returncode not in ok_codes or data is None:
+            msg = last_line(run.stderr) or last_line(run.stdout) or "no output"
+            return Result(
+                tool,
+                "error",
+                wall_s=run.wall_s,
+                peak_mib=run.peak_mib,
+                runs=len(walls) + 1,
+                message=f"exit {run.returncode}: {msg}",
+            )
+        this = parse_counts(tool, data)
+        if walls and this != counts:
+            return Result(tool, "error", message=f"counts changed between runs: {counts} then {this}")
+        counts = this
+        extra = {k: v for k, v in data.items() if k in ("markings", "firings", "successor_pairs", "build_s")}
+        walls.append(run.wall_s)
+        peaks.append(run.peak_mib)
+        if run.wall_s > LONG_RUN_S:
+            break
+    return Result(
+        tool,
+        "ok",
+        wall_s=statistics.median(walls),
+        peak_mib=max(peaks),
+        states=counts[0],
+        edges=counts[1],
+        runs=len(walls),
+        extra=extra,
+    )
+
+
+def ours_command() -> list[str]:
+    script = Path(sys.executable).parent / "petrigrasp"
+    if script.exists():
+        return [str(script)]
+    found = shutil.which("petrigrasp")
+    return [found] if found else [sys.executable, "-m", "petrigrasp.cli"]
+
+
+def ours_available(cmd: list[str]) -> tuple[bool, str]:
+    """Whether ``petrigrasp check`` exists: ``check --help`` must exit 0 and mention ``--format``."""
+    try:
+        probe = subprocess.run([*cmd, "check", "--help"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return False, str(exc)
+    if probe.returncode == 0 and "--format" in probe.stdout + probe.stderr:
+        return True, ""
+    return False, f"exit {probe.returncode}: {last_line(probe.stderr) or last_line(probe.stdout)}"
+
+
+def load_oracle(mcc: Path) -> dict[str, Oracle]:
+    with open(mcc / "oracle.csv", newline="", encoding="utf-8") as fh:
+        return {
+            row["model"]: Oracle(row["model"], int(row["states"]), int(row["rg_edges"]))
+            for row in csv.DictReader(fh)
+        }
+
+
+def select_nets(names: list[str] | None, oracle: dict[str, Oracle], mcc: Path) -> list[str]:
+    """Nets in oracle order; a name may be any unambiguous prefix (``Kanban``)."""
+    available = [m for m in oracle if (mcc / f"{m}.pnml").exists()]
+    if not names:
+        return available
+    chosen: list[str] = []
+    for name in names:
+        hits = [m for m in available if m == name] or [m for m in available if m.startswith(name)]
+        if len(hits) != 1:
+            what = "matches no net" if not hits else f"is ambiguous ({', '.join(hits)})"
+            raise SystemExit(f"statespace.py: --nets {name} {what}; nets: {', '.join(available)}")
+        if hits[0] not in chosen:
+            chosen.append(hits[0])
+    return chosen
+
+
+def fmt_time(r: Result | None) -> str:
+    if r is None or r.status == "skipped":
+        return "-"
+    if r.status == "ok" and r.wall_s is not None:
+        return f"{r.wall_s:.3f}" if r.wall_s < 10 else f"{r.wall_s:.1f}"
+    return {"timeout": "timeout", "error": "error", "unavailable": "n/a"}.get(r.status, r.status)
+
+
+def speedup(ours: Result | None, peer: Result | None, oracle: Oracle) -> tuple[str, float | None]:
+    """Ratio peer/ours as text, and its value when both finished with the right counts."""
+    if ours is None or peer is None or ours.status != "ok" or ours.wall_s is None:
+        return "-", None
+    if peer.status == "timeout" and peer.wall_s is not None:
+        return f">{peer.wall_s / ours.wall_s:.0f}x", None
+    if peer.status != "ok" or peer.wall_s is None:
+        return "-", None
+    ratio = peer.wall_s / ours.wall_s
+    text = f"{ratio:.1f}x" if ratio < 100 else f"{ratio:.0f}x"
+    if not peer.counts_ok(oracle) or not ours.counts_ok(oracle):
+        return text + "!", None
+    return text, ratio
+
+
+def verdicts(net: Oracle, res: dict[str, Result]) -> list[str]:
+    """PASS/FAIL per target that applies to this net."""
+    ours = res.get("ours")
+    if ours is None or ours.status == "unavailable":
+        return ["n/a (no petrigrasp check)"]
+    if ours.status != "ok":
+        return [f"FAIL ours {ours.status}"]
+    out: list[str] = []
+    if not ours.counts_ok(net):
+        out.append("FAIL counts")
+    for tool, target in (("pm4py", TARGET_PM4PY), ("snakes", TARGET_SNAKES), ("plain", TARGET_PLAIN)):
+        _text, ratio = speedup(ours, res.get(tool), net)
+        if ratio is not None:
+            out.append(f"{'PASS' if ratio >= target and ours.counts_ok(net) else 'FAIL'} {tool}>={target:g}x")
+    if net.states > BIG_STATES and ours.peak_mib is not None:
+        out.append(f"{'PASS' if ours.peak_mib < PEAK_CAP_MIB else 'FAIL'} peak<2GiB")
+    ran = [r for t, r in res.items() if t != "ours" and r.status != "skipped"]
+    return out or ["(no peer finished)" if ran else "(no peers run)"]
+
+
+def print_table(rows: list[list[str]], header: list[str]) -> None:
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    numeric = set(range(1, len(header) - 1))
+
+    def line(cells: list[str]) -> str:
+        pairs = enumerate(zip(cells, widths, strict=True))
+        return "  ".join(c.rjust(w) if i in numeric else c.ljust(w) for i, (c, w) in pairs).rstrip()
+
+    print(line(header))
+    print("  ".join("-" * w for w in widths))
+    for r in rows:
+        print(line(r))
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=None,
+        help="runs per tool and net, median reported (default 3; 1 on nets over "
+        f"{BIG_STATES:,} states; a run over {LONG_RUN_S:g} s is not repeated)",
+    )
+    ap.add_argument("--timeout", type=float, default=300.0, help="seconds per run before it is killed (300)")
+    ap.add_argument("--nets", nargs="+", metavar="NAME", help="nets to run (model names or unique prefixes)")
+    ap.add_argument("--skip-peers", action="store_true", help="time petrigrasp check only")
+    ap.add_argument(
+        "--all-peers",
+        action="store_true",
+        help=f"also run pm4py and SNAKES on nets over {BIG_STATES:,} states (they time out)",
+    )
+    ap.add_argument("--mcc", type=Path, default=DEFAULT_MCC, help=f"directory of the nets ({DEFAULT_MCC})")
+    ap.add_argument(
+        "--ours",
+        metavar="CMD",
+        help="command standing for `petrigrasp` (default: the console "
+        "script next to this Python, else python -m petrigrasp.cli)",
+    )
+    ap.add_argument("--json", type=Path, metavar="FILE", help="also write all results as JSON to FILE")
+    args = ap.parse_args(argv)
+    if args.repeat is not None and args.repeat < 1:
+        ap.error("--repeat must be at least 1")
+    if args.timeout <= 0:
+        ap.error("--timeout must be positive")
+    if not (args.mcc / "oracle.csv").exists():
+        ap.error(f"no oracle.csv in {args.mcc}")
+    oracle = load_oracle(args.mcc)
+    try:
+        nets = select_nets(args.nets, oracle, args.mcc)
+    except SystemExit as exc:
+        print(exc, file=sys.stderr)
+        return 2
+
+    ours_cmd = shlex.split(args.ours) if args.ours else ours_command()
+    have_ours, why = ours_available(ours_cmd)
+    print(
+        f"state-space benchmark: {len(nets)} nets from {args.mcc}, timeout {args.timeout:g} s, "
+        f"{os.cpu_count()} CPUs, Python {sys.version.split()[0]}"
+    )
+    if not have_ours:
+        print(
+            f"NOTE: `petrigrasp check` is not available yet ({' '.join(ours_cmd)} check --help: {why});"
+            " timing the peers only."
+        )
+    py = [sys.executable, "-W", "ignore"]
+    ok_ours = (0, 1)  # 1 = a property violated (e.g. a deadlock), still a complete answer
+    all_results: dict[str, dict[str, Result]] = {}
+    for model in nets:
+        net = oracle[model]
+        path = str(args.mcc / f"{model}.pnml")
+        big = net.states > BIG_STATES
+        repeat = args.repeat if args.repeat is not None else (1 if big else 3)
+        res: dict[str, Result] = {}
+        print(f"  {model} ({net.states:,} states) ...", end="", flush=True)
+        if have_ours:
+            cmd = [*ours_cmd, "check", path, "--format", "json", "--max-states", str(MAX_STATES)]
+            res["ours"] = measure("ours", cmd, repeat, args.timeout, ok_ours)
+        else:
+            res["ours"] = Result("ours", "unavailable")
+        if not args.skip_peers:
+            for tool, script, wanted in (
+                ("pm4py", "pm4py_rg.py", not big or args.all_peers),
+                ("snakes", "snakes_sg.py", not big or args.all_peers),
+                ("plain", "plain_bfs.py", model in PLAIN_BFS_NETS),
+            ):
+                if wanted:
+                    res[tool] = measure(tool, [*py, str(PEERS / script), path], repeat, args.timeout, (0,))
+                elif tool != "plain":
+                    why = f"over {BIG_STATES:,} states (use --all-peers)"
+                    res[tool] = Result(tool, "skipped", message=why)
+        print(" " + ", ".join(f"{r.tool} {fmt_time(r)}" for r in res.values() if r.status != "skipped"))
+        all_results[model] = res
+
+    header = [
+        "net",
+        "states",
+        "ours (s)",
+        "pm4py (s)",
+        "ratio",
+        "SNAKES (s)",
+        "ratio",
+        "plain BFS (s)",
+        "ratio",
+        "peak MiB",
+        "targets",
+    ]
+    rows: list[list[str]] = []
+    problems: list[str] = []
+    for model, res in all_results.items():
+        net = oracle[model]
+        ours = res.get("ours")
+        row = [model, f"{net.states:,}", fmt_time(ours)]
+        for tool in ("pm4py", "snakes", "plain"):
+            row += [fmt_time(res.get(tool)), speedup(ours, res.get(tool), net)[0]]
+        peak = ours.peak_mib if ours is not None and ours.status == "ok" else None
+        row += ["-" if peak is None else f"{peak:.0f}", ", ".join(verdicts(net, res))]
+        rows.append(row)
+        for r in res.values():
+            if r.status == "ok" and not r.counts_ok(net):
+                problems.append(
+                    f"{model}: {r.tool} counted {r.states} states / {r.edges} edges, "
+                    f"oracle {net.states} / {net.edges}"
+                )
+            elif r.status in ("error", "timeout"):
+                problems.append(f"{model}: {r.tool} {r.status}: {r.message}")
+    print()
+    print_table(rows, header)
+    print()
+    print(
+        "Times are whole-process wall clock (median of the runs), ratio = peer / ours; '>Nx' = the peer "
+        "was killed at the timeout, 'x!' = a count differs from oracle.csv (no speed-up credited)."
+    )
+    peer_peaks = []
+    for model, res in all_results.items():
+        peaks = [
+            f"{r.tool} {r.peak_mib:.0f}"
+            for r in res.values()
+            if r.tool != "ours" and r.status == "ok" and r.peak_mib is not None
+        ]
+        if peaks:
+            peer_peaks.append(f"{model}: {', '.join(peaks)}")
+    if peer_peaks:
+        print("Peer peak RSS (MiB): " + "; ".join(peer_peaks))
+    if problems:
+        print("Count mismatches, errors and timeouts:")
+        for p in problems:
+            print("  " + p)
+    else:
+        print("All finished tools match oracle.csv (states and edges).")
+    if args.json:
+        dump = {m: {t: r.__dict__ for t, r in res.items()} for m, res in all_results.items()}
+        args.json.write_text(json.dumps(dump, indent=2) + "\n", encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
