@@ -1,0 +1,143 @@
+"""The deformable cylinder of Table II and its contacts: fingers, support surface, palm.
+
+Normal force (radial, from penetration): the cylinder of radius r and a finger link (a capsule of radius
+w around its segment) overlap by delta = r + w - dist(centre, segment); F_n = max(0, k_F delta + d
+d(delta)/dt) along the line from the closest segment point to the centre. Clipping at zero keeps the
+contact from pulling, and the damper only dissipates, so the contact is passive.
+
+Friction (static and dynamic, stick-slip): an elasto-plastic spring-slider per contact. The tangential
+spring elongation s integrates the relative sliding velocity v_t; the force is
+F_t = -clip(k_t s + c_t v_t, +-mu F_n), where each contact is either sticking (mu = mu_s) or
+slipping (mu = mu_d): it breaks away when the spring force exceeds mu_s F_n and sticks again when its
+sliding speed falls below ``stick_velocity_m_per_s`` (updated every integration step). A sticking contact
+holds any load up to mu_s F_n with no creep, a sliding one carries mu_d F_n, so a load between the two
+gives stick-slip. While saturated and still loading, s stops growing (plastic slip), so the spring
+cannot store more energy than the friction limit allows. The support (the surface the cylinder stands on,
+gravity normal to the plane) uses the same law in 2-D with F_n = m g. The object only translates; spin
+about its axis is not modelled (the support friction torque is taken to prevent it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .errors import ParameterError
+from .params import check_number
+
+
+@dataclass(frozen=True)
+class ObjectSpec:
+    """A cylinder in the world frame WKS (Table II gives radius and position in cm; here SI)."""
+
+    radius_m: float
+    x_m: float
+    y_m: float
+    mass_kg: float = 0.05  # ESTIMATE: a 3 cm plastic cylinder with some filling
+    k_F_N_per_m: float = 500.0  # ESTIMATE: soft (foam-like) object, 2 mm squeeze at 1 N
+    normal_damping_N_s_per_m: float | None = None  # None: the gripper file's contact value
+    mu_static: float | None = None  # finger-object friction; None: the gripper file's value
+    mu_dynamic: float | None = None
+
+    @classmethod
+    def from_cm(cls, radius_cm: float, x_cm: float, y_cm: float, **kw: float) -> ObjectSpec:
+        """Table II units: radius and position in cm."""
+        return cls(radius_cm / 100.0, x_cm / 100.0, y_cm / 100.0, **kw)
+
+    def validated(self, path: str = "object") -> ObjectSpec:
+        check_number(self.radius_m, f"{path}.radius_m", positive=True)
+        check_number(self.x_m, f"{path}.x_m")
+        check_number(self.y_m, f"{path}.y_m")
+        check_number(self.mass_kg, f"{path}.mass_kg", positive=True)
+        check_number(self.k_F_N_per_m, f"{path}.k_F_N_per_m", positive=True)
+        for name in ("normal_damping_N_s_per_m", "mu_static", "mu_dynamic"):
+            v = getattr(self, name)
+            if v is not None:
+                check_number(v, f"{path}.{name}", nonneg=True)
+        if self.mu_static is not None and self.mu_dynamic is not None and self.mu_dynamic > self.mu_static:
+            raise ParameterError(f"{path}.mu_dynamic: {self.mu_dynamic} exceeds mu_static {self.mu_static}")
+        return self
+
+    def moved(self, x_m: float, y_m: float) -> ObjectSpec:
+        return replace(self, x_m=x_m, y_m=y_m)
+
+
+@dataclass(frozen=True)
+class FrictionLaw:
+    mu_static: float
+    mu_dynamic: float
+    stick_velocity_m_per_s: float
+    stiffness_N_per_m: float
+    damping_N_s_per_m: float
+
+
+def finger_contacts(P: np.ndarray, e: np.ndarray, inv_L2: np.ndarray, r_eff: np.ndarray, o: complex
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Closest point Q = P + r on each link segment (start P, vector e; complex) to the object centre o.
+
+    Returns r (the contact point relative to the link's joint), the vector nv from Q to the centre, its
+    length dist and the penetration r_eff - dist.
+    """
+    d = o - P
+    t = (d * e.conjugate()).real * inv_L2
+    r = np.minimum(np.maximum(t, 0.0), 1.0) * e
+    nv = d - r
+    dist = np.abs(nv)
+    return r, nv, dist, r_eff - dist
+
+
+def contact_forces(nv: np.ndarray, dist: np.ndarray, delta: np.ndarray, vr: np.ndarray, s: np.ndarray,
+                   mu: np.ndarray, k_F: float, d_F: float, law: FrictionLaw) -> tuple[np.ndarray, ...]:
+    """Force F on the object from each link (complex), and F_n, the trial friction force f, the sliding
+    speed v_t and ds/dt of the friction spring.
+
+    ``vr`` is the object's velocity relative to the finger point at Q (complex); ``mu`` the friction
+    coefficient of each contact (mu_s while it sticks, mu_d while it slips). Links without contact give
+    zero force and ds/dt = 0.
+    """
+    touching = delta > 0.0
+    un = nv / np.maximum(dist, 1e-12)
+    proj = vr * un.conjugate()  # real: separation speed (-d delta/dt), imag: sliding speed along i*un
+    vt = proj.imag
+    Fn = np.maximum(k_F * delta - d_F * proj.real, 0.0) * touching
+    cap = mu * Fn
+    f = law.stiffness_N_per_m * s + law.damping_N_s_per_m * vt
+    Ft = np.minimum(np.maximum(f, -cap), cap)
+    # saturated and still loading: plastic slip, the spring stops growing
+    ds = np.where(touching & ((np.abs(f) < cap) | (f * vt <= 0.0)), vt, 0.0)
+    return (Fn - 1j * Ft) * un, Fn, f, vt, ds
+
+
+def update_slip(slipping: np.ndarray, Fn: np.ndarray, f: np.ndarray, vt: np.ndarray, law: FrictionLaw
+                ) -> np.ndarray:
+    """Stick/slip state of each contact: a sticking contact breaks away when the friction it must carry
+    exceeds mu_s F_n; a slipping one sticks again when its sliding speed falls below the stick velocity.
+    No contact: sticking."""
+    breakaway = ~slipping & (np.abs(f) > law.mu_static * Fn)
+    restick = slipping & (np.abs(vt) < law.stick_velocity_m_per_s)
+    return (slipping | breakaway) & ~restick & (Fn > 0.0)
+
+
+def support_friction(vx: float, vy: float, sx: float, sy: float, cap: float, law: FrictionLaw
+                     ) -> tuple[float, float, float, float, float]:
+    """In-plane friction force of the support on the object, ds/dt of its 2-D friction spring, and the
+    magnitude of the trial force (for the stick/slip update). ``cap`` = mu F_n (mu_s or mu_d)."""
+    fx = law.stiffness_N_per_m * sx + law.damping_N_s_per_m * vx
+    fy = law.stiffness_N_per_m * sy + law.damping_N_s_per_m * vy
+    fn = math.hypot(fx, fy)
+    if fn <= cap:
+        return -fx, -fy, vx, vy, fn
+    k = cap / fn
+    if fx * vx + fy * vy > 0.0:  # saturated and loading: plastic slip
+        return -fx * k, -fy * k, 0.0, 0.0, fn
+    return -fx * k, -fy * k, vx, vy, fn
+
+
+def palm_force(oy: float, voy: float, radius: float, palm_y: float, k_F: float, d_F: float) -> float:
+    """Normal force of the palm (line y = palm_y) on the object, +y; frictionless."""
+    delta = radius - (oy - palm_y)
+    if delta <= 0.0:
+        return 0.0
+    return max(k_F * delta - d_F * voy, 0.0)

@@ -1,0 +1,74 @@
+"""Model-based contact detection and joint-torque estimation (the paper uses ref. [23]; no sensors).
+
+From the measured joint angles and actuator pressures only, the free-motion model of eq. 13 says what
+the actuator torque is spent on; the rest is the contact torque. Sampled angles cannot give the
+acceleration reliably (the hydraulic mode rings at ~20 Hz, t_a = 10 ms), so the residual is the torque
+balance integrated over the last sample interval (a discrete generalized-momentum observer):
+    M_est[k] = [ t_a (G[k] + G[k-1]) / 2 - b (phi[k] - phi[k-1]) - J (w[k] - w[k-1]) ] / t_a,
+    G = p_A D - (M_0 + k_el phi),   w[k] = (phi[k] - phi[k-1]) / t_a,
+the mean contact torque of the interval (> 0 when pressing): the damping term is integrated exactly and
+the inertia enters only through a velocity change, which J (tiny) makes harmless. In free motion it stays
+within ~4 mNm even under full-range steps (the instantaneous form with a second difference: ~13 mNm).
+Contact is declared when the residual has been above ``on_threshold_Nm`` for ``debounce_samples``
+consecutive samples and released when it has been below ``off_threshold_Nm`` as long (hysteresis +
+debouncing). Near the closed stop the stop's reaction is indistinguishable from contact, so the
+residual is not used for detection within ``limit_margin_deg`` of it. Latency: a finger closing at the
+plan's speed (40 deg/s) or faster is detected within DETECTION_LATENCY_SAMPLES of the first sample with
+geometric contact; a slower, gentler touch is detected within debounce_samples + 1 samples of the first
+sample whose true contact torque exceeds ``on_threshold_Nm`` (both tested).
+Ideal sensing (``contact_sensing="ideal"``) bypasses all this and reports the true contact and torque.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .params import DetectionParams
+
+DETECTION_LATENCY_SAMPLES = 4  # stated bound: detection within this many samples of the true contact
+
+
+class ContactDetector:
+    def __init__(self, params: DetectionParams, displacement: np.ndarray, preload: np.ndarray,
+                 stiffness: np.ndarray, damping: np.ndarray, inertia: np.ndarray, hi: np.ndarray,
+                 sample_time_s: float) -> None:
+        self.p = params
+        self.D = displacement
+        self.M0 = preload
+        self.k_el = stiffness
+        self.b = damping
+        self.J = inertia
+        self.hi = hi
+        self.t_a = sample_time_s
+        n = displacement.size
+        self.contact = np.zeros(n, dtype=bool)
+        self.count = np.zeros(n, dtype=int)
+        self.phi_prev = np.zeros(n)
+        self.w_prev = np.zeros(n)
+        self.G_prev = np.zeros(n)
+
+    def reset(self, phi: np.ndarray, p_A: np.ndarray) -> None:
+        self.contact = np.zeros(phi.size, dtype=bool)
+        self.count = np.zeros(phi.size, dtype=int)
+        self.phi_prev = phi.copy()
+        self.w_prev = np.zeros(phi.size)
+        self.G_prev = p_A * self.D - (self.M0 + self.k_el * phi)
+
+    def update(self, phi: np.ndarray, p_A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(contact, M_est) at this sample from the measured phi and p_A."""
+        dphi = phi - self.phi_prev
+        w = dphi / self.t_a
+        G = p_A * self.D - (self.M0 + self.k_el * phi)
+        M_est = 0.5 * (G + self.G_prev) - (self.b * dphi + self.J * (w - self.w_prev)) / self.t_a
+        self.phi_prev = phi.copy()
+        self.w_prev = w
+        self.G_prev = G
+        usable = phi < self.hi - self.p.limit_margin_rad
+        r = np.where(usable, M_est, 0.0)
+        # count consecutive samples that argue for the other state; switch after debounce_samples
+        against = np.where(self.contact, r < self.p.off_threshold_Nm, r > self.p.on_threshold_Nm)
+        self.count = np.where(against, self.count + 1, 0)
+        switch = self.count >= self.p.debounce_samples
+        self.contact = np.where(switch, ~self.contact, self.contact)
+        self.count = np.where(switch, 0, self.count)
+        return self.contact.copy(), M_est

@@ -1,0 +1,160 @@
+"""Ramp-shaped reference trajectories known in advance (paper section II: phi_r[k], M_r[k], k = 0..k_max-1).
+
+Computed for the *planned* object (scenario 1: r = 1.5 cm at (0, 4.75) cm), per finger:
+- contact angle phi_c: the smallest synergy angle lambda (all joints of the finger bent by lambda) at
+  which a link of the finger touches the planned object (for one-link fingers the tangent angle
+  alpha - asin((r + w) / d) of the base-to-centre line);
+- phi_r: 0 until ``start_s``, then a ramp at ``close_speed`` up to phi_c + ``over_close`` (held): the
+  over-closing must exceed the largest late-finger travel of Table II (4.7 deg for the forefinger in
+  scenario 5 with the bundled geometry), or a late finger never reaches its object in position control;
+- M_r: 0 until the planned contact instant t_c = start + phi_c / close_speed, then a ramp over
+  ``torque_ramp_s`` to ``grasp_torque_Nm`` (k_PC, eq. 1, is the first sample with M_r > 0);
+- release at t_rel = max over fingers of t_c + torque_ramp_s + hold_s: M_r ramps over ``release_ramp_s``
+  to ``release_torque_Nm`` (<= 0, pulls away) and phi_r ramps open at ``open_speed`` (k_PDE, eq. 2, is
+  the first sample where phi_r decreases).
+A finger that cannot touch the planned object does not participate: phi_r = M_r = 0 throughout.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .contact_object import ObjectSpec, finger_contacts
+from .errors import ParameterError
+from .kinematics import Kinematics
+from .params import GripperParams, PlanParams, check_number, load_params
+
+
+@dataclass(frozen=True)
+class Plan:
+    joints: tuple[str, ...]
+    t_a_s: float
+    t_s: np.ndarray  # [k]
+    phi_r_rad: np.ndarray  # [k, joint]
+    M_r_Nm: np.ndarray  # [k, joint]
+    participating: np.ndarray  # bool per joint
+    phi_contact_rad: np.ndarray  # planned contact angle per joint (NaN if not participating)
+    t_contact_s: np.ndarray  # planned contact instant per joint (NaN if not participating)
+    t_release_s: float
+    k_PC: np.ndarray  # eq. 1 per joint (-1 if M_r never > 0)
+    k_PDE: np.ndarray  # eq. 2 per joint (-1 if phi_r never decreases)
+    timing: PlanParams
+
+    @property
+    def k_max(self) -> int:
+        return int(self.t_s.size)
+
+
+def contact_synergy_angle(params: GripperParams, obj: ObjectSpec, finger: int, tol_rad: float = 1e-9
+                          ) -> float | None:
+    """Smallest lambda at which finger ``finger`` touches ``obj`` (None: never)."""
+    kin = Kinematics(params)
+    j = params.joint
+    idx = np.array(params.fingers[finger].joint_indices)
+    inv_L2 = 1.0 / np.array(j.link_length_m) ** 2
+    r_eff = obj.radius_m + np.array(j.half_width_m)
+    hi = float(np.max(j.max_angle_rad[idx]))
+
+    def penetration(lam: float) -> float:
+        phi = np.clip(np.full(params.n_joints, lam), j.min_angle_rad, j.max_angle_rad)
+        P, e = kin.frames(phi)
+        *_, delta = finger_contacts(P, e, inv_L2, r_eff, complex(obj.x_m, obj.y_m))
+        return float(np.max(delta[idx]))
+
+    if penetration(0.0) > 0.0:
+        return 0.0
+    grid = np.linspace(0.0, hi, 1801)  # 0.05 degree steps, then bisection
+    prev = 0.0
+    for lam in grid[1:]:
+        if penetration(float(lam)) > 0.0:
+            a, b = prev, float(lam)
+            while b - a > tol_rad:
+                m = 0.5 * (a + b)
+                a, b = (a, m) if penetration(m) > 0.0 else (m, b)
+            return b
+        prev = float(lam)
+    return None
+
+
+def _as_object(planned_object: Any) -> ObjectSpec:
+    if isinstance(planned_object, ObjectSpec):
+        return planned_object.validated("planned_object")
+    if isinstance(planned_object, tuple | list) and len(planned_object) == 3:
+        return ObjectSpec(*map(float, planned_object)).validated("planned_object")
+    raise ParameterError(f"planned_object: expected an ObjectSpec or (radius_m, x_m, y_m), "
+                         f"got {planned_object!r}")
+
+
+def plan_grasp(gripper_params: str | Path | Mapping[str, Any] | GripperParams, planned_object: Any,
+               t_a_s: float | None = None, duration_s: float | None = None, **timing: float) -> Plan:
+    """The planned references for grasping ``planned_object``; see the module doc for the shape.
+
+    ``timing`` overrides fields of the file's ``plan`` section (SI names of ``PlanParams``, e.g.
+    ``over_close_rad=0.14``). ``duration_s`` defaults to 0.5 s after the fingers are open again; a
+    shorter duration truncates the plan.
+    """
+    params = load_params(gripper_params)
+    obj = _as_object(planned_object)
+    names = {f.name for f in fields(PlanParams)}
+    for key, v in timing.items():
+        if key not in names:
+            raise ParameterError(f"plan.{key}: unknown timing parameter (known: {', '.join(sorted(names))})")
+        check_number(v, f"plan.{key}")
+    tp = replace(params.plan, **timing)
+    t_a = params.sample_time_s if t_a_s is None else check_number(t_a_s, "t_a_s", positive=True)
+    n = params.n_joints
+    j = params.joint
+
+    phi_c = np.full(n, np.nan)
+    lam_end = np.zeros(n)
+    for fi, f in enumerate(params.fingers):
+        lam = contact_synergy_angle(params, obj, fi)
+        if lam is None:
+            continue
+        for i in f.joint_indices:
+            phi_c[i] = lam
+            lam_end[i] = lam + tp.over_close_rad
+    part = ~np.isnan(phi_c)
+    t_c = np.where(part, tp.start_s + np.nan_to_num(phi_c) / tp.close_speed_rad_per_s, np.nan)
+    t_rel = (float(np.nanmax(t_c)) if part.any() else tp.start_s) + tp.torque_ramp_s + tp.hold_s
+    t_open = t_rel + float(lam_end.max()) / tp.open_speed_rad_per_s
+    if duration_s is None:
+        duration_s = t_open + 0.5
+    duration_s = check_number(duration_s, "duration_s", positive=True)
+    k_max = round(duration_s / t_a) + 1
+    t = np.arange(k_max) * t_a
+
+    T = t[:, None]
+    closing = np.minimum(np.maximum(T - tp.start_s, 0.0) * tp.close_speed_rad_per_s, lam_end)
+    opening = np.maximum(lam_end - np.maximum(T - t_rel, 0.0) * tp.open_speed_rad_per_s, 0.0)
+    phi_r = np.where(t_rel > T, closing, np.minimum(closing, opening))
+    phi_r = np.clip(phi_r, j.min_angle_rad, j.max_angle_rad) * part
+    t_c0 = np.nan_to_num(t_c, nan=np.inf)
+    rise = tp.grasp_torque_Nm * np.clip((T - t_c0) / tp.torque_ramp_s, 0.0, 1.0)
+    fall = np.clip((T - t_rel) / tp.release_ramp_s, 0.0, 1.0)
+    M_r = np.where(t_rel > T, rise, tp.grasp_torque_Nm + (tp.release_torque_Nm - tp.grasp_torque_Nm) * fall)
+    M_r = np.where(part, M_r, 0.0)
+
+    def first(mask: np.ndarray) -> np.ndarray:
+        out = np.full(n, -1, dtype=int)
+        for i in range(n):
+            hits = np.flatnonzero(mask[:, i])
+            if hits.size:
+                out[i] = int(hits[0])
+        return out
+
+    k_PC = first(M_r > 0.0)  # eq. 1
+    dec = np.zeros_like(phi_r, dtype=bool)
+    dec[1:] = phi_r[1:] < phi_r[:-1]
+    k_PDE = first(dec)  # eq. 2
+    for a in (t, phi_r, M_r, part, phi_c, t_c, k_PC, k_PDE):
+        a.flags.writeable = False
+    if not math.isfinite(t_rel):
+        raise ParameterError("plan: release time is not finite")
+    return Plan(params.joints, t_a, t, phi_r, M_r, part, phi_c, t_c, t_rel, k_PC, k_PDE, tp)

@@ -1,0 +1,46 @@
+"""Shared fixtures of the simulator tests: the bundled two-finger hand and the planned object."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+
+from simulator import ObjectSpec, plan_grasp
+from simulator.params import BUNDLED, read_file
+
+PLANNED = ObjectSpec.from_cm(1.5, 0.0, 4.75)  # Table II, scenario 1 (as planned)
+TABLE_II = {  # radius cm, x cm, y cm
+    1: (1.5, 0.0, 4.75),
+    2: (1.5, -0.75, 9.0),
+    3: (2.25, 0.0, 4.75),
+    4: (1.125, 0.0, 4.75),
+    5: (1.275, -0.25, 4.75),
+    6: (2.25, 0.25, 4.75),
+}
+
+
+@pytest.fixture(scope="session")
+def two_finger_dict() -> dict:
+    return read_file(BUNDLED["two-finger"])
+
+
+@pytest.fixture
+def params_dict(two_finger_dict: dict) -> dict:
+    """A fresh, editable copy of the bundled parameters."""
+    return copy.deepcopy(two_finger_dict)
+
+
+@pytest.fixture(scope="session")
+def planned() -> ObjectSpec:
+    return PLANNED
+
+
+@pytest.fixture(scope="session")
+def table_ii() -> dict[int, tuple[float, float, float]]:
+    return TABLE_II
+
+
+@pytest.fixture(scope="session")
+def plan():
+    return plan_grasp("two-finger", PLANNED)
