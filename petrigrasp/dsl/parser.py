@@ -10,7 +10,7 @@ from lark import Lark, Token, Transformer, UnexpectedCharacters, UnexpectedEOF, 
 from lark.exceptions import UnexpectedToken, VisitError
 
 from petrigrasp.dsl import syntax as S
-from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, Span
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, Span, did_you_mean
 
 # Names of terminals as a user reads them in "expected one of" lists.
 _READABLE = {"NAME": "a name", "INT": "an integer", "FLOAT": "a number", "COMP_OP": "a comparison",
@@ -70,14 +70,16 @@ def parse(text: str, filename: str | None = None) -> S.SourceFile:
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, filename) from None
     try:
-        nets = _ToSyntax(filename).transform(tree)
+        items = _ToSyntax(filename).transform(tree)
     except VisitError as exc:
         if isinstance(exc.orig_exc, DSLSemanticError | DSLSyntaxError):
             err = exc.orig_exc
             err.source = text
             raise err from None
         raise
-    return S.SourceFile(tuple(nets), filename, text)
+    nets = tuple(i for i in items if isinstance(i, S.NetBlock))
+    rules = tuple(i for i in items if isinstance(i, S.RulesBlock))
+    return S.SourceFile(nets, filename, text, rules)
 
 
 def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> DSLSyntaxError:
@@ -111,7 +113,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> DSLS
         message = str(exc).splitlines()[0]
     hint = None
     if isinstance(exc, UnexpectedToken) and "END" in exc.expected and exc.token.type == "$END":
-        hint = "every 'net' block closes with 'end'"
+        hint = "every 'net' and 'rules' block closes with 'end'"
     return DSLSyntaxError(message, Span(filename, line, column), source=text, hint=hint)
 
 
@@ -132,6 +134,44 @@ class _ToSyntax(Transformer):
 
     def item_net(self, meta: Any, children: list) -> S.NetBlock:
         return children[0]
+
+    def item_rules(self, meta: Any, children: list) -> S.RulesBlock:
+        return children[0]
+
+    # rules blocks (Table I)
+    def rules_block(self, meta: Any, c: list) -> S.RulesBlock:
+        name, net = c[0], c[1]
+        statements: list = []
+        for stmt in c[2:]:
+            statements.extend(stmt if isinstance(stmt, list) else [stmt])
+        return S.RulesBlock(str(name), str(net), _tok_span(net, self.filename), tuple(statements),
+                            self._span(meta))
+
+    def param_decl(self, meta: Any, c: list) -> list:
+        return c
+
+    def param_item(self, meta: Any, c: list) -> S.ParamDecl:
+        return S.ParamDecl(str(c[0]), c[1], self._span(meta))
+
+    def require_decl(self, meta: Any, c: list) -> S.RequireDecl:
+        return S.RequireDecl(c[0], self._span(meta))
+
+    def marker_decl(self, meta: Any, c: list) -> S.MarkerDecl:
+        return S.MarkerDecl(str(c[0]), str(c[1]), c[2], self._span(meta))
+
+    def rsignal_decl(self, meta: Any, c: list) -> S.RSignalDecl:
+        return S.RSignalDecl(str(c[0]), c[1], self._span(meta))
+
+    def phase_decl(self, meta: Any, c: list) -> S.PhaseDecl:
+        number = next((x[1] for x in c[1:] if isinstance(x, tuple)), None)
+        assigns = tuple(x for x in c[1:] if isinstance(x, S.Assign))
+        return S.PhaseDecl(str(c[0]), number, assigns, self._span(meta))
+
+    def phase_number(self, meta: Any, c: list) -> tuple:
+        return ("number", int(c[0]))
+
+    def assign(self, meta: Any, c: list) -> S.Assign:
+        return S.Assign(str(c[0]), c[1], self._span(meta))
 
     def net_block(self, meta: Any, children: list) -> S.NetBlock:
         name = children[0]
@@ -321,9 +361,14 @@ class _ToSyntax(Transformer):
         return S.XBinary("*", c[0], c[1], self._span(meta))
 
     def number(self, meta: Any, c: list) -> S.XNumber:
-        text = str(c[0])
-        value: int | float = float(text) if any(ch in text for ch in ".eE") else int(text)
-        return S.XNumber(value, self._span(meta))
+        return S.XNumber(_number_value(str(c[0])), self._span(meta))
+
+    def quantity(self, meta: Any, c: list) -> S.XNumber:
+        unit = str(c[1])
+        if unit not in S.UNITS:
+            hint = did_you_mean(unit, S.UNITS) or f"units are {', '.join(S.UNITS)}"
+            raise DSLSemanticError(f"unknown unit '{unit}'", _tok_span(c[1], self.filename), hint=hint)
+        return S.XNumber(_number_value(str(c[0])), self._span(meta), unit)
 
     def true(self, meta: Any, c: list) -> S.XBool:
         return S.XBool(True, self._span(meta))
@@ -331,14 +376,39 @@ class _ToSyntax(Transformer):
     def false(self, meta: Any, c: list) -> S.XBool:
         return S.XBool(False, self._span(meta))
 
-    def ref(self, meta: Any, c: list) -> S.XRef:
-        return S.XRef(c[0], self._span(meta))
+    def ref_name(self, meta: Any, c: list) -> S.XRef:
+        span = self._span(meta)
+        return S.XRef(S.NodeRef(str(c[0]), None, span), span)
 
-    def aggregate(self, meta: Any, c: list) -> S.XAggregate:
-        return S.XAggregate(str(c[0]), str(c[1]), self._span(meta))
+    def ref_index(self, meta: Any, c: list) -> S.XRef | S.XIndex:
+        span = self._span(meta)
+        index = c[1]
+        if isinstance(index, S.XRef) and index.ref.index is None:  # C[j]: a template index, as in arcs
+            return S.XRef(S.NodeRef(str(c[0]), index.ref.name, span), span)
+        return S.XIndex(str(c[0]), index, _tok_span(c[0], self.filename), span)
+
+    def call(self, meta: Any, c: list) -> S.XCall:
+        args = c[1] if len(c) > 1 else ()
+        return S.XCall(str(c[0]), tuple(args), self._span(meta))
+
+    def args(self, meta: Any, c: list) -> tuple:
+        return tuple(c)
+
+    def aggregate(self, meta: Any, c: list) -> S.XAggregate | S.XAggregateExpr:
+        operand = c[1]
+        if isinstance(operand, S.XRef) and operand.ref.index is None:
+            return S.XAggregate(str(c[0]), operand.ref.name, self._span(meta))
+        return S.XAggregateExpr(str(c[0]), operand, self._span(meta))
+
+    def cond(self, meta: Any, c: list) -> S.XCond:
+        return S.XCond(c[0], c[1], c[2], self._span(meta))
 
     def size(self, meta: Any, c: list) -> S.XSize:
         return S.XSize(str(c[0]), self._span(meta))
 
     def paren(self, meta: Any, c: list) -> Any:
         return c[0]
+
+
+def _number_value(text: str) -> int | float:
+    return float(text) if any(ch in text for ch in ".eE") else int(text)

@@ -244,7 +244,7 @@ class _Resolver:
             raise self.error(f"env rules constrain bool signals; '{d.signal}' is {fam.signal_kind}", d.span)
         if fam.indexed != (d.binder is not None):
             raise self.error(f"signal '{d.signal}' is {'' if fam.indexed else 'not '}indexed; write "
-                             f"{'env ' + d.signal + '[j in ' + str(self.set_name) + ']' if fam.indexed else 'env ' + d.signal}",
+                             "env " + (f"{d.signal}[j in {self.set_name}]" if fam.indexed else d.signal),
                              d.span)
         for env in self._instances(d.binder):
             member = env.get(d.binder.var) if d.binder else None
@@ -269,6 +269,15 @@ class _Resolver:
         return e
 
     def _expr(self, x: S.SyntaxExpr, env: dict[str, str], want: tuple[str, ...]) -> tuple[Expr, str]:
+        if isinstance(x, S.XNumber) and x.unit is not None:
+            raise self.error(f"units ('{x.unit}') belong in rules blocks; a net reads plain numbers", x.span)
+        if isinstance(x, S.XIndex):
+            raise self.error(f"'{x.name}[...]': in a net an index is a joint or a bound variable", x.span)
+        if isinstance(x, S.XCall | S.XCond):
+            what = f"'{x.func}(...)'" if isinstance(x, S.XCall) else "'if ... then ... else'"
+            raise self.error(f"{what} belongs in rules blocks, not in a net", x.span)
+        if isinstance(x, S.XAggregateExpr):
+            raise self.error(f"{x.func}(...) in a net takes a family name, e.g. {x.func}(C)", x.span)
         if isinstance(x, S.XNumber):
             return Const(x.value), "num"
         if isinstance(x, S.XBool):

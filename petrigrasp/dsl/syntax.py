@@ -31,8 +31,11 @@ class NodeRef:
 # -- expressions ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class XNumber:
+    """A number; ``unit`` (rules only) is one of ``UNITS`` as written, e.g. ``0.02 Nm``."""
+
     value: int | float
     span: Span
+    unit: str | None = None
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,44 @@ class XRef:
 class XAggregate:
     func: str
     family: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class XAggregateExpr:
+    """``all(expr)`` / ``any(expr)`` / ``count(expr)`` with an expression evaluated per joint (rules)."""
+
+    func: str
+    operand: SyntaxExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class XIndex:
+    """``name[expr]`` where the index is not a plain name: a trajectory at a sample (rules)."""
+
+    name: str
+    index: SyntaxExpr
+    name_span: Span
+    span: Span
+
+
+@dataclass(frozen=True)
+class XCall:
+    """``func(args)``: clamp, min, max, abs, defined, samples (rules)."""
+
+    func: str
+    args: tuple[SyntaxExpr, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class XCond:
+    """``if c then a else b`` (rules)."""
+
+    cond: SyntaxExpr
+    then: SyntaxExpr
+    other: SyntaxExpr
     span: Span
 
 
@@ -75,7 +116,10 @@ class XBinary:
     span: Span
 
 
-SyntaxExpr = XNumber | XBool | XRef | XAggregate | XSize | XUnary | XBinary
+SyntaxExpr = (XNumber | XBool | XRef | XAggregate | XAggregateExpr | XIndex | XCall | XCond | XSize | XUnary
+              | XBinary)
+
+UNITS = ("Nm", "rad", "deg", "s", "samples")
 
 
 # -- declarations -----------------------------------------------------------------------------
@@ -144,8 +188,68 @@ class NetBlock:
     span: Span
 
 
+# -- rules (Table I) -------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ParamDecl:
+    name: str
+    value: SyntaxExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class RequireDecl:
+    predicate: SyntaxExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class MarkerDecl:
+    """``marker k_PC = first k where M_r[k] > 0``."""
+
+    name: str
+    var: str
+    condition: SyntaxExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class RSignalDecl:
+    """``signal release = ...``: a net signal the coordinator computes from the plan and the markers."""
+
+    name: str
+    value: SyntaxExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Assign:
+    target: str
+    value: SyntaxExpr
+    span: Span
+
+
+@dataclass(frozen=True)
+class PhaseDecl:
+    """``phase grasp = 3: phi = ...; M = ...``; the number is optional."""
+
+    family: str
+    number: int | None
+    assigns: tuple[Assign, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class RulesBlock:
+    name: str
+    net: str
+    net_span: Span
+    statements: tuple[ParamDecl | RequireDecl | MarkerDecl | RSignalDecl | PhaseDecl, ...]
+    span: Span
+
+
 @dataclass(frozen=True)
 class SourceFile:
     nets: tuple[NetBlock, ...]
     filename: str | None
     text: str
+    rules: tuple[RulesBlock, ...] = ()

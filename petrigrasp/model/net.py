@@ -112,7 +112,8 @@ class Net:
             if p.initial < 0:
                 raise ModelError(f"place '{p.name}': negative initial marking {p.initial}")
             if p.capacity is not None and not 0 <= p.initial <= p.capacity:
-                raise ModelError(f"place '{p.name}': initial marking {p.initial} exceeds capacity {p.capacity}")
+                raise ModelError(
+                    f"place '{p.name}': initial marking {p.initial} exceeds capacity {p.capacity}")
         for t in self.transitions:
             for arcs in (t.inputs, t.outputs, t.reads, t.inhibitors):
                 for p, w in arcs:
