@@ -82,6 +82,10 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--allow-lossy", action="store_true",
                          help="drop what the target format cannot hold (guards, signals) instead of failing")
     convert.set_defaults(func=_cmd_convert)
+
+    from petrigrasp.sim_commands import add_commands
+
+    add_commands(sub)  # simulate, compare, sweep
     return parser
 
 

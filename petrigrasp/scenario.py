@@ -1,0 +1,504 @@
+"""Scenario files (YAML) -> a frozen, fully validated ``Scenario`` (DESIGN section 7).
+
+A scenario names the gripper parameter file, the planned object (the plan is computed for it), the real
+object (Table II), the coordination net and rules, the baseline's observer net, t_a, the duration and the
+weight K_R of eq. 19. Shared parts live in files a scenario ``include``s (paths relative to the including
+file); the including file's keys override the included ones, mappings merge key by key.
+
+Every error names the file, the key path, what was expected and what was found::
+
+    scenarios/bad.yaml: object.radius_cm: expected a positive number, got '1.5cm'
+    scenarios/bad.yaml:4: object.radus_cm: unknown key (did you mean 'radius_cm'?)
+
+The schema is ``SCHEMA`` below and docs/scenarios.md.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from petrigrasp.errors import InputError, PetrigraspError, did_you_mean
+
+
+class ScenarioError(InputError):
+    """A scenario file is missing, unreadable or invalid (exit code 2)."""
+
+
+# -- the schema --------------------------------------------------------------------------------------
+# key -> (type description, required); nested mappings are dicts themselves.
+_OBJECT_KEYS = {"radius_cm", "x_cm", "y_cm", "mass_kg", "k_F_N_per_m", "mu_static", "mu_dynamic"}
+_PLAN_TIMING_KEYS = {"start_s", "close_speed_deg_per_s", "over_close_deg", "torque_ramp_s", "grasp_torque_Nm",
+                     "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s"}
+SCHEMA: dict[str, Any] = {
+    "include": "file or list of files (relative to this file), merged under this file's keys",
+    "name": "text; default: the file name without extension",
+    "description": "text",
+    "paper_scenario": "integer 1..6: the row of the paper's Tables II-IV this scenario reproduces",
+    "gripper": {
+        "parameters": "bundled name ('two-finger', 'five-finger') or a parameter file path (required)",
+        "contact_sensing": "'model' (model-based detection, default) or 'ideal'",
+        "sample_time_s": "positive number: t_a; default: the parameter file's",
+    },
+    "plan": {
+        "object": {k: "number" for k in sorted(_OBJECT_KEYS)},
+        "duration_s": "positive number; default: 0.5 s after the fingers are open again",
+        "timing": {k: "number: overrides the parameter file's plan section"
+                   for k in sorted(_PLAN_TIMING_KEYS)},
+    },
+    "object": {k: "number" for k in sorted(_OBJECT_KEYS)},
+    "coordination": {
+        "net": "a .pn file (relative to the scenario file), or 'none': only the baseline runs",
+        "net_name": "which net of the file (default: the first)",
+        "rules": "which rules block (default: the one for the net)",
+        "params": "mapping parameter -> number in the parameter's SI unit (Nm, s)",
+        "participating": "list of plan joints the net coordinates (default: the net's joints)",
+    },
+    "baseline": {
+        "net": "the observer net of the run without coordination (required)",
+        "net_name": "which net of the file",
+        "rules": "which rules block",
+        "params": "mapping parameter -> number (SI)",
+        "participating": "list of plan joints",
+    },
+    "metrics": {
+        "K_R_rad_per_Nm": "positive number: the weight of the torque deviation in Q_e (eq. 19)",
+    },
+}
+
+
+# -- the frozen result -------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ObjectCm:
+    """A cylinder in Table II units (cm); mass, stiffness and friction default to the simulator's."""
+
+    radius_cm: float
+    x_cm: float
+    y_cm: float
+    mass_kg: float | None = None
+    k_F_N_per_m: float | None = None
+    mu_static: float | None = None
+    mu_dynamic: float | None = None
+
+    def overrides(self) -> dict[str, float]:
+        return {k: v for k, v in (("mass_kg", self.mass_kg), ("k_F_N_per_m", self.k_F_N_per_m),
+                                  ("mu_static", self.mu_static), ("mu_dynamic", self.mu_dynamic))
+                if v is not None}
+
+
+@dataclass(frozen=True)
+class NetRef:
+    """A coordination (or observer) net and its rules, with parameter overrides in SI units."""
+
+    path: Path
+    net_name: str | None = None
+    rules: str | None = None
+    params: tuple[tuple[str, float], ...] = ()
+    participating: tuple[str, ...] | None = None
+
+    @property
+    def params_dict(self) -> dict[str, float]:
+        return dict(self.params)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    source: Path | None
+    description: str
+    paper_scenario: int | None
+    gripper: str  # a bundled name or an absolute path
+    contact_sensing: str
+    sample_time_s: float | None
+    planned_object: ObjectCm
+    object: ObjectCm
+    duration_s: float | None
+    plan_timing: tuple[tuple[str, float], ...]  # SI names of simulator.params.PlanParams
+    coordination: NetRef | None  # None: 'none', only the baseline runs
+    baseline: NetRef
+    K_R_rad_per_Nm: float
+    files: tuple[Path, ...] = field(default=(), compare=False)  # this file and every file it includes
+
+    def with_object(self, **changes: float) -> Scenario:
+        """A copy with fields of the real object replaced (``x_cm=0.3``), as ``sweep --vary`` does."""
+        from dataclasses import replace
+
+        unknown = sorted(set(changes) - _OBJECT_KEYS)
+        if unknown:
+            raise ScenarioError(f"object.{unknown[0]}: unknown key",
+                                hint=did_you_mean(unknown[0], sorted(_OBJECT_KEYS)))
+        obj = replace(self.object, **changes)
+        if obj.radius_cm <= 0 or not all(math.isfinite(x) for x in (obj.radius_cm, obj.x_cm, obj.y_cm)):
+            raise ScenarioError(f"object: invalid perturbed object {obj}")
+        return replace(self, object=obj, name=f"{self.name}[" + ", ".join(
+            f"{k}={v:g}" for k, v in sorted(changes.items())) + "]")
+
+
+# -- YAML with line numbers --------------------------------------------------------------------------
+class _LineDict(dict):
+    """A mapping that remembers the line of each key (1-based)."""
+
+    lines: dict[Any, int]
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> _LineDict:
+    loader.flatten_mapping(node)
+    out = _LineDict()
+    out.lines = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=True)
+        if not isinstance(key, str):
+            raise ScenarioError(f"line {key_node.start_mark.line + 1}: keys must be text, got {key!r}")
+        if key in out:
+            raise ScenarioError(f"line {key_node.start_mark.line + 1}: duplicate key '{key}' (first at line "
+                                f"{out.lines[key]})")
+        out[key] = loader.construct_object(value_node, deep=True)
+        out.lines[key] = key_node.start_mark.line + 1
+    return out
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def _read_yaml(path: Path) -> Any:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: no such scenario file") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a directory, not a scenario file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(f"{path}: cannot read: {exc}") from None
+    try:
+        return yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+    except ScenarioError as exc:
+        raise ScenarioError(f"{path}: {exc.message}") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}:{mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ScenarioError(f"{path}{where}: not valid YAML: {problem}") from None
+
+
+# -- merging includes, remembering where each key came from -----------------------------------------
+@dataclass
+class _Origin:
+    file: Path
+    line: int | None
+
+
+def _merge(base: dict[str, Any], over: Mapping[str, Any], origins: dict[str, _Origin], file: Path,
+           prefix: str = "") -> None:
+    lines = getattr(over, "lines", {})
+    for key, value in over.items():
+        path = f"{prefix}{key}"
+        origins[path] = _Origin(file, lines.get(key))
+        if isinstance(value, Mapping) and isinstance(base.get(key), dict):
+            _merge(base[key], value, origins, file, path + ".")
+        else:
+            base[key] = _plain(value)
+            if isinstance(value, Mapping):
+                _record(value, origins, file, path + ".")
+
+
+def _record(value: Mapping[str, Any], origins: dict[str, _Origin], file: Path, prefix: str) -> None:
+    lines = getattr(value, "lines", {})
+    for key, v in value.items():
+        origins[f"{prefix}{key}"] = _Origin(file, lines.get(key))
+        if isinstance(v, Mapping):
+            _record(v, origins, file, f"{prefix}{key}.")
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _resolve_includes(path: Path, stack: tuple[Path, ...], origins: dict[str, _Origin],
+                      files: list[Path]) -> dict[str, Any]:
+    path = path.resolve() if path.exists() else path
+    if path in stack:
+        chain = " -> ".join(str(p) for p in (*stack, path))
+        raise ScenarioError(f"{path}: include: the files include each other ({chain})")
+    data = _read_yaml(path)
+    files.append(path)
+    if data is None:
+        data = _LineDict()
+        data.lines = {}
+    if not isinstance(data, Mapping):
+        raise ScenarioError(f"{path}: expected a mapping of keys at the top level, got "
+                            f"{_describe(data)}")
+    merged: dict[str, Any] = {}
+    inc = data.get("include")
+    if inc is not None:
+        line = getattr(data, "lines", {}).get("include")
+        where = f"{path}:{line}" if line else str(path)
+        items = inc if isinstance(inc, list) else [inc]
+        for item in items:
+            if not isinstance(item, str) or not item:
+                raise ScenarioError(f"{where}: include: expected a file name or a list of file names, got "
+                                    f"{_describe(item)}")
+            target = (path.parent / item)
+            if not target.exists():
+                raise ScenarioError(f"{where}: include: no such file '{item}' (looked for {target})")
+            sub = _resolve_includes(target, (*stack, path), origins, files)
+            _merge(merged, sub, {}, target)  # origins of the included keys were recorded by the recursion
+    own = _LineDict({k: v for k, v in data.items() if k != "include"})
+    own.lines = getattr(data, "lines", {})
+    _merge(merged, own, origins, path)
+    return merged
+
+
+# -- validation --------------------------------------------------------------------------------------
+def _describe(value: Any) -> str:
+    if isinstance(value, str):
+        return repr(value)
+    if value is None:
+        return "nothing (null)"
+    if isinstance(value, bool):
+        return f"{str(value).lower()} (a boolean)"
+    if isinstance(value, Mapping):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    return repr(value)
+
+
+class _V:
+    """Validator over the merged tree; errors name the file the key came from and its line."""
+
+    def __init__(self, origins: dict[str, _Origin], main: Path) -> None:
+        self.origins = origins
+        self.main = main
+
+    def fail(self, path: str, message: str, hint: str | None = None) -> ScenarioError:
+        probe = path
+        origin = None
+        while probe:
+            origin = self.origins.get(probe)
+            if origin is not None:
+                break
+            probe = probe.rpartition(".")[0]
+        if origin is None:
+            where = str(self.main)
+        else:
+            where = f"{origin.file}:{origin.line}" if origin.line else str(origin.file)
+        text = f"{where}: {path}: {message}" if path else f"{where}: {message}"
+        if hint:
+            text += f" ({hint})"
+        return ScenarioError(text)
+
+    def keys(self, data: Any, path: str, allowed: set[str], required: set[str] = frozenset()) -> dict:
+        if not isinstance(data, Mapping):
+            raise self.fail(path, f"expected a mapping, got {_describe(data)}")
+        for key in data:
+            if key not in allowed:
+                full = f"{path}.{key}" if path else key
+                raise self.fail(full, "unknown key", did_you_mean(key, sorted(allowed))
+                                or f"known keys: {', '.join(sorted(allowed))}")
+        for key in sorted(required):
+            if key not in data:
+                raise self.fail(path, f"missing key '{key}'")
+        return dict(data)
+
+    def number(self, value: Any, path: str, *, positive: bool = False, nonneg: bool = False) -> float:
+        kind = "a positive number" if positive else "a non-negative number" if nonneg else "a number"
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(path, f"expected {kind}, got {_describe(value)}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise self.fail(path, f"expected a finite number, got {value!r}")
+        if (positive and v <= 0) or (nonneg and v < 0):
+            raise self.fail(path, f"expected {kind}, got {value!r}")
+        return v
+
+    def text(self, value: Any, path: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(path, f"expected text, got {_describe(value)}")
+        return value
+
+    def file(self, value: Any, path: str, suffixes: tuple[str, ...] = ()) -> Path:
+        name = self.text(value, path)
+        origin = self.origins.get(path)
+        base = origin.file.parent if origin is not None else self.main.parent
+        target = (base / name).resolve()
+        if not target.is_file():
+            raise self.fail(path, f"no such file '{name}' (looked for {target})")
+        if suffixes and target.suffix.lower() not in suffixes:
+            raise self.fail(path, f"expected a {' or '.join(suffixes)} file, got '{name}'")
+        return target
+
+
+def _object(v: _V, data: Any, path: str) -> ObjectCm:
+    d = v.keys(data, path, _OBJECT_KEYS, {"radius_cm", "x_cm", "y_cm"})
+    opt = {}
+    for key, kw in (("mass_kg", {"positive": True}), ("k_F_N_per_m", {"positive": True}),
+                    ("mu_static", {"nonneg": True}), ("mu_dynamic", {"nonneg": True})):
+        if key in d:
+            opt[key] = v.number(d[key], f"{path}.{key}", **kw)
+    if "mu_static" in opt and "mu_dynamic" in opt and opt["mu_dynamic"] > opt["mu_static"]:
+        raise v.fail(f"{path}.mu_dynamic", f"expected at most mu_static ({opt['mu_static']}), got "
+                     f"{opt['mu_dynamic']}")
+    return ObjectCm(v.number(d["radius_cm"], f"{path}.radius_cm", positive=True),
+                    v.number(d["x_cm"], f"{path}.x_cm"), v.number(d["y_cm"], f"{path}.y_cm"), **opt)
+
+
+@lru_cache(maxsize=32)
+def _load_net(path: Path, mtime: float, net_name: str | None) -> tuple[Any, Any]:
+    from petrigrasp.dsl import load_grasp
+
+    return load_grasp(path, net=net_name)
+
+
+def load_net_ref(ref: NetRef) -> tuple[Any, Any]:
+    """The (net, rules) a ``NetRef`` names; parsed once per file version."""
+    from petrigrasp.dsl import load_document
+
+    net, rules = _load_net(ref.path, ref.path.stat().st_mtime, ref.net_name)
+    if ref.rules is not None and (rules is None or rules.name != ref.rules):
+        doc = load_document(ref.path)
+        match = [r for r in doc.rules if r.name == ref.rules]
+        if not match:
+            raise InputError(f"{ref.path}: no rules '{ref.rules}'")
+        rules = match[0]
+    return net, rules
+
+
+def _net_ref(v: _V, data: Any, path: str, joints: tuple[str, ...] | None) -> NetRef:
+    d = v.keys(data, path, {"net", "net_name", "rules", "params", "participating"}, {"net"})
+    file = v.file(d["net"], f"{path}.net", (".pn",))
+    net_name = v.text(d["net_name"], f"{path}.net_name") if "net_name" in d else None
+    rules_name = v.text(d["rules"], f"{path}.rules") if "rules" in d else None
+    params: dict[str, float] = {}
+    if "params" in d and d["params"] is not None:
+        if not isinstance(d["params"], Mapping):
+            raise v.fail(f"{path}.params", f"expected a mapping of parameter names to numbers, got "
+                         f"{_describe(d['params'])}")
+        for k, val in d["params"].items():
+            params[k] = v.number(val, f"{path}.params.{k}")
+    part = None
+    if "participating" in d:
+        raw = d["participating"]
+        if not isinstance(raw, list) or not raw or not all(isinstance(x, str) for x in raw):
+            raise v.fail(f"{path}.participating", f"expected a list of joint names, got {_describe(raw)}")
+        if joints is not None:
+            for x in raw:
+                if x not in joints:
+                    raise v.fail(f"{path}.participating", f"unknown joint '{x}'",
+                                 did_you_mean(x, joints) or f"the gripper's joints: {', '.join(joints)}")
+        part = tuple(raw)
+    ref = NetRef(file, net_name, rules_name, tuple(sorted(params.items())), part)
+    # the net and its rules must load, and the parameters must be theirs
+    try:
+        net, rules = load_net_ref(ref)
+    except PetrigraspError as exc:
+        raise v.fail(f"{path}.net", f"the net does not load:\n{exc.format()}") from None
+    if rules is None:
+        raise v.fail(f"{path}.net", f"'{file.name}' has no rules block for net '{net.name}'")
+    known = [p.name for p in rules.params]
+    for k in params:
+        if k not in known:
+            raise v.fail(f"{path}.params.{k}", f"unknown parameter of rules '{rules.name}'",
+                         did_you_mean(k, known) or f"declared: {', '.join(known) or 'none'}")
+    try:
+        rules.param_values(params)
+    except PetrigraspError as exc:
+        raise v.fail(f"{path}.params", exc.message) from None
+    if part is not None and len(part) != len(net.joints):
+        raise v.fail(f"{path}.participating", f"expected {len(net.joints)} joints (the net's "
+                     f"{', '.join(net.joints)}), got {len(part)}")
+    if part is None and joints is not None:
+        missing = [j for j in net.joints if j not in joints]
+        if missing:
+            raise v.fail(path, f"the net's joints {', '.join(missing)} are not joints of the gripper "
+                         f"({', '.join(joints)}); name them with 'participating'")
+    return ref
+
+
+def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, tuple[str, ...]]:
+    d = v.keys(data, "gripper", {"parameters", "contact_sensing", "sample_time_s"}, {"parameters"})
+    from simulator import BUNDLED, ParameterError, load_params
+
+    raw = v.text(d["parameters"], "gripper.parameters")
+    gripper = raw if raw in BUNDLED else str(v.file(raw, "gripper.parameters", (".yaml", ".yml", ".json")))
+    try:
+        params = load_params(gripper)
+    except ParameterError as exc:
+        raise v.fail("gripper.parameters", f"invalid gripper parameter file: {exc}") from None
+    sensing = d.get("contact_sensing", "model")
+    if sensing not in ("model", "ideal"):
+        raise v.fail("gripper.contact_sensing", f"expected 'model' or 'ideal', got {_describe(sensing)}",
+                     did_you_mean(str(sensing), ["model", "ideal"]))
+    t_a = v.number(d["sample_time_s"], "gripper.sample_time_s", positive=True) if "sample_time_s" in d \
+        else None
+    return gripper, sensing, t_a, tuple(params.joints)
+
+
+def _timing(v: _V, data: Any) -> tuple[tuple[str, float], ...]:
+    if data is None:
+        return ()
+    d = v.keys(data, "plan.timing", _PLAN_TIMING_KEYS)
+    out = []
+    for k, val in d.items():
+        num = v.number(val, f"plan.timing.{k}", nonneg=not k.endswith("_Nm"))
+        if k.endswith("_deg") or k.endswith("_deg_per_s"):
+            out.append((k.replace("_deg", "_rad"), math.radians(num)))
+        else:
+            out.append((k, num))
+    return tuple(sorted(out))
+
+
+def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: Path,
+                   files: tuple[Path, ...] = ()) -> Scenario:
+    v = _V(origins, main)
+    top = {"name", "description", "paper_scenario", "gripper", "plan", "object", "coordination", "baseline",
+           "metrics"}
+    d = v.keys(data, "", top, {"gripper", "plan", "object", "baseline", "metrics"})
+    name = v.text(d["name"], "name") if "name" in d else main.stem
+    description = str(d.get("description") or "")
+    paper = None
+    if "paper_scenario" in d:
+        p = d["paper_scenario"]
+        if isinstance(p, bool) or not isinstance(p, int) or not 1 <= p <= 6:
+            raise v.fail("paper_scenario", f"expected an integer 1..6 (Table II), got {_describe(p)}")
+        paper = p
+    gripper, sensing, t_a, joints = _gripper(v, d["gripper"])
+    plan = v.keys(d["plan"], "plan", {"object", "duration_s", "timing"}, {"object"})
+    planned = _object(v, plan["object"], "plan.object")
+    duration = v.number(plan["duration_s"], "plan.duration_s", positive=True) \
+        if plan.get("duration_s") is not None else None
+    timing = _timing(v, plan.get("timing"))
+    obj = _object(v, d["object"], "object")
+    coord_raw = d.get("coordination")
+    if coord_raw is None:
+        raise v.fail("", "missing key 'coordination' (a net, or 'none' for the baseline only)")
+    coordination = None if coord_raw == "none" else _net_ref(v, coord_raw, "coordination", joints)
+    baseline = _net_ref(v, d["baseline"], "baseline", joints)
+    metrics = v.keys(d["metrics"], "metrics", {"K_R_rad_per_Nm"}, {"K_R_rad_per_Nm"})
+    k_r = v.number(metrics["K_R_rad_per_Nm"], "metrics.K_R_rad_per_Nm", positive=True)
+    return Scenario(name, main, description, paper, gripper, sensing, t_a, planned, obj, duration, timing,
+                    coordination, baseline, k_r, files)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read, merge (``include``) and validate a scenario file; ``ScenarioError`` names file and key path."""
+    p = Path(path)
+    if not p.exists():
+        raise ScenarioError(f"{p}: no such scenario file")
+    origins: dict[str, _Origin] = {}
+    files: list[Path] = []
+    merged = _resolve_includes(p, (), origins, files)
+    return parse_scenario(merged, origins, p.resolve(), tuple(files))
