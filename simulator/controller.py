@@ -3,6 +3,11 @@
 Per joint (every sample k):
   mode = torque     iff contact is detected AND the torque reference is non-zero
                     (M_ref > 0 presses, M_ref < 0 pulls away); otherwise position control on phi_ref.
+                    With M_ref < 0 (pull away) the position demand is limited to opening
+                    (``pull_away_opens_only``, default on): a pull-away reference forbids pressing, so
+                    a released joint whose position reference still lies beyond it (Table I phase 5
+                    starts at phi_r[k_RC], ~3 deg past the resting angle with our tracking lag and
+                    detection latency; phase 4 holds phi_r[k_RC]) waits instead of re-closing.
   demand e_j        position: (phi_ref - phi) / position_error_scale
                     torque:   (M_ref - M_est) / torque_error_scale     (dimensionless, signed)
   a joint wants fluid in (e > 0) or out (e < 0) when |e_j| exceeds its dead band.
@@ -68,6 +73,8 @@ class Controller:
         p = self.p
         torque_mode = contact & (M_ref != 0.0)
         e_pos = (phi_ref - phi) / p.position_error_scale_rad
+        if p.pull_away_opens_only:
+            e_pos = np.where(M_ref < 0.0, np.minimum(e_pos, 0.0), e_pos)
         e_trq = (M_ref - M_est) / p.torque_error_scale_Nm
         demand = np.where(torque_mode, e_trq, e_pos)
         band = np.where(torque_mode, p.torque_deadband_Nm / p.torque_error_scale_Nm,

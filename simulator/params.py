@@ -123,6 +123,7 @@ class ControllerParams:
     pump_integral_limit: float
     pwm_full_scale_demand: float
     fuzzy_adaptation: bool
+    pull_away_opens_only: bool = True
 
 
 @dataclass(frozen=True)
@@ -512,6 +513,7 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
         pump_integral_limit=r.num("pump_integral_limit", nonneg=True, le=1.0),
         pwm_full_scale_demand=r.num("pwm_full_scale_demand", positive=True),
         fuzzy_adaptation=r.boolean("fuzzy_adaptation", False),
+        pull_away_opens_only=r.boolean("pull_away_opens_only", True),
     )
     r.finish()
     r = root.sub("detection")

@@ -81,6 +81,7 @@ controller:                               # eq. 17 and the hybrid position/torqu
   pump_integral_limit: 0.5                # ESTIMATE: anti-windup bound of the integral part
   pwm_full_scale_demand: 1.0              # ESTIMATE: demand at which a PWM valve is fully open
   fuzzy_adaptation: false                 # optional fuzzy gain adaptation (paper); off by default
+  pull_away_opens_only: true             # with M_ref < 0 (pull away) the position loop may open the joint, never close it
 
 detection:                                # model-based contact detection (ref. [23] of the paper)
   on_threshold_Nm: 0.008                  # ESTIMATE: residual that counts as contact

@@ -79,8 +79,9 @@ def test_acceptance_coordination_lowers_q_e_everywhere(six: dict[int, tuple]) ->
         assert lc.metrics.Q_e < no.metrics.Q_e, n
 
 
-@pytest.mark.xfail(strict=True, reason="Table I restarts the torque plan at k_SP3 and phase 5 re-closes to "
-                   "phi_r[k_RC]: ours costs more valve time with LC in scenarios 1, 4, 5 (docs/scenarios.md)")
+@pytest.mark.xfail(strict=True, reason="Table I restarts the torque plan at M_r[k_PC] at k_SP3: a finger "
+                   "that arrives pressing is unloaded, then the whole ramp runs with the valves open; ours "
+                   "costs more valve time with LC in scenarios 1, 4, 5 (docs/scenarios.md)")
 def test_acceptance_coordination_lowers_effort_everywhere(six: dict[int, tuple]) -> None:
     for n, (lc, no) in six.items():
         if n != 2:
@@ -88,7 +89,8 @@ def test_acceptance_coordination_lowers_effort_everywhere(six: dict[int, tuple])
 
 
 @pytest.mark.xfail(strict=True, reason="ours reaches [1 2 3 4 5] in scenarios 5 and 6: the fingers lose "
-                   "contact 20 ms apart at the release (docs/scenarios.md)")
+                   "contact 20 ms apart at the release, the one at the larger angle empties faster "
+                   "(docs/scenarios.md)")
 def test_acceptance_exact_phases_5_and_6(six: dict[int, tuple]) -> None:
     for n in (5, 6):
         assert six[n][0].metrics.phases == (1, 2, 3, 5)
