@@ -1,0 +1,283 @@
+"""Global properties of a reachability graph, in the Model Checking Contest's vocabulary, with witnesses.
+
+From a :class:`~petrigrasp.analysis.statespace.StateSpace` (BFS order: state ids grow with the distance
+from the initial marking, and ``path_to`` follows a BFS tree), so "the state with the smallest id" in a
+set is one at the least distance and its ``path_to`` is a shortest witness.
+
+- ``deadlock``: some reachable marking enables nothing; ``dead_markings`` counts them.
+- ``quasi_live``: every transition labels some edge; ``dead_transitions`` are those that label none.
+- ``live`` (L4): every transition can fire again from every reachable marking. A transition ``t`` is live
+  iff every *bottom* strongly connected component (one without edges leaving it) contains an edge
+  labelled ``t``: from any state some bottom SCC is reachable, and inside a bottom SCC every edge stays
+  in it and every state reaches every other. For a non-live ``t`` the witness is the state of least
+  distance in a bottom SCC without a ``t`` edge (no state reachable from it fires ``t``).
+- ``reversible``: the initial marking is reachable from every state; ``home_state``: some marking is
+  reachable from every state, which holds iff there is exactly one bottom SCC (any of its states is one).
+- ``one_safe``, ``stable_marking`` (some place holds the same count in every reachable marking),
+  per-place bounds.
+
+Cost: the graph-wide questions are answered as cheaply as the graph allows. A deadlock settles
+liveness at once (a dead marking is a bottom SCC without edges), and then reversibility and home states
+need at most one backward search from the dead marking. Without deadlocks one backward search from the
+initial marking (vectorised over the transposed CSR graph) decides reversibility; a reversible graph
+is one SCC, so live = quasi-live. Only the remaining case (deadlock-free, not reversible) computes SCCs
+with ``scipy.sparse.csgraph``. ``properties=`` limits the work to the questions asked.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from petrigrasp.analysis.statespace import StateSpace
+from petrigrasp.errors import ModelError
+
+ALL_PROPERTIES = frozenset({"deadlock", "quasi_live", "live", "one_safe", "stable_marking", "reversible",
+                            "home_state", "bounds"})
+
+
+@dataclass(frozen=True)
+class Witness:
+    """A reachable marking (place name -> count, zero counts omitted) and a shortest firing sequence."""
+
+    state: int
+    marking: dict[str, int]
+    sequence: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Properties:
+    """Answers; a field is None when its property was not asked for."""
+
+    net: str
+    states: int
+    edges: int
+    max_tokens_place: int
+    max_tokens_marking: int
+    deadlock: bool | None = None
+    dead_markings: int | None = None
+    deadlock_witness: Witness | None = None
+    quasi_live: bool | None = None
+    dead_transitions: tuple[str, ...] | None = None
+    live: bool | None = None
+    non_live: dict[str, Witness] | None = None
+    one_safe: bool | None = None
+    unsafe_witness: Witness | None = None
+    stable_marking: bool | None = None
+    stable_places: tuple[str, ...] | None = None
+    reversible: bool | None = None
+    irreversible_witness: Witness | None = None
+    home_state: bool | None = None
+    home_witness: Witness | None = None
+    bottom_sccs: int | None = None
+    place_bounds: dict[str, int] | None = field(default=None)
+
+
+def witness(space: StateSpace, state: int) -> Witness:
+    net = space.net
+    state = int(state)
+    return Witness(state, net.marking_dict(space.marking(state)), tuple(space.path_names(state)))
+
+
+def analyse(net_or_space, space: StateSpace | None = None, *,
+            properties: Iterable[str] = ALL_PROPERTIES) -> Properties:
+    """Compute the selected ``properties`` (names from ``ALL_PROPERTIES``) of an explored state space.
+
+    Accepts ``analyse(space)`` or ``analyse(net, space)``.
+    """
+    if space is None:
+        space = net_or_space
+    wanted = set(properties)
+    unknown = wanted - ALL_PROPERTIES
+    if unknown:
+        raise ModelError(f"unknown properties {sorted(unknown)}; known: {sorted(ALL_PROPERTIES)}")
+    net = space.net
+    names = [t.name for t in net.transitions]
+    out: dict[str, object] = {}
+    n = space.n_states
+
+    dead_states = np.flatnonzero(space.out_degree == 0)
+    fired = space.firing_counts > 0
+    if "deadlock" in wanted:
+        out["deadlock"] = bool(dead_states.size)
+        out["dead_markings"] = int(dead_states.size)
+        out["deadlock_witness"] = witness(space, dead_states[0]) if dead_states.size else None
+    if "quasi_live" in wanted:
+        out["quasi_live"] = bool(fired.all())
+        out["dead_transitions"] = tuple(nm for nm, f in zip(names, fired, strict=True) if not f)
+    if "one_safe" in wanted:
+        out["one_safe"] = space.max_tokens_place <= 1
+        if not out["one_safe"]:
+            firsts = [space.first_state_where(p, 1) for p in range(len(net.places))]
+            out["unsafe_witness"] = witness(space, min(f for f in firsts if f is not None))
+    if "stable_marking" in wanted:
+        stable = space.place_min == space.place_bounds
+        out["stable_marking"] = bool(stable.any())
+        out["stable_places"] = tuple(p.name for p, s in zip(net.places, stable, strict=True) if s)
+    if "bounds" in wanted:
+        out["place_bounds"] = {p.name: int(b) for p, b in zip(net.places, space.place_bounds, strict=True)}
+
+    if wanted & {"live", "reversible", "home_state"}:
+        out.update(_graph_properties(space, dead_states, fired, wanted))
+
+    return Properties(net=net.name, states=n, edges=space.n_edges, max_tokens_place=space.max_tokens_place,
+                      max_tokens_marking=space.max_tokens_marking, **out)  # type: ignore[arg-type]
+
+
+def _graph_properties(space: StateSpace, dead_states: np.ndarray, fired: np.ndarray,
+                      wanted: set[str]) -> dict[str, object]:
+    names = [t.name for t in space.net.transitions]
+    n = space.n_states
+    out: dict[str, object] = {}
+    if dead_states.size:
+        first_dead = int(dead_states[0])
+        if "live" in wanted:
+            out["live"] = not names
+            w = witness(space, first_dead)
+            out["non_live"] = {nm: w for nm in names}
+        if wanted & {"reversible", "home_state"}:
+            # a dead marking is a bottom SCC; a home state exists iff it is the only one
+            single = dead_states.size == 1 and bool(reaches_all(space, first_dead))
+            out["reversible"] = n == 1
+            if n > 1:
+                out["irreversible_witness"] = witness(space, first_dead)
+            out["home_state"] = single
+            out["home_witness"] = witness(space, first_dead) if single else None
+            out["bottom_sccs"] = 1 if single else None  # else at least dead_states.size
+        return out
+
+    if reaches_all(space, 0):  # strongly connected: one SCC, which is bottom
+        out.update(reversible=True, home_state=True, home_witness=witness(space, 0), bottom_sccs=1)
+        if "live" in wanted:
+            out["live"] = bool(fired.all())
+            out["non_live"] = {nm: witness(space, 0) for nm, f in zip(names, fired, strict=True) if not f}
+        return out
+
+    labels, bottom, first_state = bottom_sccs(space)
+    bottom_ids = np.flatnonzero(bottom)
+    out["reversible"] = False
+    out["irreversible_witness"] = witness(space, int(first_state[bottom_ids].min()))
+    out["bottom_sccs"] = int(bottom_ids.size)
+    out["home_state"] = bottom_ids.size == 1
+    out["home_witness"] = witness(space, int(first_state[bottom_ids[0]])) if bottom_ids.size == 1 else None
+    if "live" in wanted:
+        # which (bottom SCC, transition) pairs occur: an edge from a bottom SCC stays inside it
+        src_label = labels[space.src]
+        in_bottom = bottom[src_label]
+        n_t = len(names)
+        pairs = np.zeros((len(bottom), n_t), dtype=bool)
+        pairs[src_label[in_bottom], space.transition[in_bottom]] = True
+        missing = ~pairs[bottom_ids]  # bottom SCCs x transitions
+        non_live: dict[str, object] = {}
+        for t in np.flatnonzero(missing.any(axis=0)):
+            lacking = bottom_ids[missing[:, t]]
+            non_live[names[t]] = witness(space, int(first_state[lacking].min()))
+        out["live"] = not non_live
+        out["non_live"] = non_live
+    return out
+
+
+def reverse_csr(space: StateSpace):  # -> scipy.sparse.csr_matrix
+    """The transposed graph (row v lists the predecessors of v), cached on the state space."""
+    cached = space.__dict__.get("_reverse_csr")
+    if cached is None:
+        if space.n_edges <= 1_000_000:  # small graphs: spare the scipy import
+            order = np.argsort(space.dst, kind="stable")
+            indptr = np.zeros(space.n_states + 1, dtype=np.int64)
+            np.cumsum(np.bincount(space.dst, minlength=space.n_states), out=indptr[1:])
+            cached = _Adjacency(indptr, space.src[order])
+        else:
+            t = space.csr.T.tocsr()
+            if space.n_edges < 2**31:  # the compiled BFS takes int32 arrays
+                cached = _Adjacency(t.indptr.astype(np.int32, copy=False),
+                                    t.indices.astype(np.int32, copy=False))
+            else:  # pragma: no cover - beyond any budget here
+                cached = _Adjacency(t.indptr, t.indices)
+        space.__dict__["_reverse_csr"] = cached
+    return cached
+
+
+@dataclass(frozen=True)
+class _Adjacency:
+    indptr: np.ndarray
+    indices: np.ndarray
+
+
+def reaches_all(space: StateSpace, target: int) -> bool:
+    """Whether every state can reach ``target``: one backward BFS over the transposed graph."""
+    rev = reverse_csr(space)
+    if space.n_edges > 1_000_000:
+        count = _scipy_bfs_count(rev, target, space.n_states)
+        if count is not None:
+            return count == space.n_states
+    return bool(backward_reachable(space, [target]).all())
+
+
+def _scipy_bfs_count(rev: _Adjacency, start: int, n: int) -> int | None:
+    """Number of states a BFS from ``start`` reaches, by scipy's compiled traversal.
+
+    The public ``breadth_first_order`` first copies the graph with float64 weights (hundreds of MB for
+    tens of millions of edges), so the compiled kernel behind it is called directly; any change of
+    that private signature falls back to the numpy BFS (None).
+    """
+    try:
+        from scipy.sparse.csgraph import _traversal
+
+        node_list = np.empty(n, dtype=np.int32)
+        predecessors = np.full(n, -9999, dtype=np.int32)
+        return int(_traversal._breadth_first_directed(start, rev.indices, rev.indptr, node_list,
+                                                      predecessors))
+    except Exception:  # pragma: no cover - depends on scipy internals
+        return None
+
+
+def backward_reachable(space: StateSpace, targets: Iterable[int]) -> np.ndarray:
+    """Boolean mask of the states from which some state of ``targets`` is reachable.
+
+    Level by level over the transposed graph, each level a few whole-array passes: the predecessor
+    lists of the frontier are gathered at once, and duplicates are dropped by a scatter/gather stamp
+    (the last writer of a state's stamp represents it), which is cheaper than sorting. (Sweeps over
+    the forward graph in BFS order avoid the transposition but need many rounds on cyclic nets such
+    as Kanban, whose paths home go deeper first.)
+    """
+    rev = reverse_csr(space)
+    indptr, indices = rev.indptr, rev.indices
+    seen = np.zeros(space.n_states, dtype=bool)
+    stamp = np.empty(space.n_states, dtype=np.int32)
+    frontier = np.array(sorted({int(t) for t in targets}), dtype=np.int64)
+    seen[frontier] = True
+    while frontier.size:
+        starts = indptr[frontier]
+        lens = indptr[frontier + 1] - starts
+        total = int(lens.sum())
+        if total == 0:
+            break
+        offsets = np.repeat(starts - (np.cumsum(lens) - lens), lens)
+        offsets += np.arange(total)
+        preds = indices[offsets]
+        preds = preds[~seen[preds]]
+        if not preds.size:
+            break
+        seen[preds] = True
+        pos = np.arange(preds.size, dtype=np.int32)
+        stamp[preds] = pos
+        frontier = preds[stamp[preds] == pos]
+    return seen
+
+
+def bottom_sccs(space: StateSpace) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(labels, bottom, first_state)``: the SCC of each state, which SCCs are bottom, and the smallest
+    state id (least BFS distance) of each SCC."""
+    from scipy.sparse.csgraph import connected_components
+
+    n_comp, labels = connected_components(space.csr, directed=True, connection="strong")
+    src_label = labels[space.src]
+    leaving = src_label != labels[space.dst]
+    bottom = np.ones(n_comp, dtype=bool)
+    bottom[src_label[leaving]] = False
+    first_state = np.empty(n_comp, dtype=np.int64)
+    ids = np.arange(space.n_states, dtype=np.int64)
+    first_state[labels[::-1]] = ids[::-1]  # the last write wins: the smallest id
+    return labels, bottom, first_state

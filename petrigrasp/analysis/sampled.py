@@ -1,0 +1,800 @@
+"""State space of a net with signals under the sampled semantics the coordinator executes.
+
+**Semantics** (DESIGN section 3). The coordinator runs once per sample: it reads the signals, then fires
+enabled transitions until none is enabled, in a deterministic order (``model.semantics.step``). For
+analysis the signals are an uncontrolled environment:
+
+- A state is ``(m, v)``: a marking ``m`` that is stable (nothing enabled) under the signal values of the
+  sample that produced it, and the values ``v`` of the *remembered* signals (below).
+- Initial state: every signal at its ``initial`` value ``s0``; ``m0 = step(initial marking, s0).marking``.
+- From ``(m, v)`` the environment picks any valuation ``s'`` (each signal one of its ``values()``)
+  allowed by the net's ``SignalRule``s: a bool signal with a rule may go False -> True only if its
+  ``rise`` predicate holds in ``m``, and True -> False only if its ``fall`` predicate holds in ``m``
+  (predicates see the place counts and the current signal values; a missing predicate is free). Rules
+  constrain bool signals; an int signal takes any value of its domain in every sample. The successor
+  is ``(step(m, s').marking, v')``; the edge records ``s'`` and the fired transitions.
+- A sample that never stabilises (``LivelockError``) is a finding, reported with the path to the state
+  and the valuation, not a crash.
+
+**Remembered signals.** A signal's current value matters for the next sample only through the rules:
+a signal with a rule, or one a rule predicate reads, is part of the state. Any other signal is chosen
+afresh every sample (its old value constrains nothing), so it is not stored, and a signal no guard and
+no rule reads is held at its initial value (it changes nothing). This only drops state components that
+cannot influence any marking; the reachable markings are exactly those of the full product.
+
+**Grouping valuations.** From one state, valuations that give every transition the same guard value
+give the same step; the step is computed once per distinct guard vector (and per remembered part).
+
+**Symmetry** (for templates over joints, ``net.joints``). The grasp net for 15 joints has 2^15 contact
+valuations per state and up to 9^15 joint configurations; permuting joints maps behaviours to
+behaviours, so states are explored up to joint permutation. This is sound only when it is true, and it
+is used only when checked:
+
+1. every place, transition and signal name names at most one joint (``x[j]``), and renaming joints by a
+   transposition and by a cycle (which generate all permutations) maps the net onto itself: places and
+   initial marking, capacities, arcs, guards and environment rules (``all``/``any``/``count`` compare
+   as sets), signal kinds and initial values;
+2. in every sample that occurs, the transitions whose guards hold have equal priorities and any two of
+   them are independent (neither changes a place the other reads or resets; additive changes commute)
+   or have the same effect on every place. Then every firing order inside the sample ends in the same
+   marking (the one-step diamond property), so the deterministic order of ``step`` does not break the
+   symmetry. This is checked on the fly, per distinct set of guard-enabled transitions; with
+   ``symmetry="auto"`` a failed check falls back to the exploration without symmetry.
+
+A state is then canonicalised by sorting the joints by their local vector (their places' counts and
+their remembered signals); from a canonical state only one valuation per orbit of its stabiliser is
+tried (per group of joints with equal local vectors: how many of them see each value), which is exact.
+Witnesses are replayed concretely (with the permutations tracked), so they are firing-by-firing
+replayable with ``model.semantics.step``. Under symmetry, states, edges and terminal states count
+orbits, "terminal" means "no state with a different marking up to joint permutation is reachable", and
+liveness of joint-local transitions is reported as not decided (None) unless some orbit is already dead.
+
+**Properties.** ``terminal`` states: no state with a different marking is reachable (a generalised
+deadlock: the controller is stuck whatever the environment does), reported per marking with a shortest
+witness (the sequence of samples). ``quasi_live``/``dead_transitions``/``live`` with "t fires on an
+edge" as the event, ``one_safe``, per-place bounds.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+import time
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+
+from petrigrasp.errors import BudgetExceeded, LivelockError, ModelError
+from petrigrasp.model.expr import Aggregate, Expr, PlaceRef, Scope, SignalRef, Value
+from petrigrasp.model.net import Marking, Net, Transition
+from petrigrasp.model.semantics import DEFAULT_MAX_FIRINGS_PER_SAMPLE
+
+DEFAULT_MAX_STATES = 200_000
+
+
+# ---------------------------------------------------------------------------------------------------
+# Results
+# ---------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Sample:
+    """One controller sample of a witness: the valuation the environment chose and what fired."""
+
+    signals: dict[str, Value]
+    fired: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class SampledWitness:
+    marking: dict[str, int]
+    samples: tuple[Sample, ...]
+
+
+@dataclass(frozen=True)
+class LivelockFinding:
+    """A reachable state and a valuation under which the sample never stabilises."""
+
+    marking: dict[str, int]
+    samples: tuple[Sample, ...]  # the path to the state
+    signals: dict[str, Value]  # the valuation that livelocks
+    message: str
+
+
+@dataclass(frozen=True, eq=False)
+class SampledSpace:
+    """The explored graph: states (marking, remembered values), edges with the fired transitions."""
+
+    net: Net
+    markings: tuple[tuple[int, ...], ...]
+    memory: tuple[tuple[Value, ...], ...]  # remembered signal values per state
+    remembered: tuple[str, ...]
+    edges: tuple[tuple[int, int, tuple[int, ...]], ...]  # (src, dst, fired transition indices)
+    edge_signals: tuple[tuple[Value, ...], ...]  # per edge: the sampled values of ``signal_names``
+    signal_names: tuple[str, ...]  # the signals the environment chooses (guards or rules read them)
+    parent: tuple[int, ...]
+    parent_choice: tuple[dict[str, Value] | None, ...]  # the valuation on the BFS tree edge
+    depth: tuple[int, ...]
+    livelocks: tuple[tuple[int, dict[str, Value], str], ...]
+    symmetric: bool
+    elapsed_s: float
+
+    @property
+    def n_states(self) -> int:
+        return len(self.markings)
+
+    @property
+    def n_edges(self) -> int:
+        return len(self.edges)
+
+    def successors(self, state: int) -> list[tuple[int, dict[str, Value], tuple[str, ...]]]:
+        """``(successor, sampled signal values, fired transition names)`` for each edge of ``state``."""
+        adj = self.__dict__.get("_adjacency")
+        if adj is None:
+            adj = [[] for _ in range(self.n_states)]
+            for e, (a, _b, _f) in enumerate(self.edges):
+                adj[a].append(e)
+            self.__dict__["_adjacency"] = adj
+        names = self.net.transitions
+        return [(self.edges[e][1], dict(zip(self.signal_names, self.edge_signals[e], strict=True)),
+                 tuple(names[i].name for i in self.edges[e][2])) for e in adj[state]]
+
+
+@dataclass(frozen=True)
+class SampledProperties:
+    net: str
+    states: int
+    edges: int
+    symmetric: bool
+    terminal: bool  # some terminal state is reachable
+    terminal_markings: tuple[SampledWitness, ...]
+    quasi_live: bool
+    dead_transitions: tuple[str, ...]
+    live: bool | None
+    non_live: tuple[str, ...]
+    one_safe: bool
+    unsafe_witness: SampledWitness | None
+    place_bounds: dict[str, int]
+    max_tokens_place: int
+    max_tokens_marking: int
+    livelocks: tuple[LivelockFinding, ...]
+
+
+# ---------------------------------------------------------------------------------------------------
+# Compiled net
+# ---------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _T:
+    index: int
+    inputs: tuple[tuple[int, int], ...]
+    reads: tuple[tuple[int, int], ...]
+    inhibitors: tuple[tuple[int, int], ...]
+    resets: tuple[int, ...]
+    outputs: tuple[tuple[int, int], ...]
+    caps: tuple[tuple[int, int], ...]  # (place, capacity) of capacity-limited places
+    guard: Expr | None
+    guard_signals: tuple[str, ...]
+
+
+def _compile(net: Net) -> list[_T]:
+    caps = tuple((i, p.capacity) for i, p in enumerate(net.places) if p.capacity is not None)
+    order = sorted(range(len(net.transitions)), key=lambda i: (-net.transitions[i].priority, i))
+    out = []
+    for i in order:
+        t = net.transitions[i]
+        out.append(_T(i, t.inputs, t.reads, t.inhibitors, t.resets, t.outputs, caps, t.guard,
+                      tuple(sorted(t.guard.signals())) if t.guard is not None else ()))
+    return out
+
+
+def _fire_if_enabled(t: _T, m: list[int]) -> bool:
+    for p, w in t.inputs:
+        if m[p] < w:
+            return False
+    for p, w in t.reads:
+        if m[p] < w:
+            return False
+    for p, w in t.inhibitors:
+        if m[p] >= w:
+            return False
+    if t.caps:
+        after = m.copy()
+        for p, w in t.inputs:
+            after[p] -= w
+        for p in t.resets:
+            after[p] = 0
+        for p, w in t.outputs:
+            after[p] += w
+        if any(after[p] > c for p, c in t.caps):
+            return False
+        m[:] = after
+        return True
+    for p, w in t.inputs:
+        m[p] -= w
+    for p in t.resets:
+        m[p] = 0
+    for p, w in t.outputs:
+        m[p] += w
+    return True
+
+
+def _step(net: Net, ready: list[_T], marking: tuple[int, ...],
+          max_firings: int = DEFAULT_MAX_FIRINGS_PER_SAMPLE) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """``model.semantics.step`` for the transitions whose guards hold (``ready``, in firing order).
+
+    Same order (priority, then declaration), same livelock rules; tested equal to the model's step.
+    """
+    m = list(marking)
+    seen = {marking: 0}
+    fired: list[int] = []
+    while True:
+        for t in ready:
+            if _fire_if_enabled(t, m):
+                fired.append(t.index)
+                break
+        else:
+            return tuple(m), tuple(fired)
+        key = tuple(m)
+        if key in seen:
+            cycle = [net.transitions[i].name for i in fired[seen[key]:]]
+            raise LivelockError(
+                f"net '{net.name}' does not stabilise within one sample: the cycle "
+                f"{' -> '.join(cycle)} repeats from {net.format_marking(Marking(key))}")
+        if len(fired) >= max_firings:
+            names = ", ".join(sorted({net.transitions[i].name for i in fired[-50:]}))
+            raise LivelockError(f"net '{net.name}' fired {len(fired)} times within one sample without "
+                                f"stabilising (still firing: {names})")
+        seen[key] = len(fired)
+
+
+# ---------------------------------------------------------------------------------------------------
+# Symmetry over joints
+# ---------------------------------------------------------------------------------------------------
+_BRACKET = re.compile(r"\[([^\[\]]+)\]")
+
+
+def _joint_of(name: str, joints: tuple[str, ...]) -> str | bool | None:
+    """The joint a name belongs to, None if global, False if it names several joints."""
+    found = {part.strip() for group in _BRACKET.findall(name) for part in group.split(",")
+             if part.strip() in joints}
+    if len(found) > 1:
+        return False
+    return next(iter(found)) if found else None
+
+
+def _rename(name: str, perm: Mapping[str, str]) -> str:
+    def sub(mt: re.Match) -> str:
+        parts = [perm.get(p.strip(), p.strip()) for p in mt.group(1).split(",")]
+        return "[" + ",".join(parts) + "]"
+    return _BRACKET.sub(sub, name)
+
+
+def _rename_expr(e: Expr | None, perm: Mapping[str, str]) -> Expr | None:
+    if e is None:
+        return None
+    if isinstance(e, SignalRef | PlaceRef):
+        return replace(e, name=_rename(e.name, perm))
+    if isinstance(e, Aggregate):
+        ops = tuple(sorted((_rename_expr(o, perm) for o in e.operands), key=repr))
+        return replace(e, operands=ops)  # all/any/count are symmetric in their operands
+    changes = {}
+    for f in fields(e):  # type: ignore[arg-type]
+        v = getattr(e, f.name)
+        if isinstance(v, Expr):
+            changes[f.name] = _rename_expr(v, perm)
+        elif isinstance(v, tuple) and v and all(isinstance(x, Expr) for x in v):
+            changes[f.name] = tuple(_rename_expr(x, perm) for x in v)
+    return replace(e, **changes) if changes else e
+
+
+def _normal(e: Expr | None) -> Expr | None:
+    return _rename_expr(e, {})
+
+
+def _net_signature(net: Net, perm: Mapping[str, str]) -> tuple:
+    pn = [p.name for p in net.places]
+    places = frozenset((_rename(p.name, perm), p.initial, p.capacity) for p in net.places)
+
+    def arcs(a: tuple[tuple[int, int], ...]) -> frozenset:
+        return frozenset((_rename(pn[p], perm), w) for p, w in a)
+
+    trans = frozenset(
+        (_rename(t.name, perm), arcs(t.inputs), arcs(t.outputs), arcs(t.reads), arcs(t.inhibitors),
+         frozenset(_rename(pn[p], perm) for p in t.resets), _rename_expr(t.guard, perm), t.priority)
+        for t in net.transitions)
+    sigs = frozenset((_rename(s.name, perm), s.kind, s.domain, s.initial) for s in net.signals)
+    env = frozenset((_rename(r.signal, perm), _rename_expr(r.rise, perm), _rename_expr(r.fall, perm))
+                    for r in net.environment)
+    return places, trans, sigs, env
+
+
+def symmetry_check(net: Net) -> str | None:
+    """None when joint permutations are symmetries of the sampled semantics (see the module
+    docstring), else the reason they are not."""
+    joints = net.joints
+    if len(joints) < 2:
+        return "fewer than two joints"
+    names = [p.name for p in net.places] + [t.name for t in net.transitions] + [s.name for s in net.signals]
+    if any(_joint_of(n, joints) is False for n in names):
+        return "a name refers to several joints"
+    base = _net_signature(net, {})
+    swap = {joints[0]: joints[1], joints[1]: joints[0]}
+    cycle = {joints[i]: joints[(i + 1) % len(joints)] for i in range(len(joints))}
+    for perm in (swap, cycle):
+        if _net_signature(net, perm) != base:
+            return "the net is not invariant under renaming its joints"
+    return None
+
+
+class _Diamond:
+    """Checks, per set of transitions whose guards hold in a sample, that every firing order ends in the
+    same marking: equal priorities, and any two are independent (neither changes a place the other
+    reads or resets; additive changes of a shared place commute) or have the same effect. Transitions
+    whose guards exclude each other never meet in one sample, so the check is made on the sets that
+    actually occur, cached."""
+
+    def __init__(self, net: Net) -> None:
+        n_p = len(net.places)
+        self.net = net
+        self.writes, self.reads, self.effect = [], [], []
+        self.resets = [frozenset(t.resets) for t in net.transitions]
+        for t in net.transitions:
+            eff = [0] * n_p
+            for p, w in t.inputs:
+                eff[p] -= w
+            for p, w in t.outputs:
+                eff[p] += w
+            w_set = frozenset({p for p in range(n_p) if eff[p]} | set(t.resets))
+            r_set = {p for p, _ in t.inputs} | {p for p, _ in t.reads} | {p for p, _ in t.inhibitors}
+            r_set |= {p for p, _ in t.outputs if net.places[p].capacity is not None}
+            self.writes.append(w_set)
+            self.reads.append(frozenset(r_set))
+            self.effect.append((tuple(eff), tuple(sorted(t.resets))))
+        self.cache: dict[tuple[int, ...], str | None] = {}
+
+    def check(self, ready: tuple[int, ...]) -> str | None:
+        if ready in self.cache:
+            return self.cache[ready]
+        reason = None
+        ts = self.net.transitions
+        if len({ts[i].priority for i in ready}) > 1:
+            reason = "transitions of different priorities are enabled in one sample"
+        for a, b in itertools.combinations(ready, 2):
+            if reason is not None:
+                break
+            # additive changes commute; a change to a place the other reads (its enabling) or resets
+            # does not
+            independent = not (self.writes[a] & (self.reads[b] | self.resets[b])) and \
+                not (self.writes[b] & (self.reads[a] | self.resets[a]))
+            if not independent and self.effect[a] != self.effect[b]:
+                reason = (f"transitions '{ts[a].name}' and '{ts[b].name}' can both be enabled in one sample "
+                          "and interfere, so the firing order inside a sample may matter")
+        self.cache[ready] = reason
+        return reason
+
+
+class _NotSymmetric(Exception):
+    pass
+
+
+# ---------------------------------------------------------------------------------------------------
+# Exploration
+# ---------------------------------------------------------------------------------------------------
+class _Model:
+    """What the exploration needs of a net, precomputed once."""
+
+    def __init__(self, net: Net, symmetric: bool) -> None:
+        self.net = net
+        self.ordered = _compile(net)
+        self.pnames = [p.name for p in net.places]
+        rules = {r.signal: r for r in net.environment}
+        unknown = set(rules) - {s.name for s in net.signals}
+        if unknown:
+            raise ModelError(f"environment rules for undeclared signals {sorted(unknown)}")
+        guard_read: set[str] = set()
+        for t in net.transitions:
+            if t.guard is not None:
+                guard_read |= t.guard.signals()
+        pred_read: set[str] = set()
+        for r in net.environment:
+            for e in (r.rise, r.fall):
+                if e is not None:
+                    pred_read |= e.signals()
+        self.rules = rules
+        self.remembered = tuple(s.name for s in net.signals if s.name in rules or s.name in pred_read)
+        self.chosen = tuple(s.name for s in net.signals if s.name in guard_read or s.name in self.remembered)
+        self.fixed = {s.name: s.initial for s in net.signals if s.name not in self.chosen}
+        self.signal = {s.name: s for s in net.signals}
+        self.symmetric = symmetric
+        if symmetric:
+            joints = net.joints
+            self.joints = joints
+            jp = {j: [] for j in joints}
+            self.global_places = []
+            for i, p in enumerate(net.places):
+                j = _joint_of(p.name, joints)
+                (jp[j] if isinstance(j, str) else self.global_places).append(i)
+            js = {j: [] for j in joints}
+            self.global_signals = []
+            for name in self.chosen:
+                j = _joint_of(name, joints)
+                (js[j] if isinstance(j, str) else self.global_signals).append(name)
+            # local slots in template order: joint j's k-th place corresponds to joint i's k-th place
+            first = joints[0]
+            self.local_places: dict[str, list[int]] = {}
+            self.local_signals: dict[str, list[str]] = {}
+            index = net.place_index
+            for j in joints:
+                perm = {first: j, j: first}
+                self.local_places[j] = [index[_rename(self.pnames[p], perm)] for p in jp[first]]
+                self.local_signals[j] = [_rename(s, perm) for s in js[first]]
+            self.remembered_local = [s for s in js[first] if s in self.remembered]
+            self.remembered_global = [s for s in self.global_signals if s in self.remembered]
+            self.local_mem = {j: [_rename(x, {first: j, j: first}) for x in self.remembered_local]
+                              for j in joints}
+
+    # -- valuation choices ----------------------------------------------------------------------
+    def allowed(self, name: str, m: tuple[int, ...], current: Mapping[str, Value]) -> tuple[Value, ...]:
+        sig = self.signal[name]
+        rule = self.rules.get(name)
+        if rule is None or sig.kind != "bool":
+            return sig.values()
+        now = bool(current[name])
+        change = rule.fall if now else rule.rise
+        scope = Scope(signals=current, places=dict(zip(self.pnames, m, strict=True)))
+        may = True if change is None else bool(change.evaluate(scope))
+        return (now, not now) if may else (now,)
+
+    # -- canonical form -------------------------------------------------------------------------
+    def local_vector(self, j: str, m: tuple[int, ...], s: Mapping[str, Value]) -> tuple:
+        return tuple(m[p] for p in self.local_places[j]), tuple(s[x] for x in self.local_mem[j])
+
+    def permute(self, m: tuple[int, ...], mem: Mapping[str, Value], order: list[str]
+                ) -> tuple[tuple[int, ...], dict[str, Value]]:
+        """Move joint ``order[i]`` to position ``joints[i]``: marking and remembered values."""
+        rm = list(m)
+        rmem = dict(mem)
+        for dst, src in zip(self.joints, order, strict=True):
+            if dst == src:
+                continue
+            for pd, ps in zip(self.local_places[dst], self.local_places[src], strict=True):
+                rm[pd] = m[ps]
+            for xd, xs in zip(self.local_mem[dst], self.local_mem[src], strict=True):
+                rmem[xd] = mem[xs]
+        return tuple(rm), rmem
+
+    def canonical(self, m: tuple[int, ...], s: Mapping[str, Value]) -> tuple[tuple, list[str]]:
+        """The canonical key and the joint order that produces it (sorted by local vector)."""
+        vecs = {j: self.local_vector(j, m, s) for j in self.joints}
+        order = sorted(self.joints, key=lambda j: (vecs[j], self.joints.index(j)))
+        key = (tuple(m[p] for p in self.global_places), tuple(s[x] for x in self.remembered_global),
+               tuple(vecs[j] for j in order))
+        return key, order
+
+
+def _choices(model: _Model, m: tuple[int, ...], current: dict[str, Value]):
+    """Valuations to try from (m, current): all, or one per stabiliser orbit under symmetry."""
+    if not model.symmetric:
+        axes = [model.allowed(x, m, current) for x in model.chosen]
+        for values in itertools.product(*axes):
+            yield dict(zip(model.chosen, values, strict=True))
+        return
+    joints = model.joints
+    vecs = [model.local_vector(j, m, current) for j in joints]
+    groups: dict[tuple, list[str]] = {}
+    for j, v in zip(joints, vecs, strict=True):
+        groups.setdefault(v, []).append(j)
+    glob_axes = [model.allowed(x, m, current) for x in model.global_signals]
+    group_opts = []
+    for members in groups.values():
+        # joints with equal local vectors: only how many of them see each local valuation matters
+        local_axes = [model.allowed(x, m, current) for x in model.local_signals[members[0]]]
+        per_joint = list(itertools.product(*local_axes))
+        group_opts.append([(members, tuple(per_joint[i] for i in combo)) for combo in
+                           itertools.combinations_with_replacement(range(len(per_joint)), len(members))])
+    for gvals in itertools.product(*glob_axes):
+        base = dict(zip(model.global_signals, gvals, strict=True))
+        for combo in itertools.product(*group_opts):
+            val = dict(base)
+            for members, assignment in combo:
+                for j, local in zip(members, assignment, strict=True):
+                    for name, v in zip(model.local_signals[j], local, strict=True):
+                        val[name] = v
+            yield val
+
+
+def explore_sampled(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: float | None = None,
+                    symmetry: bool | str = "auto") -> SampledSpace:
+    """Explore the sampled semantics (module docstring). ``symmetry``: True (required; error if the
+    check fails), False, or "auto" (used when the check passes and the net has more than 3 joints)."""
+    start = time.perf_counter()
+    deadline = None if time_budget_s is None else start + time_budget_s
+    reason = symmetry_check(net) if symmetry is not False else "disabled"
+    if symmetry is True and reason is not None:
+        raise ModelError(f"net '{net.name}': joint symmetry cannot be used: {reason}")
+    use_sym = reason is None and (symmetry is True or len(net.joints) > 3)
+    if use_sym:
+        try:
+            return _explore(net, True, max_states, deadline, start)
+        except _NotSymmetric as exc:
+            if symmetry is True:
+                raise ModelError(f"net '{net.name}': joint symmetry cannot be used: {exc}") from None
+    return _explore(net, False, max_states, deadline, start)
+
+
+def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, start: float) -> SampledSpace:
+    time_budget_s = None if deadline is None else deadline - start
+    model = _Model(net, use_sym)
+    diamond = _Diamond(net) if use_sym else None
+    ready_cache: dict[tuple, list[_T]] = {}
+    guard_cache: dict[tuple, bool] = {}
+
+    by_valuation: dict[tuple, tuple[tuple, list[_T]]] = {}
+    chosen = model.chosen
+
+    def ready_for(val: Mapping[str, Value]) -> tuple[tuple, list[_T]]:
+        vkey = tuple(val[x] for x in chosen)
+        hit = by_valuation.get(vkey)
+        if hit is None:
+            hit = by_valuation[vkey] = _ready_for(val)
+        return hit
+
+    def _ready_for(val: Mapping[str, Value]) -> tuple[tuple, list[_T]]:
+        gv = []
+        for t in model.ordered:
+            if t.guard is None:
+                gv.append(True)
+                continue
+            key = (t.index, *(val[x] for x in t.guard_signals))
+            ok = guard_cache.get(key)
+            if ok is None:
+                ok = bool(t.guard.evaluate(Scope(val)))
+                guard_cache[key] = ok
+            gv.append(ok)
+        gvt = tuple(gv)
+        ready = ready_cache.get(gvt)
+        if ready is None:
+            ready = [t for t, ok in zip(model.ordered, gvt, strict=True) if ok]
+            ready_cache[gvt] = ready
+            if diamond is not None:
+                why = diamond.check(tuple(sorted(t.index for t in ready)))
+                if why is not None:
+                    raise _NotSymmetric(why)
+        return gvt, ready
+
+    def full(val_chosen: Mapping[str, Value]) -> dict[str, Value]:
+        return {**model.fixed, **val_chosen}
+
+    def key_of(m: tuple[int, ...], val: Mapping[str, Value]) -> tuple[tuple, tuple[int, ...], dict]:
+        """(state key, representative marking, representative valuation of remembered signals)."""
+        mem = {x: val[x] for x in model.remembered}
+        if not model.symmetric:
+            return (m, tuple(mem[x] for x in model.remembered)), m, mem
+        k, order = model.canonical(m, val)
+        rm, rmem = model.permute(m, mem, order)  # the representative: joints sorted by local vector
+        return k, rm, rmem
+
+    s0 = full({x: model.signal[x].initial for x in model.chosen})
+    _, ready0 = ready_for(s0)
+    m_init = tuple(p.initial for p in net.places)
+    m0, _ = _step(net, ready0, m_init)
+    k0, rm0, rmem0 = key_of(m0, s0)
+    ids = {k0: 0}
+    markings = [rm0]
+    memory = [rmem0]
+    parent = [-1]
+    parent_choice: list[dict[str, Value] | None] = [None]
+    depth = [0]
+    edges: list[tuple[int, int, tuple[int, ...]]] = []
+    edge_signals: list[tuple[Value, ...]] = []
+    livelocks: list[tuple[int, dict[str, Value], str]] = []
+    queue = deque([0])
+    while queue:
+        sid = queue.popleft()
+        m, mem = markings[sid], memory[sid]
+        current = full({**{x: model.signal[x].initial for x in model.chosen}, **mem})
+        step_cache: dict[tuple, tuple[tuple[int, ...], tuple[int, ...]] | str] = {}
+        locked: set[tuple] = set()
+        for val in _choices(model, m, current):
+            gvt, ready = ready_for(full(val))
+            res = step_cache.get(gvt)
+            if res is None:
+                try:
+                    res = _step(net, ready, m)
+                except LivelockError as exc:
+                    res = exc.message
+                step_cache[gvt] = res
+            if isinstance(res, str):
+                if gvt not in locked:  # one finding per state and distinct guard vector
+                    locked.add(gvt)
+                    livelocks.append((sid, dict(val), res))
+                continue
+            m2, fired = res
+            k, rm, rmem = key_of(m2, val)
+            did = ids.get(k)
+            if did is None:
+                did = len(markings)
+                if did >= max_states:
+                    raise BudgetExceeded(
+                        f"sampled state space exceeds {max_states} states (BFS depth {depth[sid] + 1}, "
+                        f"{len(edges)} edges so far)", hint="raise --max-states, or check fewer joints")
+                ids[k] = did
+                markings.append(rm)
+                memory.append(rmem)
+                parent.append(sid)
+                parent_choice.append(dict(val))
+                depth.append(depth[sid] + 1)
+                queue.append(did)
+            edges.append((sid, did, fired))
+            edge_signals.append(tuple(val[x] for x in chosen))
+        if deadline is not None and time.perf_counter() > deadline:
+            raise BudgetExceeded(f"time budget of {time_budget_s:g} s exhausted after {len(markings)} "
+                                 f"sampled states", hint="raise the budget, or check fewer joints")
+    return SampledSpace(net, tuple(markings), tuple(tuple(mm[x] for x in model.remembered) for mm in memory),
+                        model.remembered, tuple(edges), tuple(edge_signals), model.chosen, tuple(parent),
+                        tuple(parent_choice), tuple(depth),
+                        tuple(livelocks), use_sym, time.perf_counter() - start)
+
+
+# ---------------------------------------------------------------------------------------------------
+# Witnesses and properties
+# ---------------------------------------------------------------------------------------------------
+def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = None
+           ) -> tuple[tuple[Sample, ...], tuple[int, ...]]:
+    """A concrete sample sequence from the initial state to (an image under joint permutation of)
+    ``state``, replayable with ``model.semantics.step``; then optionally one more sample ``extra``
+    (given for the representative of ``state``). Returns the samples and the concrete marking."""
+    from petrigrasp.model.semantics import step
+
+    net = space.net
+    chain = []
+    s = state
+    while s > 0:
+        chain.append(s)
+        s = space.parent[s]
+    chain.reverse()
+    model = _Model(net, space.symmetric)
+    fixed = model.fixed
+    s0 = {**fixed, **{x: model.signal[x].initial for x in model.chosen}}
+    m = step(net, Marking(tuple(p.initial for p in net.places)), s0).marking.counts
+    mem = {x: s0[x] for x in model.remembered}
+    samples: list[Sample] = []
+    choices = [space.parent_choice[c] for c in chain] + ([dict(extra)] if extra is not None else [])
+    for choice in choices:
+        val = dict(choice or {})
+        if space.symmetric:
+            # the concrete state is a joint permutation of the representative: map the choice through it
+            _, order = model.canonical(m, {**s0, **mem})
+            perm = {model.joints[i]: order[i] for i in range(len(order))}
+            val = {_rename(x, perm): v for x, v in val.items()}
+        full_val = {**fixed, **val}
+        res = step(net, Marking(m), full_val)
+        samples.append(Sample({x: full_val[x] for x in model.chosen},
+                              tuple(net.transitions[i].name for i in res.fired)))
+        m = res.marking.counts
+        mem = {x: full_val[x] for x in model.remembered}
+    return tuple(samples), m
+
+
+def analyse_sampled(space: SampledSpace) -> SampledProperties:
+    net = space.net
+    n = space.n_states
+    names = [t.name for t in net.transitions]
+    succ: list[list[int]] = [[] for _ in range(n)]
+    pred: list[list[int]] = [[] for _ in range(n)]
+    fired_any: set[int] = set()
+    for a, b, fired in space.edges:
+        succ[a].append(b)
+        pred[b].append(a)
+        fired_any.update(fired)
+    # terminal: no state with a different marking reachable
+    moving = [any(space.markings[b] != space.markings[a] for b in succ[a]) for a in range(n)]
+    can_move = list(moving)
+    todo = [a for a in range(n) if moving[a]]
+    while todo:
+        x = todo.pop()
+        for y in pred[x]:
+            if not can_move[y]:
+                can_move[y] = True
+                todo.append(y)
+    terminal_states = [a for a in range(n) if not can_move[a]]
+    seen_markings: dict[tuple[int, ...], int] = {}
+    for a in terminal_states:  # BFS order: the first state of each marking has the shortest witness
+        seen_markings.setdefault(space.markings[a], a)
+    term = []
+    for _mk, a in sorted(seen_markings.items(), key=lambda kv: kv[1]):
+        samples, concrete = replay(space, a)
+        term.append(SampledWitness(net.marking_dict(Marking(concrete)), samples))
+    # orbits of transitions under symmetry: fired on an edge of some representative
+    def orbit(i: int) -> str:
+        return _template(names[i], net.joints) if space.symmetric else names[i]
+    fired_orbits = {orbit(i) for i in fired_any}
+    dead = tuple(nm for i, nm in enumerate(names) if orbit(i) not in fired_orbits)
+    # liveness: every bottom SCC fires the transition (orbit)
+    comp = _sccs(succ)
+    n_comp = max(comp) + 1 if comp else 0
+    bottom = [True] * n_comp
+    comp_fired: list[set[str]] = [set() for _ in range(n_comp)]
+    for a, b, fired in space.edges:
+        if comp[a] != comp[b]:
+            bottom[comp[a]] = False
+        else:
+            comp_fired[comp[a]].update(orbit(i) for i in fired)
+    non_live_orbits = {orbit(i) for i in range(len(names))
+                       if any(bottom[c] and orbit(i) not in comp_fired[c] for c in range(n_comp))}
+    non_live = tuple(nm for i, nm in enumerate(names) if orbit(i) in non_live_orbits)
+    local = space.symmetric and any(_template(nm, net.joints) != nm for nm in names)
+    live: bool | None = not non_live if not local or non_live else None
+    bounds = [max((mk[p] for mk in space.markings), default=0) for p in range(len(net.places))]
+    unsafe = next((a for a in range(n) if max(space.markings[a], default=0) > 1), None)
+    unsafe_w = None
+    if unsafe is not None:
+        samples, concrete = replay(space, unsafe)
+        unsafe_w = SampledWitness(net.marking_dict(Marking(concrete)), samples)
+    locks = []
+    for sid, val, msg in space.livelocks[:20]:
+        samples, concrete = replay(space, sid)
+        locks.append(LivelockFinding(net.marking_dict(Marking(concrete)), samples, val, msg))
+    return SampledProperties(
+        net=net.name, states=n, edges=space.n_edges, symmetric=space.symmetric,
+        terminal=bool(terminal_states), terminal_markings=tuple(term),
+        quasi_live=not dead, dead_transitions=dead, live=live, non_live=non_live,
+        one_safe=max(bounds, default=0) <= 1, unsafe_witness=unsafe_w,
+        place_bounds={p.name: b for p, b in zip(net.places, bounds, strict=True)},
+        max_tokens_place=max(bounds, default=0),
+        max_tokens_marking=max((sum(mk) for mk in space.markings), default=0),
+        livelocks=tuple(locks))
+
+
+def _template(name: str, joints: tuple[str, ...]) -> str:
+    return _BRACKET.sub(lambda mt: "[" + ",".join("*" if p.strip() in joints else p for p in
+                                                  mt.group(1).split(",")) + "]", name)
+
+
+def _sccs(succ: list[list[int]]) -> list[int]:
+    """Tarjan's algorithm, iterative; component ids in the order components are completed."""
+    n = len(succ)
+    index = [-1] * n
+    low = [0] * n
+    on = [False] * n
+    comp = [-1] * n
+    stack: list[int] = []
+    counter = 0
+    n_comp = 0
+    for root in range(n):
+        if index[root] >= 0:
+            continue
+        work = [(root, 0)]
+        while work:
+            v, i = work.pop()
+            if i == 0:
+                index[v] = low[v] = counter
+                counter += 1
+                stack.append(v)
+                on[v] = True
+            recurse = False
+            for k in range(i, len(succ[v])):
+                w = succ[v][k]
+                if index[w] < 0:
+                    work.append((v, k + 1))
+                    work.append((w, 0))
+                    recurse = True
+                    break
+                if on[w]:
+                    low[v] = min(low[v], index[w])
+            if recurse:
+                continue
+            if low[v] == index[v]:
+                while True:
+                    w = stack.pop()
+                    on[w] = False
+                    comp[w] = n_comp
+                    if w == v:
+                        break
+                n_comp += 1
+            if work:
+                u = work[-1][0]
+                low[u] = min(low[u], low[v])
+    return comp
+
+
+def explain_transition(net: Net, t: Transition) -> str:  # pragma: no cover - small helper for reports
+    return f"{t.name}: {t.guard}" if t.guard is not None else t.name

@@ -1,0 +1,103 @@
+"""Properties on small nets whose answers are worked out by hand."""
+
+from __future__ import annotations
+
+import pytest
+
+from petrigrasp.analysis.properties import ALL_PROPERTIES, analyse, backward_reachable
+from petrigrasp.analysis.statespace import explore
+from petrigrasp.errors import ModelError
+from petrigrasp.model.net import Net
+from petrigrasp.model.semantics import fire_sequence
+
+
+def two_traps() -> Net:
+    """From s, 'left' or 'right' enters one of two cycles (l1 <-> l2, r1 <-> r2), never to come back.
+
+    States: s, l1, l2, r1, r2 (5); bottom SCCs {l1, l2} and {r1, r2}; no deadlock; not reversible, no
+    home state; no transition is live (left/right fire once; each cycle lacks the other's transitions).
+    """
+    return Net.build("traps", [("s", 1), "l1", "l2", "r1", "r2"], [
+        {"name": "left", "inputs": {"s": 1}, "outputs": {"l1": 1}},
+        {"name": "right", "inputs": {"s": 1}, "outputs": {"r1": 1}},
+        {"name": "lf", "inputs": {"l1": 1}, "outputs": {"l2": 1}},
+        {"name": "lb", "inputs": {"l2": 1}, "outputs": {"l1": 1}},
+        {"name": "rf", "inputs": {"r1": 1}, "outputs": {"r2": 1}},
+        {"name": "rb", "inputs": {"r2": 1}, "outputs": {"r1": 1}},
+    ])
+
+
+def test_two_bottom_sccs() -> None:
+    net = two_traps()
+    space = explore(net)
+    props = analyse(net, space)
+    assert (space.n_states, space.n_edges) == (5, 6)
+    assert props.deadlock is False and props.dead_markings == 0
+    assert props.quasi_live is True and props.dead_transitions == ()
+    assert props.live is False and set(props.non_live) == {t.name for t in net.transitions}
+    assert props.reversible is False and props.home_state is False and props.bottom_sccs == 2
+    # 'lf' can never fire again after 'right': the witness is a state of the right cycle, one step away
+    w = props.non_live["lf"]
+    assert w.sequence == ("right",) and w.marking == {"r1": 1}
+    assert fire_sequence(net, net.initial_marking, w.sequence) == net.marking(w.marking)
+    assert props.one_safe and props.stable_marking is False
+    assert props.place_bounds == {"s": 1, "l1": 1, "l2": 1, "r1": 1, "r2": 1}
+
+
+def test_home_state_without_reversibility() -> None:
+    """s -> a <-> b: {a, b} is the only bottom SCC, so a is a home state; s is never seen again."""
+    net = Net.build("home", [("s", 1), "a", "b"], [
+        {"name": "go", "inputs": {"s": 1}, "outputs": {"a": 1}},
+        {"name": "ab", "inputs": {"a": 1}, "outputs": {"b": 1}},
+        {"name": "ba", "inputs": {"b": 1}, "outputs": {"a": 1}},
+    ])
+    props = analyse(net, explore(net))
+    assert props.reversible is False and props.home_state is True and props.bottom_sccs == 1
+    assert props.home_witness.marking == {"a": 1} and props.home_witness.sequence == ("go",)
+    assert props.live is False and set(props.non_live) == {"go"}
+
+
+def test_deadlock_witness_is_shortest_and_stable_places() -> None:
+    """Two ways to a dead end: 'long' needs three firings, 'short' one. The counter place is constant."""
+    net = Net.build("dead", [("p", 1), "q", "r", "done", ("const", 2)], [
+        {"name": "long1", "inputs": {"p": 1}, "outputs": {"q": 1}},
+        {"name": "long2", "inputs": {"q": 1}, "outputs": {"r": 1}},
+        {"name": "long3", "inputs": {"r": 1}, "outputs": {"done": 1}},
+        {"name": "short", "inputs": {"p": 1}, "outputs": {"done": 1}, "reads": {"const": 2}},
+    ])
+    space = explore(net)
+    props = analyse(net, space)
+    assert props.deadlock and props.dead_markings == 1
+    assert props.deadlock_witness.sequence == ("short",)
+    assert props.stable_marking and props.stable_places == ("const",)
+    assert props.one_safe is False and props.unsafe_witness.sequence == ()  # const holds 2 from the start
+    assert props.reversible is False and props.home_state is True
+    assert props.live is False
+
+
+def test_selection_skips_work() -> None:
+    net = two_traps()
+    space = explore(net)
+    props = analyse(net, space, properties={"deadlock", "bounds"})
+    assert props.deadlock is False and props.place_bounds is not None
+    assert props.live is None and props.reversible is None and props.quasi_live is None
+    with pytest.raises(ModelError, match="unknown properties"):
+        analyse(net, space, properties={"liveness"})
+    assert "live" in ALL_PROPERTIES
+
+
+def test_backward_reachable() -> None:
+    net = two_traps()
+    space = explore(net)
+    target = space.find(net.marking({"l2": 1}).counts)
+    reach = backward_reachable(space, [target])
+    names = {net.format_marking(space.marking(s)) for s in range(space.n_states) if reach[s]}
+    assert names == {"{s}", "{l1}", "{l2}"}
+
+
+def test_networkx_limit() -> None:
+    net = two_traps()
+    space = explore(net)
+    assert space.to_networkx().number_of_edges() == 6
+    with pytest.raises(ModelError, match="networkx"):
+        space.to_networkx(limit=3)

@@ -1,0 +1,195 @@
+"""Differential tests: the vectorised explorer against the simple reference explorer on random nets.
+
+Random small nets with weights, read, inhibitor and reset arcs, capacities and priorities. Same state
+set, same BFS distances, same edge multiset, same deadlocks and the same liveness, quasi-liveness,
+reversibility and home-state answers; witnesses replay with ``fire_sequence`` and are shortest.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import pytest
+from explorer_reference import explore_reference
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from petrigrasp.analysis.properties import analyse
+from petrigrasp.analysis.statespace import explore
+from petrigrasp.errors import BudgetExceeded
+from petrigrasp.model.net import Net, Place, Transition
+from petrigrasp.model.semantics import enabled_transitions, fire_sequence
+
+MAX_STATES = 400
+
+
+@st.composite
+def nets(draw, *, plain: bool = False, max_places: int = 4, max_transitions: int = 5) -> Net:
+    n_p = draw(st.integers(1, max_places))
+    n_t = draw(st.integers(1, max_transitions))
+    places = []
+    for i in range(n_p):
+        cap = None if plain else draw(st.one_of(st.none(), st.integers(1, 4)))
+        init = draw(st.sampled_from([0, 1, 1, 2, 3]).filter(lambda v, c=cap: c is None or v <= c))
+        places.append(Place(f"p{i}", init, cap))
+    weight = st.sampled_from([1, 1, 1, 2, 3])
+    in_arcs = st.dictionaries(st.integers(0, n_p - 1), weight, min_size=1, max_size=min(n_p, 2))
+    out_arcs = st.dictionaries(st.integers(0, n_p - 1), weight, max_size=min(n_p, 2))
+    transitions = []
+    for j in range(n_t):
+        ins = draw(st.one_of(in_arcs, in_arcs, in_arcs, st.just({})))
+        outs = draw(out_arcs)
+        reads = {} if plain else draw(st.dictionaries(st.integers(0, n_p - 1), weight, max_size=1))
+        inhib = {} if plain else draw(st.dictionaries(st.integers(0, n_p - 1), weight, max_size=1))
+        resets = () if plain else tuple(sorted(draw(st.sets(st.integers(0, n_p - 1), max_size=1))))
+        prio = 0 if plain else draw(st.sampled_from([0, 0, 0, 1, 2]))
+        transitions.append(Transition(f"t{j}", tuple(sorted(ins.items())), tuple(sorted(outs.items())),
+                                      tuple(sorted(reads.items())), tuple(sorted(inhib.items())), resets,
+                                      priority=prio))
+    return Net("random", tuple(places), tuple(transitions))
+
+
+@st.composite
+def conservative_nets(draw) -> Net:
+    """Token-preserving transitions (bounded, often live, tens to hundreds of states), with some
+    read/inhibitor/reset arcs and priorities on top."""
+    n_p = draw(st.integers(2, 5))
+    n_t = draw(st.integers(2, 6))
+    places = [Place(f"p{i}", draw(st.sampled_from([0, 1, 2, 3]))) for i in range(n_p)]
+    transitions = []
+    for j in range(n_t):
+        a, b = draw(st.lists(st.integers(0, n_p - 1), min_size=2, max_size=2, unique=True))
+        w = draw(st.sampled_from([1, 1, 2]))
+        reads = draw(st.dictionaries(st.integers(0, n_p - 1), st.integers(1, 2), max_size=1))
+        inhib = draw(st.dictionaries(st.integers(0, n_p - 1), st.integers(1, 3), max_size=1))
+        resets = tuple(sorted(draw(st.sets(st.integers(0, n_p - 1), max_size=1)))) if j == 0 else ()
+        transitions.append(Transition(f"t{j}", ((a, w),), ((b, w),), tuple(sorted(reads.items())),
+                                      tuple(sorted(inhib.items())), resets,
+                                      priority=draw(st.sampled_from([0, 0, 0, 1]))))
+    return Net("conservative", tuple(places), tuple(transitions))
+
+
+def _check(net: Net) -> None:
+    ref = explore_reference(net, MAX_STATES)
+    if ref is None:
+        with pytest.raises(BudgetExceeded):
+            explore(net, max_states=MAX_STATES)
+        return
+    space = explore(net, max_states=MAX_STATES)
+    ours = [tuple(int(c) for c in row) for row in space.markings]
+    assert set(ours) == ref.states and len(ours) == len(ref.states)
+    assert [ref.dist[m] for m in ours] == space.depth.tolist()
+    assert ours[0] == tuple(p.initial for p in net.places)
+    ours_edges = Counter((ours[s], int(t), ours[d])
+                         for s, t, d in zip(space.src.tolist(), space.transition.tolist(), space.dst.tolist(),
+                                            strict=True))
+    assert ours_edges == ref.edge_multiset()
+    assert space.src.tolist() == sorted(space.src.tolist())  # source-major
+    assert space.max_tokens_place == max(max(m) for m in ref.states)
+    assert space.max_tokens_marking == max(sum(m) for m in ref.states)
+
+    props = analyse(net, space)
+    dead = ref.deadlocks()
+    assert props.deadlock == bool(dead) and props.dead_markings == len(dead)
+    assert props.quasi_live == all(ref.quasi_live())
+    live = ref.live()
+    assert props.live == all(live)
+    assert set(props.non_live) == {net.transitions[t].name for t, ok in enumerate(live) if not ok}
+    assert props.reversible == ref.reversible()
+    assert props.home_state == ref.has_home_state()
+    names = [t.name for t in net.transitions]
+    assert set(props.dead_transitions) == {names[t] for t, q in enumerate(ref.quasi_live()) if not q}
+    for name in props.non_live:
+        w = props.non_live[name]
+        m = fire_sequence(net, net.initial_marking, w.sequence)
+        assert net.marking_dict(m) == w.marking
+        assert len(w.sequence) == ref.dist[m.counts]
+        assert not ref.can_fire_from(m.counts, names.index(name))
+    if props.deadlock_witness is not None:
+        w = props.deadlock_witness
+        m = fire_sequence(net, net.initial_marking, w.sequence)
+        assert enabled_transitions(net, m) == []
+        assert len(w.sequence) == min(ref.dist[d] for d in dead)
+    if props.unsafe_witness is not None:
+        w = props.unsafe_witness
+        m = fire_sequence(net, net.initial_marking, w.sequence)
+        assert max(m.counts) > 1
+        assert len(w.sequence) == min(ref.dist[x] for x in ref.states if max(x) > 1)
+    # path_to is a shortest replayable sequence for every state
+    for s in range(0, space.n_states, max(1, space.n_states // 25)):
+        seq = space.path_to(s)
+        assert fire_sequence(net, net.initial_marking, seq).counts == ours[s]
+        assert len(seq) == ref.dist[ours[s]]
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(nets())
+def test_against_reference_all_arc_kinds(net: Net) -> None:
+    _check(net)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(conservative_nets())
+def test_against_reference_conservative(net: Net) -> None:
+    _check(net)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(nets(plain=True))
+def test_against_reference_plain(net: Net) -> None:
+    _check(net)
+
+
+def test_wide_fields_and_widening() -> None:
+    """A place that grows to 300 tokens (fields widen several times, dtype goes to uint16)."""
+    net = Net.build("grow", [("a", 300), "b"], [
+        {"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
+    ])
+    space = explore(net)
+    assert space.n_states == 301 and space.max_tokens_place == 300
+    assert space.markings.dtype.itemsize >= 2
+    assert space.path_to(300) == [0] * 300
+
+
+def test_multiword_keys() -> None:
+    """Two tokens walking a chain of 70 places: 70 fields that widen to 2 bits, so keys span 3 words."""
+    n = 70
+    places = [(f"p{i}", 2 if i == 0 else 0) for i in range(n)]
+    trans = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(n - 1)]
+    net = Net.build("chain", places, trans)
+    ref = explore_reference(net, 100_000)
+    assert ref is not None and len(ref.states) == n * (n + 1) // 2
+    space = explore(net)
+    assert {tuple(int(c) for c in r) for r in space.markings} == ref.states
+    assert space.n_edges == len(ref.edges)
+    assert space.depth.tolist() == [ref.dist[tuple(int(c) for c in r)] for r in space.markings]
+
+
+def test_budget_message() -> None:
+    net = Net.build("unbounded", ["p"], [{"name": "gen", "outputs": {"p": 1}}])
+    with pytest.raises(BudgetExceeded) as info:
+        explore(net, max_states=50)
+    assert "more than 50 states" in info.value.message and "depth" in info.value.message
+    assert "--max-states" in (info.value.hint or "")
+
+
+def test_time_budget() -> None:
+    net = Net.build("unbounded", ["p", "q"], [{"name": "gen", "outputs": {"p": 1}},
+                                            {"name": "gen2", "outputs": {"q": 1}}])
+    with pytest.raises(BudgetExceeded) as info:
+        explore(net, max_states=10**9, time_budget_s=0.05)
+    assert "time budget" in info.value.message
+
+
+def test_progress_and_networkx() -> None:
+    net = Net.build("pair", [("a", 1), "b"], [
+        {"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}},
+        {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
+    ])
+    calls = []
+    space = explore(net, progress=lambda s, d: calls.append((s, d)))
+    assert calls and calls[-1][0] == 2
+    g = space.to_networkx()
+    assert g.number_of_nodes() == 2 and g.number_of_edges() == 2
+    assert space.marking(1).counts == (0, 1)
+    assert space.find((0, 1)) == 1 and space.find((1, 1)) is None
