@@ -106,11 +106,17 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from petrigrasp.analysis.check import CheckOptions, run_check
     from petrigrasp.report import render_check
 
-    net = _load(args.net, args.joints, args.net_name)
+    rules = None
+    if args.net.lower().endswith(".pn"):
+        from petrigrasp.dsl import load_grasp
+
+        net, rules = load_grasp(args.net, joints=args.joints, net=args.net_name)
+    else:
+        net = _load(args.net, args.joints, args.net_name)
     options = CheckOptions(max_states=args.max_states, time_budget_s=args.time_budget,
                            require=CheckOptions.parse_require(args.require),
                            progress=None if args.quiet else _progress_printer())
-    result = run_check(net, options)
+    result = run_check(net, options, rules)
     print(render_check(result, args.format))
     if args.dot:
         from petrigrasp.report import write_check_dot

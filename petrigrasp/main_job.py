@@ -1,8 +1,8 @@
 """``make run``: check the coordination nets, then reproduce Tables III and IV from the six scenarios.
 
 1. ``petrigrasp check`` of every net the scenarios name (the coordination net and the baseline's observer)
-   with ``analysis.check.run_check``, plus the rule-consistency checks of ``execution.verify``; a net that
-   fails stops the job with exit 1 and its report.
+   with ``analysis.check.run_check`` (the grasp checks included); a net that fails stops the job with
+   exit 1 and its report.
 2. ``compare`` on scenarios/scenario-1..6.yaml: Tables III and IV beside the paper's (text), the same as
    Markdown and JSON in ``out/``, and the Fig.-3-like plot of each of the twelve runs in ``out/``.
 
@@ -24,31 +24,19 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def check_nets(paths: Sequence[Path]) -> tuple[bool, list[str]]:
-    """(all passed, report lines) for the nets (with their rules) in ``paths``."""
+    """(all passed, report lines) for the coordination nets (with their rules) in ``paths``."""
     from petrigrasp.analysis.check import run_check
-    from petrigrasp.dsl import load, load_grasp
-    from petrigrasp.execution.verify import check_rules
+    from petrigrasp.dsl import load_grasp
     from petrigrasp.report import render_check
 
     ok = True
     lines: list[str] = []
     for path in paths:
-        net = load(path)
+        net, rules = load_grasp(path)
         lines.append(f"== petrigrasp check {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
-        try:
-            result = run_check(net)
-        except ImportError as exc:  # the sampled-semantics analyser is not installed yet
-            lines.append(f"  (net analysis unavailable: {exc}; the rule-consistency check below explores the "
-                         "sampled semantics itself)")
-        else:
-            lines.append(render_check(result, "text"))
-            if result.exit_code != EXIT_OK:
-                ok = False
-        _, rules = load_grasp(path)
-        if rules is not None:
-            rc = check_rules(net, rules)
-            lines.append(rc.format())
-            ok = ok and rc.ok
+        result = run_check(net, rules=rules)
+        lines.append(render_check(result, "text"))
+        ok = ok and result.exit_code == EXIT_OK
     return ok, lines
 
 

@@ -45,6 +45,8 @@ def check_to_dict(r: CheckResult) -> dict[str, Any]:
         d["reversible"] = props.reversible
         d["home_state"] = props.home_state
         d["place_bounds"] = props.place_bounds
+    elif r.extra:
+        d.update(r.extra)
     else:
         d["state_space"] = None
         cov = r.coverability
@@ -55,9 +57,8 @@ def check_to_dict(r: CheckResult) -> dict[str, Any]:
         else:
             unb = [v for v in r.violations if v.requirement == "bounded"]
             d["bounded"] = False if unb else None
-    extra = getattr(r, "extra", None)
-    if extra:
-        d.update(extra)
+    if r.report_lines:
+        d["report_lines"] = list(r.report_lines)
     d["p_semiflows"] = r.p_semiflows
     d["t_semiflows"] = r.t_semiflows
     if r.semiflow_note:
@@ -80,9 +81,10 @@ def _seq(seq: list[str] | tuple[str, ...] | None, limit: int | None = None) -> s
         return "-"
     if not seq:
         return "(the initial marking)"
+    sep = " | " if any(" " in x for x in seq) else " "  # samples of a signal net are sentences
     if limit is not None and len(seq) > limit:
-        return " ".join(seq[:limit]) + f" ... ({len(seq)} firings; all of them with --format json)"
-    return " ".join(seq)
+        return sep.join(seq[:limit]) + f" ... ({len(seq)} steps; all of them with --format json)"
+    return sep.join(seq)
 
 
 def _flows(flows: list[dict[str, int]] | None, limit: int = 8) -> list[str]:

@@ -91,17 +91,39 @@ def net_ref(scenario: Scenario, coordination: bool) -> NetRef:
     return scenario.baseline
 
 
+_CHECKED: dict[tuple[str, str, tuple[str, ...]], tuple[bool, str]] = {}
+
+
+def verified(net: Any, rules: Any) -> tuple[bool, str]:
+    """Whether the coordination net passes ``petrigrasp check`` (with its rules), and the report; once per
+    net, rules and joints in a process."""
+    key = (net.name, rules.name, tuple(net.joints))
+    if key not in _CHECKED:
+        from petrigrasp.analysis.check import run_check
+        from petrigrasp.report import render_check
+
+        result = run_check(net, rules=rules)
+        _CHECKED[key] = (result.exit_code == 0, render_check(result, "text"))
+    return _CHECKED[key]
+
+
 def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
-        plan: Any = None) -> RunResult:
-    """Run ``scenario`` closed loop for k_max samples (default: the whole plan)."""
+        plan: Any = None, force: bool = False) -> RunResult:
+    """Run ``scenario`` closed loop for k_max samples (default: the whole plan).
+
+    A net that fails its checks is refused (``CoordinationRefused``, exit 1, with the check report)
+    unless ``force``.
+    """
     from simulator import SimulationError
 
     ref = net_ref(scenario, coordination)
     net, rules = load_net_ref(ref)
+    ok, report = verified(net, rules)
     plan = make_plan(scenario) if plan is None else plan
     gripper = make_gripper(scenario)
     coord = Coordinator(net, rules, plan.phi_r_rad, plan.M_r_Nm, gripper.joints, gripper.sample_time_s,
-                        ref.params_dict, participating=ref.participating)
+                        ref.params_dict, participating=ref.participating, verified=ok, force=force,
+                        check_report=report)
     started = time.perf_counter()
     try:
         trace = closed_loop(coord, gripper, k_max)
@@ -113,7 +135,8 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
     return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan)
 
 
-def run_both(scenario: Scenario, k_max: int | None = None) -> tuple[RunResult, RunResult]:
+def run_both(scenario: Scenario, k_max: int | None = None,
+             force: bool = False) -> tuple[RunResult, RunResult]:
     """With and without coordination, on the same plan."""
     plan = make_plan(scenario)
-    return run(scenario, True, k_max, plan), run(scenario, False, k_max, plan)
+    return run(scenario, True, k_max, plan, force), run(scenario, False, k_max, plan, force)

@@ -45,6 +45,7 @@ def add_commands(subparsers: Any) -> None:
     sim.add_argument("--format", choices=("text", "json"), default="text")
     sim.add_argument("--plot", metavar="FILE.png", default=None, help="write a Fig.-3-like plot of the run")
     sim.add_argument("--trace", metavar="FILE.csv", default=None, help="write the trace, one row per sample")
+    sim.add_argument("--force", action="store_true", help="run a coordination net that fails its checks")
     sim.set_defaults(func=cmd_simulate)
 
     cmp = subparsers.add_parser("compare", help="Tables III and IV: each scenario with and without LC",
@@ -53,6 +54,7 @@ def add_commands(subparsers: Any) -> None:
     cmp.add_argument("scenarios", metavar="SCENARIO", nargs="+")
     cmp.add_argument("--format", choices=("text", "json", "markdown"), default="text")
     cmp.add_argument("--plot-dir", metavar="DIR", help="write a Fig.-3-like plot of every run")
+    cmp.add_argument("--force", action="store_true", help="run coordination nets that fail their checks")
     cmp.set_defaults(func=cmd_compare)
 
     sw = subparsers.add_parser("sweep", help="a grid of perturbed scenarios on all cores: robustness map",
@@ -84,7 +86,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from petrigrasp.sim_report import plot_run, render_simulate, write_trace_csv
 
     scenario = load_scenario(args.scenario)
-    result = run(scenario, args.coordination)
+    result = run(scenario, args.coordination, force=args.force)
     row = _rows([result])[0]
     print(render_simulate(row, args.format))
     if args.trace:
@@ -95,7 +97,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 # -- compare -----------------------------------------------------------------------------------------
-def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None) -> list[dict[str, Any]]:
+def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None,
+            force: bool = False) -> list[dict[str, Any]]:
     """Run each scenario both ways; the annotated rows (and plots, when ``plot_dir`` is given)."""
     from petrigrasp.runner import run_both
     from petrigrasp.scenario import load_scenario
@@ -104,7 +107,7 @@ def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None) -> 
     scenarios = [load_scenario(p) for p in paths]  # all validated before the first run
     results = []
     for sc in scenarios:
-        pair = run_both(sc)
+        pair = run_both(sc, force=force)
         results.extend(pair)
         if plot_dir is not None:
             out = Path(plot_dir)
@@ -117,7 +120,7 @@ def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None) -> 
 def cmd_compare(args: argparse.Namespace) -> int:
     from petrigrasp.sim_report import render_compare
 
-    print(render_compare(compare(args.scenarios, args.plot_dir), args.format))
+    print(render_compare(compare(args.scenarios, args.plot_dir, args.force), args.format))
     return 0
 
 

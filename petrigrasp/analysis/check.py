@@ -72,6 +72,8 @@ class CheckResult:
     unexpected_dead: int | None = None  # dead markings outside the declared final ones
     violations: tuple[Violation, ...] = ()
     budget_message: str | None = None
+    extra: dict[str, object] = field(default_factory=dict)  # report keys of nets with signals
+    report_lines: tuple[str, ...] = ()  # lines for the text report
 
     @property
     def exit_code(self) -> int:
@@ -180,13 +182,19 @@ def _violations(net: Net, space: object, props: object, unexpected: list[int],
     return out
 
 
-def run_check(net: Net, options: CheckOptions | None = None) -> CheckResult:
+def run_check(net: Net, options: CheckOptions | None = None, rules: object | None = None) -> CheckResult:
+    """Check ``net``; with ``rules`` (a coordination net's Table I) also the grasp checks."""
     options = options or CheckOptions()
     started = time.perf_counter()
-    if net.has_signals:
+    if net.has_signals or rules is not None:
+        from dataclasses import replace
+
         from petrigrasp.analysis.sampled_check import run_sampled_check
 
-        return run_sampled_check(net, options, started)
+        result = run_sampled_check(net, options, started, rules)  # type: ignore[arg-type]
+        p, t, note = _semiflows(net, options.semiflow_rows)
+        return replace(result, p_semiflows=p, t_semiflows=t, semiflow_note=note,
+                       elapsed_s=time.perf_counter() - started)
     from petrigrasp.analysis.properties import analyse
     from petrigrasp.analysis.statespace import explore
 

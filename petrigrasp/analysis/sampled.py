@@ -116,6 +116,7 @@ class SampledSpace:
     livelocks: tuple[tuple[int, dict[str, Value], str], ...]
     symmetric: bool
     elapsed_s: float
+    monitors: tuple[tuple[str, Expr], ...] = ()  # sticky observer bits kept in ``memory`` (see explore)
 
     @property
     def n_states(self) -> int:
@@ -381,8 +382,9 @@ class _NotSymmetric(Exception):
 class _Model:
     """What the exploration needs of a net, precomputed once."""
 
-    def __init__(self, net: Net, symmetric: bool) -> None:
+    def __init__(self, net: Net, symmetric: bool, monitors: tuple[tuple[str, Expr], ...] = ()) -> None:
         self.net = net
+        self.monitors = monitors
         self.ordered = _compile(net)
         self.pnames = [p.name for p in net.places]
         rules = {r.signal: r for r in net.environment}
@@ -400,6 +402,7 @@ class _Model:
                     pred_read |= e.signals()
         self.rules = rules
         self.remembered = tuple(s.name for s in net.signals if s.name in rules or s.name in pred_read)
+        self.remembered += tuple(name for name, _ in monitors)
         self.chosen = tuple(s.name for s in net.signals if s.name in guard_read or s.name in self.remembered)
         self.fixed = {s.name: s.initial for s in net.signals if s.name not in self.chosen}
         self.signal = {s.name: s for s in net.signals}
@@ -428,6 +431,12 @@ class _Model:
                 self.local_signals[j] = [_rename(s, perm) for s in js[first]]
             self.remembered_local = [s for s in js[first] if s in self.remembered]
             self.remembered_global = [s for s in self.global_signals if s in self.remembered]
+            for name, _ in monitors:  # observer bits travel with their joint like remembered signals
+                j = _joint_of(name, joints)
+                if j == first:
+                    self.remembered_local.append(name)
+                elif j is None:
+                    self.remembered_global.append(name)
             self.local_mem = {j: [_rename(x, {first: j, j: first}) for x in self.remembered_local]
                               for j in joints}
 
@@ -502,27 +511,61 @@ def _choices(model: _Model, m: tuple[int, ...], current: dict[str, Value]):
 
 
 def explore_sampled(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: float | None = None,
-                    symmetry: bool | str = "auto") -> SampledSpace:
+                    symmetry: bool | str = "auto",
+                    monitors: Mapping[str, Expr] | None = None) -> SampledSpace:
     """Explore the sampled semantics (module docstring). ``symmetry``: True (required; error if the
-    check fails), False, or "auto" (used when the check passes and the net has more than 3 joints)."""
+    check fails), False, or "auto" (used when the check passes and the net has more than 3 joints).
+
+    ``monitors`` are sticky observer bits (name -> condition over places and signals): a bit turns true
+    at the first sample whose marking after the step and signal values satisfy its condition, and stays
+    true. They are part of the state, so a state says which conditions held on the path to it; an
+    event marker of the rules ("first k where C[k]") is defined exactly when its bit is set. A bit named
+    ``x[j]`` belongs to joint ``j`` and travels with it under symmetry.
+    """
     start = time.perf_counter()
     deadline = None if time_budget_s is None else start + time_budget_s
+    mons = tuple(sorted((monitors or {}).items()))
     reason = symmetry_check(net) if symmetry is not False else "disabled"
+    if reason is None and mons:
+        reason = _monitor_symmetry(net, mons)
     if symmetry is True and reason is not None:
         raise ModelError(f"net '{net.name}': joint symmetry cannot be used: {reason}")
     use_sym = reason is None and (symmetry is True or len(net.joints) > 3)
     if use_sym:
         try:
-            return _explore(net, True, max_states, deadline, start)
+            return _explore(net, True, max_states, deadline, start, mons)
         except _NotSymmetric as exc:
             if symmetry is True:
                 raise ModelError(f"net '{net.name}': joint symmetry cannot be used: {exc}") from None
-    return _explore(net, False, max_states, deadline, start)
+    return _explore(net, False, max_states, deadline, start, mons)
 
 
-def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, start: float) -> SampledSpace:
+def _monitor_symmetry(net: Net, monitors: tuple[tuple[str, Expr], ...]) -> str | None:
+    joints = net.joints
+    if any(_joint_of(name, joints) is False for name, _ in monitors):
+        return "a monitor refers to several joints"
+    base = frozenset((name, _normal(e)) for name, e in monitors)
+    swap = {joints[0]: joints[1], joints[1]: joints[0]}
+    cycle = {joints[i]: joints[(i + 1) % len(joints)] for i in range(len(joints))}
+    for perm in (swap, cycle):
+        if frozenset((_rename(n, perm), _rename_expr(e, perm)) for n, e in monitors) != base:
+            return "the monitors are not invariant under renaming the joints"
+    return None
+
+
+def _update_monitors(model: _Model, m: tuple[int, ...], val: Mapping[str, Value],
+                     old: Mapping[str, Value]) -> dict[str, Value]:
+    """The observer bits after a sample that ended in ``m`` under ``val``."""
+    if not model.monitors:
+        return {}
+    scope = Scope(signals=val, places=dict(zip(model.pnames, m, strict=True)))
+    return {name: bool(old.get(name, False)) or bool(cond.evaluate(scope)) for name, cond in model.monitors}
+
+
+def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, start: float,
+             monitors: tuple[tuple[str, Expr], ...] = ()) -> SampledSpace:
     time_budget_s = None if deadline is None else deadline - start
-    model = _Model(net, use_sym)
+    model = _Model(net, use_sym, monitors)
     diamond = _Diamond(net) if use_sym else None
     ready_cache: dict[tuple, list[_T]] = {}
     guard_cache: dict[tuple, bool] = {}
@@ -576,7 +619,7 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
     _, ready0 = ready_for(s0)
     m_init = tuple(p.initial for p in net.places)
     m0, _ = _step(net, ready0, m_init)
-    k0, rm0, rmem0 = key_of(m0, s0)
+    k0, rm0, rmem0 = key_of(m0, {**s0, **_update_monitors(model, m0, s0, {})})
     ids = {k0: 0}
     markings = [rm0]
     memory = [rmem0]
@@ -608,7 +651,7 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
                     livelocks.append((sid, dict(val), res))
                 continue
             m2, fired = res
-            k, rm, rmem = key_of(m2, val)
+            k, rm, rmem = key_of(m2, {**val, **_update_monitors(model, m2, full(val), mem)})
             did = ids.get(k)
             if did is None:
                 did = len(markings)
@@ -631,7 +674,7 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
     return SampledSpace(net, tuple(markings), tuple(tuple(mm[x] for x in model.remembered) for mm in memory),
                         model.remembered, tuple(edges), tuple(edge_signals), model.chosen, tuple(parent),
                         tuple(parent_choice), tuple(depth),
-                        tuple(livelocks), use_sym, time.perf_counter() - start)
+                        tuple(livelocks), use_sym, time.perf_counter() - start, monitors)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -651,10 +694,11 @@ def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = 
         chain.append(s)
         s = space.parent[s]
     chain.reverse()
-    model = _Model(net, space.symmetric)
+    model = _Model(net, space.symmetric, space.monitors)
     fixed = model.fixed
     s0 = {**fixed, **{x: model.signal[x].initial for x in model.chosen}}
     m = step(net, Marking(tuple(p.initial for p in net.places)), s0).marking.counts
+    s0 = {**s0, **_update_monitors(model, m, s0, {})}
     mem = {x: s0[x] for x in model.remembered}
     samples: list[Sample] = []
     choices = [space.parent_choice[c] for c in chain] + ([dict(extra)] if extra is not None else [])
@@ -670,6 +714,7 @@ def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = 
         samples.append(Sample({x: full_val[x] for x in model.chosen},
                               tuple(net.transitions[i].name for i in res.fired)))
         m = res.marking.counts
+        full_val = {**full_val, **_update_monitors(model, m, full_val, mem)}
         mem = {x: full_val[x] for x in model.remembered}
     return tuple(samples), m
 

@@ -1,0 +1,107 @@
+"""The coordination-net checks of ``petrigrasp check`` (issue 4), against the nets' documented flaws and
+against the independent explorer of ``execution/verify.py`` (no symmetry, its own marker bookkeeping)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from petrigrasp.analysis.check import run_check
+from petrigrasp.dsl import load_grasp
+from petrigrasp.execution.verify import check_rules
+from petrigrasp.model import Marking, step
+
+ROOT = Path(__file__).resolve().parents[2]
+NETS = sorted([ROOT / "nets" / "grasp.pn", ROOT / "nets" / "uncoordinated.pn",
+               *(ROOT / "nets" / "variants").glob("*.pn")])
+FLAWED = {"flawed_grasp.pn": "phases", "flawed_deadlock.pn": "final", "flawed_markers.pn": "markers"}
+
+
+@pytest.mark.parametrize("path", NETS, ids=lambda p: p.name)
+@pytest.mark.parametrize("joints", [2, 4])
+def test_shipped_coordination_nets_pass(path: Path, joints: int) -> None:
+    net, rules = load_grasp(path, joints=joints)
+    result = run_check(net, rules=rules)
+    assert result.violations == (), [v.message for v in result.violations]
+    facts = result.extra["coordination"]
+    assert facts["one_phase_per_joint"] and facts["final_always_reachable"] and facts["markers_defined"]
+    assert facts["only_final_terminal"]
+    assert facts["phase3_not_reached"] is not None  # the paper's feedback is a reachable outcome
+
+
+def test_fifteen_joints_complete_within_the_default_budget() -> None:
+    net, rules = load_grasp(ROOT / "nets" / "grasp.pn", joints=15)
+    result = run_check(net, rules=rules)
+    assert result.exit_code == 0
+    assert result.extra["symmetry"] is True
+    # up to joint permutation; the only terminal markings are all joints disengaged, with or without the
+    # failure feedback
+    terminal = [w["marking"] for w in result.extra["terminal_markings"]]
+    assert len(terminal) == 2
+    for m in terminal:
+        assert all(m.get(f"disengage[j{i}]") == 1 for i in range(1, 16))
+
+
+@pytest.mark.parametrize(("name", "kind"), sorted(FLAWED.items()))
+def test_flawed_nets_are_rejected_with_a_witness(name: str, kind: str) -> None:
+    net, rules = load_grasp(ROOT / "tests" / "data" / name)
+    result = run_check(net, rules=rules)
+    assert result.exit_code == 1
+    hit = [v for v in result.violations if v.requirement == kind]
+    assert hit, [v.requirement for v in result.violations]
+    assert hit[0].sequence, "a witness: the samples from the initial marking"
+
+
+def test_flawed_phase_witness_shows_a_joint_in_two_phases() -> None:
+    net, rules = load_grasp(ROOT / "tests" / "data" / "flawed_grasp.pn")
+    v = next(v for v in run_check(net, rules=rules).violations if v.requirement == "phases")
+    families = [p.family for p in rules.phases]
+    counts = {j: sum(v.marking.get(f"{f}[{j}]", 0) for f in families) for j in net.joints}
+    assert any(c != 1 for c in counts.values())
+
+
+@pytest.mark.parametrize("path", [*NETS, *(ROOT / "tests" / "data" / n for n in sorted(FLAWED))],
+                         ids=lambda p: p.name)
+def test_verdicts_agree_with_the_independent_explorer(path: Path) -> None:
+    # execution/verify.py explores the sampled semantics without symmetry and tracks markers by its own
+    # backward search; the kinds of violation must be the same
+    net, rules = load_grasp(path, joints=3)
+    ours = {v.requirement for v in run_check(net, rules=rules).violations} & {"phases", "markers", "final"}
+    kinds = {"marker": "markers"}  # its name for the same finding
+    theirs = {kinds.get(v.kind, v.kind) for v in check_rules(net, rules).violations} & {"phases", "markers",
+                                                                                         "final"}
+    assert ours == theirs
+
+
+def test_symmetric_and_exact_explorations_agree_on_four_joints() -> None:
+    from petrigrasp.analysis.sampled import explore_sampled
+    from petrigrasp.analysis.sampled_check import _monitors
+
+    net, rules = load_grasp(ROOT / "nets" / "grasp.pn", joints=4)
+    mons = _monitors(net, rules)
+    exact = explore_sampled(net, symmetry=False, monitors=mons)
+    sym = explore_sampled(net, symmetry=True, monitors=mons)
+    # every exact state's orbit is a symmetric state: sort the joints' local vectors to compare
+    def orbit(m: tuple[int, ...], mem: tuple) -> tuple:
+        local = sorted(tuple(m[net.place_index[f"{f}[{j}]"]] for f in (p.family for p in rules.phases))
+                       + tuple(v for x, v in zip(exact.remembered, mem, strict=True) if x.endswith(f"[{j}]"))
+                       for j in net.joints)
+        glob = (tuple(c for p, c in zip(net.places, m, strict=True) if "[" not in p.name),
+                tuple(v for x, v in zip(exact.remembered, mem, strict=True) if "[" not in x))
+        return glob, tuple(local)
+    assert len({orbit(m, mem) for m, mem in zip(exact.markings, exact.memory, strict=True)}) == sym.n_states
+
+
+def test_a_witness_of_the_feedback_replays_with_the_firing_rule() -> None:
+    net, rules = load_grasp(ROOT / "nets" / "grasp.pn")
+    result = run_check(net, rules=rules)
+    fb = result.extra["coordination"]["phase3_not_reached"]
+    # replay the reported samples: the signal sets named in each sample, every other signal false
+    m = step(net, net.initial_marking, {s.name: s.initial for s in net.signals}).marking
+    for sample in fb["sequence"]:
+        on = sample.split("{", 1)[1].split("}", 1)[0]
+        names = {x.strip() for x in on.split(",") if x.strip()}
+        m = step(net, m, {s.name: s.name in names for s in net.signals}).marking
+    assert m == net.marking(fb["marking"]) and isinstance(m, Marking)
+    assert fb["marking"].get("failed") == 1
