@@ -100,7 +100,8 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
     rows: list[tuple[str, str]] = []
     ss = d.get("state_space")
     if ss:
-        rows += [("states", f"{ss['states']:,}"), ("edges (firings)", f"{ss['edges']:,}"),
+        edges = "edges (samples)" if d.get("semantics") == "sampled" else "edges (firings)"
+        rows += [("states", f"{ss['states']:,}"), (edges, f"{ss['edges']:,}"),
                  ("max tokens in a place", str(ss["max_tokens_place"])),
                  ("max tokens in a marking", str(ss["max_tokens_marking"]))]
     rows.append(("bounded", _yes(d.get("bounded"))))
