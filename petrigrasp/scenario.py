@@ -35,7 +35,8 @@ class ScenarioError(InputError):
 # key -> (type description, required); nested mappings are dicts themselves.
 _OBJECT_KEYS = {"radius_cm", "x_cm", "y_cm", "mass_kg", "k_F_N_per_m", "mu_static", "mu_dynamic"}
 _PLAN_TIMING_KEYS = {"start_s", "close_speed_deg_per_s", "over_close_deg", "torque_ramp_s", "grasp_torque_Nm",
-                     "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s"}
+                     "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s",
+                     "contact_preload_Nm"}
 SCHEMA: dict[str, Any] = {
     "include": "file or list of files (relative to this file), merged under this file's keys",
     "name": "text; default: the file name without extension",

@@ -152,6 +152,7 @@ class PlanParams:
     release_torque_Nm: float
     release_ramp_s: float
     open_speed_rad_per_s: float
+    contact_preload_Nm: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -546,7 +547,11 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
         release_torque_Nm=r.num("release_torque_Nm", -0.01, le=0.0),
         release_ramp_s=r.num("release_ramp_s", 0.1, positive=True),
         open_speed_rad_per_s=math.radians(r.num("open_speed_deg_per_s", 40.0, positive=True)),
+        contact_preload_Nm=r.num("contact_preload_Nm", 0.0, nonneg=True),
     )
+    if plan.contact_preload_Nm > plan.grasp_torque_Nm:
+        raise ParameterError(f"plan.contact_preload_Nm: expected a number <= grasp_torque_Nm "
+                             f"({plan.grasp_torque_Nm}), got {plan.contact_preload_Nm}")
     r.finish()
     root.finish()
     return GripperParams(

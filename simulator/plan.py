@@ -8,7 +8,8 @@ Computed for the *planned* object (scenario 1: r = 1.5 cm at (0, 4.75) cm), per 
   over-closing must exceed the largest late-finger travel of Table II (4.7 deg for the forefinger in
   scenario 5 with the bundled geometry), or a late finger never reaches its object in position control;
 - M_r: 0 until the planned contact instant t_c = start + phi_c / close_speed, then a ramp over
-  ``torque_ramp_s`` to ``grasp_torque_Nm`` (k_PC, eq. 1, is the first sample with M_r > 0);
+  ``torque_ramp_s`` from ``contact_preload_Nm`` (default 0: from zero) to ``grasp_torque_Nm`` (k_PC,
+  eq. 1, is the first sample with M_r > 0, the same for any preload);
 - release at t_rel = max over fingers of t_c + torque_ramp_s + hold_s: M_r ramps over ``release_ramp_s``
   to ``release_torque_Nm`` (<= 0, pulls away) and phi_r ramps open at ``open_speed`` (k_PDE, eq. 2, is
   the first sample where phi_r decreases).
@@ -136,7 +137,9 @@ def plan_grasp(gripper_params: str | Path | Mapping[str, Any] | GripperParams, p
     phi_r = np.where(t_rel > T, closing, np.minimum(closing, opening))
     phi_r = np.clip(phi_r, j.min_angle_rad, j.max_angle_rad) * part
     t_c0 = np.nan_to_num(t_c, nan=np.inf)
-    rise = tp.grasp_torque_Nm * np.clip((T - t_c0) / tp.torque_ramp_s, 0.0, 1.0)
+    ramp = np.clip((T - t_c0) / tp.torque_ramp_s, 0.0, 1.0)
+    M_0 = tp.contact_preload_Nm
+    rise = np.where(t_c0 < T, M_0 + (tp.grasp_torque_Nm - M_0) * ramp, 0.0)
     fall = np.clip((T - t_rel) / tp.release_ramp_s, 0.0, 1.0)
     M_r = np.where(t_rel > T, rise, tp.grasp_torque_Nm + (tp.release_torque_Nm - tp.grasp_torque_Nm) * fall)
     M_r = np.where(part, M_r, 0.0)

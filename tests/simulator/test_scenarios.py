@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from simulator import ObjectSpec, load_gripper, load_params, plan_grasp
+from simulator import ObjectSpec, ParameterError, load_gripper, load_params, plan_grasp
 from simulator.detection import DETECTION_LATENCY_SAMPLES
 
 
@@ -54,6 +55,29 @@ def test_plan_timing_is_parameterised(planned) -> None:
     assert a.k_max == 501
     assert a.t_contact_s[0] == pytest.approx(0.2 + a.phi_contact_rad[0] / math.radians(20))
     assert a.t_release_s == pytest.approx(a.t_contact_s[0] + 0.5 + 2.0)
+
+
+def test_plan_contact_preload(planned) -> None:
+    """M_r steps to contact_preload_Nm at k_PC and ramps from there (hand values: phi_c = 16.57 deg, so
+    t_c = 0.2 + 16.57 / 40 = 0.61425 s, k_PC = 62 at t = 0.62 s, 0.00575 s into the 0.5 s ramp)."""
+    base = plan_grasp("two-finger", planned, 0.01)
+    pre = plan_grasp("two-finger", planned, 0.01, contact_preload_Nm=0.01)
+    assert base.timing.contact_preload_Nm == 0.0  # the bundled file: the ramp starts from zero
+    assert list(pre.k_PC) == list(base.k_PC) == [62, 62]  # eq. 1 is unchanged by the preload
+    assert base.M_r_Nm[62, 0] == pytest.approx(0.05 * 0.00575 / 0.5, abs=2e-5)  # 0.000575 Nm
+    assert pre.M_r_Nm[61, 0] == 0.0
+    assert pre.M_r_Nm[62, 0] == pytest.approx(0.01 + 0.04 * 0.00575 / 0.5, abs=2e-5)  # 0.01046 Nm
+    assert pre.M_r_Nm[87, 0] == pytest.approx(0.01 + 0.04 * 0.25575 / 0.5, abs=2e-5)  # 0.03046 Nm
+    assert pre.M_r_Nm[112, 0] == pytest.approx(0.05)  # t = 1.12 s > t_c + 0.5 s: plateau
+    np.testing.assert_array_equal(pre.phi_r_rad, base.phi_r_rad)
+    with pytest.raises(ParameterError, match="contact_preload_Nm"):
+        load_params({**_raw_two_finger(), "plan": {"contact_preload_Nm": 0.06}})
+
+
+def _raw_two_finger() -> dict:
+    from simulator.params import read_file
+
+    return dict(read_file(Path(plan_grasp.__code__.co_filename).parent / "data" / "two_finger.yaml"))
 
 
 def _first_contacts(plan, obj: ObjectSpec, k_end: int = 140):
