@@ -12,7 +12,7 @@ its angle reference reaches its object, and loses contact once its torque refere
 
 from __future__ import annotations
 
-import sys
+import argparse
 from pathlib import Path
 
 import matplotlib
@@ -94,5 +94,7 @@ def main(out: Path) -> Path:
 
 
 if __name__ == "__main__":
-    path = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "examples" / "fig3.png"
+    parser = argparse.ArgumentParser(description="Reproduce the paper's Fig. 3 as a PNG.")
+    parser.add_argument("out", nargs="?", default=str(ROOT / "examples" / "fig3.png"), metavar="OUT.png")
+    path = Path(parser.parse_args().out)
     print(main(path))
