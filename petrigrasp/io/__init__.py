@@ -1,20 +1,25 @@
-"""Interchange: PNML read/write, Tina ``.net`` read/write, DOT export, and load/save by extension."""
+"""Interchange: PNML read/write, Tina ``.net`` read/write, DOT export, and load/save by extension.
 
-from petrigrasp.io.convert import READ_EXTENSIONS, WRITE_EXTENSIONS, load_net, save_net
-from petrigrasp.io.dot import net_to_dot, write_dot
-from petrigrasp.io.pnml import (
-    parse_pnml,
-    parse_pnml_names,
-    read_pnml,
-    read_pnml_names,
-    read_pnml_with_names,
-    to_pnml,
-    write_pnml,
-)
-from petrigrasp.io.tina import parse_tina, read_tina, to_tina, write_tina
+The names below are loaded on first use, so that reading one format does not import the others (the
+command line's start-up time counts on small nets).
+"""
 
-__all__ = [
-    "READ_EXTENSIONS", "WRITE_EXTENSIONS", "load_net", "net_to_dot", "parse_pnml", "parse_pnml_names",
-    "parse_tina", "read_pnml", "read_pnml_names", "read_pnml_with_names", "read_tina", "save_net",
-    "to_pnml", "to_tina", "write_dot", "write_pnml", "write_tina",
-]
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_WHERE = {
+    "READ_EXTENSIONS": "convert", "WRITE_EXTENSIONS": "convert", "load_net": "convert", "save_net": "convert",
+    "net_to_dot": "dot", "write_dot": "dot",
+    "parse_pnml": "pnml", "parse_pnml_names": "pnml", "read_pnml": "pnml", "read_pnml_names": "pnml",
+    "read_pnml_with_names": "pnml", "to_pnml": "pnml", "write_pnml": "pnml",
+    "parse_tina": "tina", "read_tina": "tina", "to_tina": "tina", "write_tina": "tina",
+}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'petrigrasp.io' has no attribute {name!r}")
+    return getattr(import_module(f"petrigrasp.io.{_WHERE[name]}"), name)
