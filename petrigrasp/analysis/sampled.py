@@ -719,6 +719,29 @@ def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = 
     return tuple(samples), m
 
 
+def _terminal(space: SampledSpace, succ: list[list[int]], pred: list[list[int]]) -> list[int]:
+    """States from which no state with a different marking is reachable (the generalised deadlock)."""
+    n = space.n_states
+    can_move = [any(space.markings[b] != space.markings[a] for b in succ[a]) for a in range(n)]
+    todo = [a for a in range(n) if can_move[a]]
+    while todo:
+        x = todo.pop()
+        for y in pred[x]:
+            if not can_move[y]:
+                can_move[y] = True
+                todo.append(y)
+    return [a for a in range(n) if not can_move[a]]
+
+
+def terminal_states(space: SampledSpace) -> list[int]:
+    succ: list[list[int]] = [[] for _ in range(space.n_states)]
+    pred: list[list[int]] = [[] for _ in range(space.n_states)]
+    for a, b, _ in space.edges:
+        succ[a].append(b)
+        pred[b].append(a)
+    return _terminal(space, succ, pred)
+
+
 def analyse_sampled(space: SampledSpace) -> SampledProperties:
     net = space.net
     n = space.n_states
@@ -730,17 +753,7 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
         succ[a].append(b)
         pred[b].append(a)
         fired_any.update(fired)
-    # terminal: no state with a different marking reachable
-    moving = [any(space.markings[b] != space.markings[a] for b in succ[a]) for a in range(n)]
-    can_move = list(moving)
-    todo = [a for a in range(n) if moving[a]]
-    while todo:
-        x = todo.pop()
-        for y in pred[x]:
-            if not can_move[y]:
-                can_move[y] = True
-                todo.append(y)
-    terminal_states = [a for a in range(n) if not can_move[a]]
+    terminal_states = _terminal(space, succ, pred)
     seen_markings: dict[tuple[int, ...], int] = {}
     for a in terminal_states:  # BFS order: the first state of each marking has the shortest witness
         seen_markings.setdefault(space.markings[a], a)

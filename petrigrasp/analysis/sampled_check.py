@@ -24,7 +24,13 @@ from __future__ import annotations
 import time
 
 from petrigrasp.analysis.check import CheckOptions, CheckResult, Violation
-from petrigrasp.analysis.sampled import SampledSpace, analyse_sampled, explore_sampled, replay
+from petrigrasp.analysis.sampled import (
+    SampledSpace,
+    analyse_sampled,
+    explore_sampled,
+    replay,
+    terminal_states,
+)
 from petrigrasp.errors import BudgetExceeded
 from petrigrasp.model import Expr, Marking, Net, Scope
 from petrigrasp.model.rules import Rules, marker_events, marker_requirements
@@ -180,7 +186,7 @@ def run_sampled_check(net: Net, options: CheckOptions, started: float,
     violations: list[Violation] = []
     for lock in props.livelocks[:1]:
         violations.append(Violation("livelock", lock.message, lock.marking, _describe(lock.samples)))
-    terminal_ids = _terminal_states(space)
+    terminal_ids = terminal_states(space)
     unexpected = [s for s in terminal_ids if net.final is None
                   or not net.final.evaluate(_places_scope(net, space.markings[s]))]
     if "deadlock-free" in options.require and unexpected and rules is None:
@@ -220,21 +226,3 @@ def run_sampled_check(net: Net, options: CheckOptions, started: float,
     return CheckResult(net, options, time.perf_counter() - started, p_semiflows=None, t_semiflows=None,
                        violations=tuple(violations), extra=extra, report_lines=tuple(lines))
 
-
-def _terminal_states(space: SampledSpace) -> list[int]:
-    """States from which no state with a different marking is reachable."""
-    n = space.n_states
-    pred: list[list[int]] = [[] for _ in range(n)]
-    moving = [False] * n
-    for a, b, _ in space.edges:
-        pred[b].append(a)
-        if space.markings[a] != space.markings[b]:
-            moving[a] = True
-    todo = [a for a in range(n) if moving[a]]
-    while todo:
-        x = todo.pop()
-        for y in pred[x]:
-            if not moving[y]:
-                moving[y] = True
-                todo.append(y)
-    return [a for a in range(n) if not moving[a]]

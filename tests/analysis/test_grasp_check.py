@@ -1,15 +1,15 @@
 """The coordination-net checks of ``petrigrasp check`` (issue 4), against the nets' documented flaws and
-against the independent explorer of ``execution/verify.py`` (no symmetry, its own marker bookkeeping)."""
+against the independent explorer of ``sampled_reference.py`` (no symmetry, its own marker bookkeeping)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+from sampled_reference import check_rules
 
 from petrigrasp.analysis.check import run_check
 from petrigrasp.dsl import load_grasp
-from petrigrasp.execution.verify import check_rules
 from petrigrasp.model import Marking, step
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -64,7 +64,7 @@ def test_flawed_phase_witness_shows_a_joint_in_two_phases() -> None:
 @pytest.mark.parametrize("path", [*NETS, *(ROOT / "tests" / "data" / n for n in sorted(FLAWED))],
                          ids=lambda p: p.name)
 def test_verdicts_agree_with_the_independent_explorer(path: Path) -> None:
-    # execution/verify.py explores the sampled semantics without symmetry and tracks markers by its own
+    # sampled_reference.py explores the sampled semantics without symmetry and tracks markers by its own
     # backward search; the kinds of violation must be the same
     net, rules = load_grasp(path, joints=3)
     ours = {v.requirement for v in run_check(net, rules=rules).violations} & {"phases", "markers", "final"}

@@ -1,7 +1,7 @@
 """Rule-consistency checks of a coordination net on its sampled semantics (a small explicit exploration).
 
-A stand-in until ``petrigrasp/analysis/sampled.py`` provides the state space of nets with signals; the
-checks only need ``successors`` and the states, so they move over unchanged.
+An independent, deliberately simple explorer (no symmetry, markers tracked by a backward search of its
+own) that the tests compare ``petrigrasp check`` with; it was the first rule check of the project.
 
 The sampled semantics explored here (DESIGN section 3): a state is (marking, signal values) after a
 sample. From a state, the environment chooses the next signal values, each signal free unless the net's

@@ -6,10 +6,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from sampled_reference import check_rules, explore_sampled
 
 from petrigrasp.dsl import load_grasp, loads_document
 from petrigrasp.errors import BudgetExceeded
-from petrigrasp.execution.verify import check_rules, explore_sampled
 from petrigrasp.model import step
 
 ROOT = Path(__file__).resolve().parents[2]
