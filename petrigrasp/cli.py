@@ -8,8 +8,13 @@ traceback. Heavy modules are imported inside the commands so that start-up stays
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
+
+# The analysis and the simulator do integer and small-vector work; OpenBLAS's thread pool only costs
+# start-up CPU (about 0.1 s of a second core on this machine) and competes with sweep workers.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from petrigrasp import __version__
 from petrigrasp.errors import EXIT_BAD_INPUT, InputError, PetrigraspError
