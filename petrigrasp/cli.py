@@ -20,6 +20,7 @@ from petrigrasp import __version__
 from petrigrasp.errors import EXIT_BAD_INPUT, InputError, PetrigraspError
 
 DEFAULT_MAX_STATES = 5_000_000
+DEFAULT_TIME_BUDGET_S = 120.0
 
 
 def _joints(text: str) -> int | tuple[str, ...]:
@@ -67,8 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="which net of a .pn file holding several (default: the first)")
     check.add_argument("--max-states", type=_positive, default=DEFAULT_MAX_STATES,
                        help=f"state budget of the exploration (default {DEFAULT_MAX_STATES:,})")
-    check.add_argument("--time-budget", type=_seconds, default=None, metavar="SECONDS",
-                       help="wall-clock budget of the exploration (default: none)")
+    check.add_argument("--time-budget", type=_seconds, default=DEFAULT_TIME_BUDGET_S, metavar="SECONDS",
+                       help=f"wall-clock budget of the exploration (default {DEFAULT_TIME_BUDGET_S:g} s)")
     check.add_argument("--format", choices=("text", "json", "markdown"), default="text")
     check.add_argument("--dot", metavar="FILE", default=None,
                        help="write the net, and the reachability graph when small, as DOT")

@@ -34,6 +34,10 @@ class ScenarioError(InputError):
 # -- the schema --------------------------------------------------------------------------------------
 # key -> (type description, required); nested mappings are dicts themselves.
 _OBJECT_KEYS = {"radius_cm", "x_cm", "y_cm", "mass_kg", "k_F_N_per_m", "mu_static", "mu_dynamic"}
+# A run is a simulation of seconds at a controller rate of Hz to kHz; outside these a typo is likelier
+# than an intent, and the run would exhaust memory or time.
+T_A_RANGE_S = (1e-4, 1.0)
+DURATION_RANGE_S = (0.0, 600.0)
 _PLAN_TIMING_KEYS = {"start_s", "close_speed_deg_per_s", "over_close_deg", "torque_ramp_s", "grasp_torque_Nm",
                      "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s",
                      "contact_preload_Nm"}
@@ -135,8 +139,14 @@ class Scenario:
             raise ScenarioError(f"object.{unknown[0]}: unknown key",
                                 hint=did_you_mean(unknown[0], sorted(_OBJECT_KEYS)))
         obj = replace(self.object, **changes)
-        if obj.radius_cm <= 0 or not all(math.isfinite(x) for x in (obj.radius_cm, obj.x_cm, obj.y_cm)):
-            raise ScenarioError(f"object: invalid perturbed object {obj}")
+        for key in sorted(changes):
+            value = changes[key]
+            # positions may be negative, friction coefficients zero, sizes and stiffness neither
+            kind = "finite" if key in ("x_cm", "y_cm") else "non-negative" if key.startswith("mu_") \
+                else "positive"
+            if not math.isfinite(value) or (kind == "positive" and value <= 0) or (
+                    kind == "non-negative" and value < 0):
+                raise ScenarioError(f"object.{key}: expected a {kind} number, got {value:g}")
         return replace(self, object=obj, name=f"{self.name}[" + ", ".join(
             f"{k}={v:g}" for k, v in sorted(changes.items())) + "]")
 
@@ -315,15 +325,25 @@ class _V:
                 raise self.fail(path, f"missing key '{key}'")
         return dict(data)
 
-    def number(self, value: Any, path: str, *, positive: bool = False, nonneg: bool = False) -> float:
+    def number(self, value: Any, path: str, *, positive: bool = False, nonneg: bool = False,
+               within: tuple[float, float] | None = None) -> float:
         kind = "a positive number" if positive else "a non-negative number" if nonneg else "a number"
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(path, f"expected {kind}, got {_describe(value)}")
+            hint = ""
+            if isinstance(value, str):
+                try:
+                    float(value)
+                    hint = " (YAML 1.1 reads an exponent without a sign as text: write 1.0e+9, not 1.0e9)"
+                except ValueError:
+                    pass
+            raise self.fail(path, f"expected {kind}, got {_describe(value)}{hint}")
         v = float(value)
         if not math.isfinite(v):
             raise self.fail(path, f"expected a finite number, got {value!r}")
         if (positive and v <= 0) or (nonneg and v < 0):
             raise self.fail(path, f"expected {kind}, got {value!r}")
+        if within is not None and not within[0] <= v <= within[1]:
+            raise self.fail(path, f"expected a number from {within[0]:g} to {within[1]:g}, got {value!r}")
         return v
 
     def text(self, value: Any, path: str) -> str:
@@ -443,8 +463,8 @@ def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, tuple[str, ...]]
     if sensing not in ("model", "ideal"):
         raise v.fail("gripper.contact_sensing", f"expected 'model' or 'ideal', got {_describe(sensing)}",
                      did_you_mean(str(sensing), ["model", "ideal"]))
-    t_a = v.number(d["sample_time_s"], "gripper.sample_time_s", positive=True) if "sample_time_s" in d \
-        else None
+    t_a = v.number(d["sample_time_s"], "gripper.sample_time_s", positive=True, within=T_A_RANGE_S) \
+        if "sample_time_s" in d else None
     return gripper, sensing, t_a, tuple(params.joints)
 
 
@@ -479,7 +499,7 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
     gripper, sensing, t_a, joints = _gripper(v, d["gripper"])
     plan = v.keys(d["plan"], "plan", {"object", "duration_s", "timing"}, {"object"})
     planned = _object(v, plan["object"], "plan.object")
-    duration = v.number(plan["duration_s"], "plan.duration_s", positive=True) \
+    duration = v.number(plan["duration_s"], "plan.duration_s", positive=True, within=DURATION_RANGE_S) \
         if plan.get("duration_s") is not None else None
     timing = _timing(v, plan.get("timing"))
     obj = _object(v, d["object"], "object")

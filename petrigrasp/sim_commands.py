@@ -18,11 +18,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from petrigrasp.errors import InputError, PetrigraspError, did_you_mean
+from petrigrasp.errors import EXIT_VIOLATED, InputError, PetrigraspError, did_you_mean
 
+MAX_SWEEP_RUNS = 100_000
 SWEEP_KEYS = ("object.radius_cm", "object.x_cm", "object.y_cm", "object.mass_kg", "object.k_F_N_per_m",
               "object.mu_static", "object.mu_dynamic")
-MAX_SWEEP_RUNS = 100_000
 
 
 class SweepSpecError(InputError):
@@ -158,6 +158,8 @@ def parse_vary(text: str) -> Vary:
         raise SweepSpecError(f"--vary {text!r}: N must be a positive integer, got {parts[2]!r}") from None
     if n < 1:
         raise SweepSpecError(f"--vary {text!r}: N must be a positive integer, got {n}")
+    if n > MAX_SWEEP_RUNS:
+        raise SweepSpecError(f"--vary {text!r}: N = {n:,} exceeds the sweep limit of {MAX_SWEEP_RUNS:,} runs")
     values = (start,) if n == 1 else tuple(start + (stop - start) * i / (n - 1) for i in range(n))
     return Vary(key, tuple(round(v, 12) for v in values))
 
@@ -267,6 +269,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     if args.jobs is not None and args.jobs < 1:
         raise SweepSpecError(f"--jobs: expected a positive integer, got {args.jobs}")
     modes = {"on": [True], "off": [False], "both": [True, False]}[args.coordination]
+    total = math.prod(len(v.values) for v in varies) * len(modes)
+    if total > MAX_SWEEP_RUNS:
+        raise SweepSpecError(f"the grid has {total:,} runs, more than the sweep limit of {MAX_SWEEP_RUNS:,} "
+                             "(a run takes about 0.15 s of one core)")
     rows = sweep(args.scenario, varies, modes, args.jobs, progress=not args.quiet)
     keys = [v.key for v in varies]
     name = Path(args.scenario).stem
@@ -281,7 +287,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         sel = [r for r in rows if r["coordination"] is mode]
         ok = sum(1 for r in sel if r["complete"])
         print(f"coordination {'on' if mode else 'off'}: minimal aim reached in {ok} of {len(sel)} runs")
-    if errors:
-        print(f"{errors} run(s) failed; see the 'error' column", file=sys.stderr)
     print(f"wrote {csv_path} and {png_path}")
+    if errors:
+        first = next(r["error"] for r in rows if r.get("error"))
+        print(f"petrigrasp: {errors} of {len(rows)} run(s) failed (first: {first}); see the 'error' column",
+              file=sys.stderr)
+        return EXIT_VIOLATED
     return 0

@@ -36,6 +36,7 @@ from petrigrasp.model import (
 )
 
 MAX_WEIGHT = 2**31 - 1
+MAX_JOINTS = 64
 
 Joints = int | Sequence[str] | None
 
@@ -65,6 +66,9 @@ def _joint_names(joints: Joints, block: S.NetBlock) -> tuple[str, ...]:
         members = tuple(f"j{i}" for i in range(1, joints + 1))
     else:
         members = tuple(joints)
+    if len(members) > MAX_JOINTS:
+        raise DSLSemanticError(f"{len(members)} joints: a template takes at most {MAX_JOINTS} (a five-finger "
+                               "hand has about 20)", block.span)
     if len(set(members)) != len(members):
         dup = next(m for m in members if members.count(m) > 1)
         raise DSLSemanticError(f"joint '{dup}' is listed twice in '{block.index_set}'", block.span)
@@ -153,6 +157,10 @@ class _Resolver:
         if d.initial < 0:
             raise self.error(f"place '{d.name}': initial marking must not be negative, got {d.initial}",
                              d.span)
+        for what, value in (("initial marking", d.initial), ("capacity", d.capacity)):
+            if value is not None and value > MAX_WEIGHT:  # counts are packed into machine integers
+                raise self.error(f"place '{d.name}': {what} {value} is too large (at most {MAX_WEIGHT})",
+                                 d.span)
         if d.capacity is not None:
             if d.capacity < 1:
                 raise self.error(f"place '{d.name}': capacity must be positive, got {d.capacity}", d.span)

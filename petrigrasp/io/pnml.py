@@ -39,6 +39,7 @@ _HL_LABELS = {
 _ARC_TYPES = {"": "normal", "normal": "normal", "regular": "normal", "inhibitor": "inhibitor",
               "reset": "reset", "read": "read", "test": "read"}
 _NODE_TAGS = {"place", "transition", "referencePlace", "referenceTransition"}
+MAX_COUNT = 2**31 - 1
 _INT = re.compile(r"\s*([+-]?\d+)\s*")  # int() alone would accept "1_000"
 _XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
 
@@ -123,7 +124,10 @@ class _Reader:
         m = _INT.fullmatch(raw)
         if m is None:
             raise self.error(f"{owner}: {what} {raw.strip()!r} is not an integer", at)
-        return int(m.group(1))
+        value = int(m.group(1))
+        if abs(value) > MAX_COUNT:  # the state space packs counts into machine integers
+            raise self.error(f"{owner}: {what} {value} is too large (at most {MAX_COUNT})", at)
+        return value
 
     def high_level(self, why: str, el: ET.Element | None) -> InterchangeError:
         return self.error(f"{HIGH_LEVEL_MESSAGE} ({why})", el)
