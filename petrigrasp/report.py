@@ -33,8 +33,12 @@ def check_to_dict(r: CheckResult) -> dict[str, Any]:
                             "max_tokens_marking": props.max_tokens_marking}
         d["bounded"] = True
         d["unbounded_places"] = []
-        d["deadlock"] = {"found": props.deadlock, "dead_markings": props.dead_markings,
-                         "unexpected": r.unexpected_dead, "witness": _w(props.deadlock_witness)}
+        # found: a dead marking outside the declared final ones (any dead marking when none is declared,
+        # the contest's ReachabilityDeadlock); dead_markings counts them all
+        dw = r.deadlock_witness
+        d["deadlock"] = {"found": bool(r.unexpected_dead), "dead_markings": props.dead_markings,
+                         "unexpected": r.unexpected_dead,
+                         "witness": None if dw is None else _witness(dw[0], dw[1])}
         d["quasi_live"] = props.quasi_live
         d["dead_transitions"] = list(props.dead_transitions or ())
         d["live"] = props.live
@@ -110,11 +114,13 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
     if "deadlock" in d:
         dl = d["deadlock"]
         text = _yes(dl["found"])
-        if dl["found"]:
-            text += f" ({dl['dead_markings']} dead markings"
-            if dl.get("unexpected") is not None and dl["unexpected"] != dl["dead_markings"]:
-                text += f", {dl['unexpected']} outside the declared final ones"
-            text += ")"
+        n_dead, n_bad = dl["dead_markings"], dl.get("unexpected")
+        if n_dead:
+            final = n_dead - (n_bad or 0)
+            parts = [f"{n_dead} dead marking{'s' if n_dead != 1 else ''}"]
+            if final:
+                parts.append(f"{final} of them declared final")
+            text += f" ({', '.join(parts)})"
         rows.append(("deadlock", text))
     for key, label in (("quasi_live", "quasi-live"), ("live", "live (L4)"), ("one_safe", "1-safe"),
                        ("stable_marking", "stable marking"), ("reversible", "reversible"),

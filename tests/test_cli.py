@@ -60,7 +60,8 @@ def test_declared_final_marking_is_not_a_violation(tmp_path: Path, capsys: pytes
     f = write(tmp_path, "chain.pn", "net chain place a = 1, b, c trans t: a -> b trans u: b -> c final c end")
     assert main(["check", f, "--format", "json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["deadlock"]["found"] is True and d["deadlock"]["unexpected"] == 0
+    # the one dead marking {c} is declared final: counted, but not a deadlock
+    assert d["deadlock"] == {"found": False, "dead_markings": 1, "unexpected": 0, "witness": None}
 
 
 def test_unbounded_net_is_answered_by_coverability(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -14,7 +14,7 @@ ALLOWED: dict[str, set[str]] = {
     "petrigrasp.dsl": {"petrigrasp.errors", "petrigrasp.model"},
     "petrigrasp.io": {"petrigrasp.errors", "petrigrasp.model", "petrigrasp.dsl"},
     "petrigrasp.analysis": {"petrigrasp.errors", "petrigrasp.model"},
-    "petrigrasp.execution": {"petrigrasp.errors", "petrigrasp.model", "petrigrasp.analysis"},
+    "petrigrasp.execution": {"petrigrasp.errors", "petrigrasp.model"},
     "simulator": set(),
 }
 # only these may import the simulator (the front end and the runner that joins plant and coordinator)
@@ -36,14 +36,20 @@ def _layer(module: str) -> str | None:
     return None
 
 
-def _imports(path: Path) -> set[str]:
+def _imports(path: Path, module: str | None = None) -> set[str]:
     tree = ast.parse(path.read_text(encoding="utf-8"))
     names: set[str] = set()
+    package = (module or "").split(".")
+    if path.name != "__init__.py":
+        package = package[:-1]
     for node in ast.walk(tree):  # lazy imports inside functions count too
         if isinstance(node, ast.Import):
             names.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             names.add(node.module)
+        elif isinstance(node, ast.ImportFrom):  # relative: resolve against this module's package
+            base = package[:len(package) - node.level + 1]
+            names.add(".".join([*base, node.module] if node.module else base))
     return {n for n in names if n.split(".")[0] in ("petrigrasp", "simulator")}
 
 
@@ -56,7 +62,7 @@ def test_every_layer_imports_only_what_it_may() -> None:
     for path in _sources():
         module = _module_name(path)
         layer = _layer(module)
-        for imported in _imports(path):
+        for imported in _imports(path, module):
             target = _layer(imported) or imported
             if imported.startswith("simulator") and not module.startswith("simulator"):
                 if module not in SIMULATOR_USERS:
@@ -74,3 +80,6 @@ def test_the_check_finds_a_violation(tmp_path: Path) -> None:
     f = tmp_path / "x.py"
     f.write_text("def f():\n    from petrigrasp.analysis import statespace\nimport simulator.gripper\n")
     assert _imports(f) == {"petrigrasp.analysis", "simulator.gripper"}
+    rel = tmp_path / "net.py"  # as if it were petrigrasp/model/net.py
+    rel.write_text("from ..analysis import check\nfrom . import expr\n")
+    assert _imports(rel, "petrigrasp.model.net") == {"petrigrasp.analysis", "petrigrasp.model"}

@@ -70,6 +70,7 @@ class CheckResult:
     t_semiflows: list[dict[str, int]] | None = None
     semiflow_note: str | None = None
     unexpected_dead: int | None = None  # dead markings outside the declared final ones
+    deadlock_witness: tuple[dict[str, int], tuple[str, ...]] | None = None  # to the first of those
     violations: tuple[Violation, ...] = ()
     budget_message: str | None = None
     extra: dict[str, object] = field(default_factory=dict)  # report keys of nets with signals
@@ -207,6 +208,13 @@ def run_check(net: Net, options: CheckOptions | None = None, rules: object | Non
     props = analyse(net, space)
     unexpected = _unexpected_dead_states(net, space)
     violations = _violations(net, space, props, unexpected, options.require)
+    dw = None
+    if unexpected:
+        from petrigrasp.analysis.properties import witness
+
+        w = witness(space, unexpected[0])
+        dw = (w.marking, w.sequence)
     return CheckResult(net, options, time.perf_counter() - started, space=space, properties=props,
                        p_semiflows=p, t_semiflows=t, semiflow_note=note, unexpected_dead=len(unexpected),
+                       deadlock_witness=dw,
                        violations=tuple(violations))

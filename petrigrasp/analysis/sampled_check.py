@@ -53,6 +53,11 @@ def _witness(space: SampledSpace, state: int) -> tuple[dict[str, int], tuple[str
     return space.net.marking_dict(Marking(concrete)), _describe(samples)
 
 
+def _witness_dict(space: SampledSpace, state: int) -> dict[str, object]:
+    marking, seq = _witness(space, state)
+    return {"marking": marking, "sequence": list(seq)}
+
+
 def _places_scope(net: Net, marking: tuple[int, ...]) -> Scope:
     return Scope({}, {p.name: c for p, c in zip(net.places, marking, strict=True)})
 
@@ -208,8 +213,10 @@ def run_sampled_check(net: Net, options: CheckOptions, started: float,
         "bounded": True, "unbounded_places": [],
         "terminal_markings": [{"marking": w.marking, "sequence": list(_describe(w.samples))}
                               for w in props.terminal_markings],
-        "deadlock": {"found": bool(unexpected), "dead_markings": len(terminal_ids),
-                     "unexpected": len(unexpected), "witness": None},
+        "deadlock": {"found": bool(unexpected),
+                     "dead_markings": len({space.markings[s] for s in terminal_ids}),
+                     "unexpected": len({space.markings[s] for s in unexpected}),
+                     "witness": _witness_dict(space, unexpected[0]) if unexpected else None},
         "quasi_live": props.quasi_live, "dead_transitions": list(props.dead_transitions),
         "live": props.live, "one_safe": props.one_safe, "place_bounds": props.place_bounds,
         "livelocks": len(props.livelocks),

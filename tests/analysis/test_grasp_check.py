@@ -105,3 +105,29 @@ def test_a_witness_of_the_feedback_replays_with_the_firing_rule() -> None:
         m = step(net, m, {s.name: s.name in names for s in net.signals}).marking
     assert m == net.marking(fb["marking"]) and isinstance(m, Marking)
     assert fb["marking"].get("failed") == 1
+
+
+def test_marker_requirements_of_table_I_by_hand() -> None:
+    """Table I, read row by row (the check and the reference explorer both rely on this):
+
+    phase 1: phi_r[k], M = 0                            -> no marker
+    phase 2: phi_r[k_RC], M_hold                         -> k_RC
+    phase 3: phi_r[k_RC], M_r[k_PC + k - k_SP3]          -> k_RC, k_PC, k_SP3
+    phase 4: phi_r[k_RC], M_release                      -> k_RC
+    phase 5: phi_r[k_EQ + k - k_SP5], M_release          -> k_EQ, k_SP5, and through eq. (10) k_EQ's own
+             inputs k_PDE and k_RC
+    The event markers (defined at run time) are k_RC (eq. 5, per joint: C(i,j) != 0), k_SP3 (eq. 8, all
+    joints in phase 3) and k_SP5 (eq. 11, all in phase 5); k_PC, k_PDE, k_EQ come from the plan.
+    """
+    from petrigrasp.model.rules import marker_events, marker_requirements
+
+    _, rules = load_grasp(ROOT / "nets" / "grasp.pn")
+    assert marker_requirements(rules) == {
+        "approach": frozenset(), "wait_contact": {"k_RC"}, "grasp": {"k_RC", "k_PC", "k_SP3"},
+        "wait_release": {"k_RC"}, "disengage": {"k_EQ", "k_SP5", "k_PDE", "k_RC"}}
+    events = marker_events(rules, ("thumb", "forefinger"))
+    assert set(events) == {"k_RC", "k_SP3", "k_SP5"}
+    assert {j: str(c) for j, c in events["k_RC"].conditions.items()} == {
+        "thumb": "C[thumb]", "forefinger": "C[forefinger]"}
+    assert str(events["k_SP3"].conditions[None]) == "all(grasp)"
+    assert str(events["k_SP5"].conditions[None]) == "all(disengage)"
