@@ -147,6 +147,9 @@ class Scenario:
             if not math.isfinite(value) or (kind == "positive" and value <= 0) or (
                     kind == "non-negative" and value < 0):
                 raise ScenarioError(f"object.{key}: expected a {kind} number, got {value:g}")
+            lo, hi = OBJECT_RANGES[key]
+            if not lo <= value <= hi:
+                raise ScenarioError(f"object.{key}: expected a number from {lo:g} to {hi:g}, got {value:g}")
         return replace(self, object=obj, name=f"{self.name}[" + ", ".join(
             f"{k}={v:g}" for k, v in sorted(changes.items())) + "]")
 
@@ -363,18 +366,26 @@ class _V:
         return target
 
 
+# What a hand-sized object can be: beyond these a value is a typo, and the simulation would run away.
+OBJECT_RANGES: dict[str, tuple[float, float]] = {
+    "radius_cm": (0.0, 50.0), "x_cm": (-100.0, 100.0), "y_cm": (-100.0, 100.0), "mass_kg": (0.0, 100.0),
+    "k_F_N_per_m": (0.0, 1e7), "mu_static": (0.0, 10.0), "mu_dynamic": (0.0, 10.0)}
+
+
 def _object(v: _V, data: Any, path: str) -> ObjectCm:
     d = v.keys(data, path, _OBJECT_KEYS, {"radius_cm", "x_cm", "y_cm"})
     opt = {}
     for key, kw in (("mass_kg", {"positive": True}), ("k_F_N_per_m", {"positive": True}),
                     ("mu_static", {"nonneg": True}), ("mu_dynamic", {"nonneg": True})):
         if key in d:
-            opt[key] = v.number(d[key], f"{path}.{key}", **kw)
+            opt[key] = v.number(d[key], f"{path}.{key}", within=OBJECT_RANGES[key], **kw)
     if "mu_static" in opt and "mu_dynamic" in opt and opt["mu_dynamic"] > opt["mu_static"]:
         raise v.fail(f"{path}.mu_dynamic", f"expected at most mu_static ({opt['mu_static']}), got "
                      f"{opt['mu_dynamic']}")
-    return ObjectCm(v.number(d["radius_cm"], f"{path}.radius_cm", positive=True),
-                    v.number(d["x_cm"], f"{path}.x_cm"), v.number(d["y_cm"], f"{path}.y_cm"), **opt)
+    return ObjectCm(v.number(d["radius_cm"], f"{path}.radius_cm", positive=True,
+                             within=OBJECT_RANGES["radius_cm"]),
+                    v.number(d["x_cm"], f"{path}.x_cm", within=OBJECT_RANGES["x_cm"]),
+                    v.number(d["y_cm"], f"{path}.y_cm", within=OBJECT_RANGES["y_cm"]), **opt)
 
 
 @lru_cache(maxsize=32)
