@@ -405,8 +405,9 @@ def _text(value: str) -> str:
     return value.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace("\r", "&#13;")
 
 
-def lossy_features(net: Net) -> list[str]:
-    """What of ``net`` a PNML P/T net cannot carry, one phrase each; empty when export is exact."""
+def interpreted_features(net: Net) -> list[str]:
+    """What P/T interchange formats cannot carry of an interpreted net: guards, signals, environment,
+    final predicate; one phrase each."""
     lost = []
     guarded = [t.name for t in net.transitions if t.guard is not None]
     if guarded:
@@ -417,6 +418,12 @@ def lossy_features(net: Net) -> list[str]:
         lost.append("environment rules")
     if net.final is not None:
         lost.append("the final-marking predicate")
+    return lost
+
+
+def lossy_features(net: Net) -> list[str]:
+    """What of ``net`` a PNML P/T net cannot carry, one phrase each; empty when export is exact."""
+    lost = interpreted_features(net)
     prio = [t.name for t in net.transitions if t.priority]
     if prio:
         lost.append(f"priorities (on {_few(prio)})")

@@ -43,18 +43,9 @@ def quote(name: str) -> str:
 
 def lossy_features(net: Net) -> list[str]:
     """What of ``net`` the Tina format cannot carry; empty when export is exact."""
-    from petrigrasp.io.pnml import _few
+    from petrigrasp.io.pnml import _few, interpreted_features
 
-    lost = []
-    guarded = [t.name for t in net.transitions if t.guard is not None]
-    if guarded:
-        lost.append(f"guards (on {_few(guarded)})")
-    if net.signals:
-        lost.append(f"signals ({_few([s.name for s in net.signals])})")
-    if net.environment:
-        lost.append("environment rules")
-    if net.final is not None:
-        lost.append("the final-marking predicate")
+    lost = interpreted_features(net)
     resets = [t.name for t in net.transitions if t.resets]
     if resets:
         lost.append(f"reset arcs (on {_few(resets)})")

@@ -4,7 +4,6 @@ oracle, refusal of non-monotone nets, budgets, and random monotone nets against 
 from __future__ import annotations
 
 import csv
-import xml.etree.ElementTree as ET
 from collections import deque
 from pathlib import Path
 
@@ -15,6 +14,7 @@ from hypothesis import strategies as st
 
 from petrigrasp.analysis.coverability import OMEGA, CoverabilityBudgetExceeded, Witness, karp_miller
 from petrigrasp.errors import BudgetExceeded, InputError
+from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import SignalRef
 from petrigrasp.model.net import Marking, Net, Place, Signal
 from petrigrasp.model.semantics import fire_sequence
@@ -74,32 +74,6 @@ def check_witness(net: Net, w: Witness, times: int = 3) -> None:
             assert m2[i] >= m[i]
             assert (m2[i] > m[i]) == (i in pumped)
         m = m2
-
-
-def read_pnml(path: Path) -> Net:
-    root = ET.parse(path).getroot()
-    ns = {"p": root.tag[1:].split("}")[0]}
-    net_el = root.find("p:net", ns)
-    assert net_el is not None
-    places, trans, arcs = [], [], []
-    for el in net_el.iter():
-        tag = el.tag.split("}")[1]
-        if tag == "place":
-            im = el.find("p:initialMarking/p:text", ns)
-            places.append(Place(el.get("id"), int(im.text) if im is not None and im.text else 0))
-        elif tag == "transition":
-            trans.append(el.get("id"))
-        elif tag == "arc":
-            ins = el.find("p:inscription/p:text", ns)
-            arcs.append((el.get("source"), el.get("target"), int(ins.text) if ins is not None else 1))
-    pnames = {p.name for p in places}
-    spec: dict[str, dict] = {t: {"name": t, "inputs": [], "outputs": []} for t in trans}
-    for s, t, w in arcs:
-        if s in pnames:
-            spec[t]["inputs"].append((s, w))
-        else:
-            spec[s]["outputs"].append((t, w))
-    return Net.build(str(net_el.get("id")), places, list(spec.values()))
 
 
 # -- hand-computed unbounded nets ---------------------------------------------------------------------

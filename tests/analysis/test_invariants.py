@@ -6,7 +6,6 @@ Expected values are derived by hand in each test (or by brute force), never copi
 from __future__ import annotations
 
 import itertools
-import xml.etree.ElementTree as ET
 from collections import deque
 from fractions import Fraction
 from math import gcd
@@ -28,7 +27,8 @@ from petrigrasp.analysis.invariants import (
     verify,
 )
 from petrigrasp.errors import BudgetExceeded
-from petrigrasp.model.net import Net, Place
+from petrigrasp.io.pnml import read_pnml
+from petrigrasp.model.net import Net
 
 MCC = Path(__file__).resolve().parents[3] / "shared" / "mcc"
 if not MCC.is_dir():  # running from a different checkout layout
@@ -64,33 +64,6 @@ def check_semiflow_properties(net: Net, flows: list[dict[str, int]], kind: str) 
         supports.append(frozenset(f))
     for a, b in itertools.permutations(supports, 2):
         assert not a <= b, f"support {sorted(a)} is inside {sorted(b)}: not minimal"
-
-
-def read_pnml(path: Path) -> Net:
-    """A minimal PT-net PNML reader for the tests (places, transitions, weighted arcs)."""
-    root = ET.parse(path).getroot()
-    ns = {"p": root.tag[1:].split("}")[0]}
-    net_el = root.find("p:net", ns)
-    assert net_el is not None
-    places, trans, arcs = [], [], []
-    for el in net_el.iter():
-        tag = el.tag.split("}")[1]
-        if tag == "place":
-            im = el.find("p:initialMarking/p:text", ns)
-            places.append(Place(el.get("id"), int(im.text) if im is not None and im.text else 0))
-        elif tag == "transition":
-            trans.append(el.get("id"))
-        elif tag == "arc":
-            ins = el.find("p:inscription/p:text", ns)
-            arcs.append((el.get("source"), el.get("target"), int(ins.text) if ins is not None else 1))
-    pnames = {p.name for p in places}
-    spec: dict[str, dict] = {t: {"name": t, "inputs": [], "outputs": []} for t in trans}
-    for s, t, w in arcs:
-        if s in pnames:
-            spec[t]["inputs"].append((s, w))
-        else:
-            spec[s]["outputs"].append((t, w))
-    return Net.build(str(net_el.get("id")), places, list(spec.values()))
 
 
 def bfs_markings(net: Net, cap: int = 100_000) -> np.ndarray:
