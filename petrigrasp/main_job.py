@@ -25,18 +25,17 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def check_nets(paths: Sequence[Path]) -> tuple[bool, list[str]]:
     """(all passed, report lines) for the coordination nets (with their rules) in ``paths``."""
-    from petrigrasp.analysis.check import run_check
     from petrigrasp.dsl import load_grasp
-    from petrigrasp.report import render_check
+    from petrigrasp.runner import verified
 
     ok = True
     lines: list[str] = []
     for path in paths:
         net, rules = load_grasp(path)
         lines.append(f"== petrigrasp check {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path}")
-        result = run_check(net, rules=rules)
-        lines.append(render_check(result, "text"))
-        ok = ok and result.exit_code == EXIT_OK
+        passed, report = verified(net, rules)  # the runs below reuse this verdict instead of checking again
+        lines.append(report)
+        ok = ok and passed
     return ok, lines
 
 

@@ -61,7 +61,7 @@ import itertools
 import re
 import time
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, fields, replace
 
 from petrigrasp.errors import BudgetExceeded, LivelockError, ModelError
@@ -147,6 +147,7 @@ class SampledProperties:
     symmetric: bool
     terminal: bool  # some terminal state is reachable
     terminal_markings: tuple[SampledWitness, ...]
+    terminal_states: tuple[int, ...]  # their state ids, BFS order
     quasi_live: bool
     dead_transitions: tuple[str, ...]
     live: bool | None
@@ -719,27 +720,28 @@ def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = 
     return tuple(samples), m
 
 
-def _terminal(space: SampledSpace, succ: list[list[int]], pred: list[list[int]]) -> list[int]:
-    """States from which no state with a different marking is reachable (the generalised deadlock)."""
-    n = space.n_states
-    can_move = [any(space.markings[b] != space.markings[a] for b in succ[a]) for a in range(n)]
-    todo = [a for a in range(n) if can_move[a]]
+def predecessors(space: SampledSpace) -> list[list[int]]:
+    """For each state, the sources of its incoming edges (built once per space)."""
+    pred = space.__dict__.get("_predecessors")
+    if pred is None:
+        pred = [[] for _ in range(space.n_states)]
+        for a, b, _ in space.edges:
+            pred[b].append(a)
+        space.__dict__["_predecessors"] = pred
+    return pred
+
+
+def backward_closure(space: SampledSpace, targets: Iterable[int]) -> set[int]:
+    """The states from which some state of ``targets`` is reachable (the targets included)."""
+    pred = predecessors(space)
+    seen = set(targets)
+    todo = list(seen)
     while todo:
-        x = todo.pop()
-        for y in pred[x]:
-            if not can_move[y]:
-                can_move[y] = True
+        for y in pred[todo.pop()]:
+            if y not in seen:
+                seen.add(y)
                 todo.append(y)
-    return [a for a in range(n) if not can_move[a]]
-
-
-def terminal_states(space: SampledSpace) -> list[int]:
-    succ: list[list[int]] = [[] for _ in range(space.n_states)]
-    pred: list[list[int]] = [[] for _ in range(space.n_states)]
-    for a, b, _ in space.edges:
-        succ[a].append(b)
-        pred[b].append(a)
-    return _terminal(space, succ, pred)
+    return seen
 
 
 def analyse_sampled(space: SampledSpace) -> SampledProperties:
@@ -747,13 +749,14 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
     n = space.n_states
     names = [t.name for t in net.transitions]
     succ: list[list[int]] = [[] for _ in range(n)]
-    pred: list[list[int]] = [[] for _ in range(n)]
     fired_any: set[int] = set()
     for a, b, fired in space.edges:
         succ[a].append(b)
-        pred[b].append(a)
         fired_any.update(fired)
-    terminal_states = _terminal(space, succ, pred)
+    # terminal (the generalised deadlock): no state with a different marking is reachable
+    moving = backward_closure(space, (a for a in range(n)
+                                      if any(space.markings[b] != space.markings[a] for b in succ[a])))
+    terminal_states = [a for a in range(n) if a not in moving]
     seen_markings: dict[tuple[int, ...], int] = {}
     for a in terminal_states:  # BFS order: the first state of each marking has the shortest witness
         seen_markings.setdefault(space.markings[a], a)
@@ -794,6 +797,7 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
     return SampledProperties(
         net=net.name, states=n, edges=space.n_edges, symmetric=space.symmetric,
         terminal=bool(terminal_states), terminal_markings=tuple(term),
+        terminal_states=tuple(terminal_states),
         quasi_live=not dead, dead_transitions=dead, live=live, non_live=non_live,
         one_safe=max(bounds, default=0) <= 1, unsafe_witness=unsafe_w,
         place_bounds={p.name: b for p, b in zip(net.places, bounds, strict=True)},

@@ -27,9 +27,9 @@ from petrigrasp.analysis.check import CheckOptions, CheckResult, Violation
 from petrigrasp.analysis.sampled import (
     SampledSpace,
     analyse_sampled,
+    backward_closure,
     explore_sampled,
     replay,
-    terminal_states,
 )
 from petrigrasp.errors import BudgetExceeded
 from petrigrasp.model import Expr, Marking, Net, Scope
@@ -91,19 +91,7 @@ def _grasp_checks(net: Net, rules: Rules, space: SampledSpace, terminal: list[in
     final = net.final
     is_final = [final is not None and bool(final.evaluate(_places_scope(net, m))) for m in space.markings]
     facts["final_reachable"] = any(is_final)
-    succ: list[list[int]] = [[] for _ in range(space.n_states)]
-    pred: list[list[int]] = [[] for _ in range(space.n_states)]
-    for a, b, _ in space.edges:
-        succ[a].append(b)
-        pred[b].append(a)
-    can = set(i for i, f in enumerate(is_final) if f)
-    todo = list(can)
-    while todo:
-        x = todo.pop()
-        for y in pred[x]:
-            if y not in can:
-                can.add(y)
-                todo.append(y)
+    can = backward_closure(space, (i for i, f in enumerate(is_final) if f))
     stuck = next((i for i in range(space.n_states) if i not in can), None)
     facts["final_always_reachable"] = stuck is None
     if final is None:
@@ -191,7 +179,7 @@ def run_sampled_check(net: Net, options: CheckOptions, started: float,
     violations: list[Violation] = []
     for lock in props.livelocks[:1]:
         violations.append(Violation("livelock", lock.message, lock.marking, _describe(lock.samples)))
-    terminal_ids = terminal_states(space)
+    terminal_ids = list(props.terminal_states)
     unexpected = [s for s in terminal_ids if net.final is None
                   or not net.final.evaluate(_places_scope(net, space.markings[s]))]
     if "deadlock-free" in options.require and unexpected and rules is None:

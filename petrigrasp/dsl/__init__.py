@@ -29,14 +29,16 @@ class Document:
     nets: tuple[Net, ...]
     rules: tuple[Rules, ...]
 
-    def net(self, name: str | None = None) -> Net:
+    def net(self, name: str | None = None, filename: str | None = None) -> Net:
+        """The net named ``name``, else the first."""
         if name is None:
             return self.nets[0]
         for n in self.nets:
             if n.name == name:
                 return n
         names = ", ".join(n.name for n in self.nets)
-        raise DSLSemanticError(f"no net '{name}' in the file (it declares: {names})")
+        raise DSLSemanticError(f"no net '{name}' in the file (it declares: {names})", Span(filename, 1, 1),
+                               hint=did_you_mean(name, [n.name for n in self.nets]))
 
     def rules_for(self, net: str) -> Rules | None:
         """The rules block for ``net`` (the first, if there are several)."""
@@ -83,14 +85,7 @@ def loads_all(text: str, filename: str | None = None, joints: Joints = None) -> 
 
 def loads(text: str, filename: str | None = None, joints: Joints = None, net: str | None = None) -> Net:
     """One net of a source text: the one named ``net``, else the first."""
-    nets = loads_all(text, filename, joints)
-    if net is None:
-        return nets[0]
-    for n in nets:
-        if n.name == net:
-            return n
-    names = ", ".join(n.name for n in nets)
-    raise DSLSemanticError(f"no net '{net}' in the file (it declares: {names})", Span(filename, 1, 1))
+    return loads_document(text, filename, joints).net(net, filename)
 
 
 def loads_rules(text: str, filename: str | None = None, name: str | None = None) -> Rules:
@@ -112,7 +107,7 @@ def loads_grasp(text: str, filename: str | None = None, joints: Joints = None,
                 net: str | None = None) -> tuple[Net, Rules | None]:
     """A coordination net and its rules (None when the file has none for it)."""
     doc = loads_document(text, filename, joints)
-    n = doc.nets[0] if net is None else loads(text, filename, joints, net)
+    n = doc.net(net, filename)
     return n, doc.rules_for(n.name)
 
 

@@ -66,7 +66,6 @@ def net_to_dot(net: Net, marking: Marking | Mapping[str, int] | None = None) -> 
 
 def write_dot(net: Net, path: str | Path, marking: Marking | Mapping[str, int] | None = None) -> None:
     """Write the DOT drawing of ``net`` to ``path``."""
-    try:
-        Path(path).write_text(net_to_dot(net, marking), encoding="utf-8")
-    except OSError as exc:
-        raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    from petrigrasp.io.output import write_rendered
+
+    write_rendered(path, lambda: net_to_dot(net, marking))

@@ -523,11 +523,6 @@ def to_pnml(net: Net, *, allow_lossy: bool = False) -> str:
 
 def write_pnml(net: Net, path: str | Path, *, allow_lossy: bool = False) -> None:
     """Write ``net`` as PNML to ``path`` (UTF-8)."""
-    try:
-        text = to_pnml(net, allow_lossy=allow_lossy)
-    except InterchangeError as exc:
-        raise InterchangeError(f"{path}: {exc.message}") from None
-    try:
-        Path(path).write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    from petrigrasp.io.output import write_rendered
+
+    write_rendered(path, lambda: to_pnml(net, allow_lossy=allow_lossy))

@@ -88,14 +88,9 @@ def to_tina(net: Net, *, allow_lossy: bool = False) -> str:
 
 def write_tina(net: Net, path: str | Path, *, allow_lossy: bool = False) -> None:
     """Write ``net`` in Tina's ``.net`` format to ``path``."""
-    try:
-        text = to_tina(net, allow_lossy=allow_lossy)
-    except InterchangeError as exc:
-        raise InterchangeError(f"{path}: {exc.message}") from None
-    try:
-        Path(path).write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    from petrigrasp.io.output import write_rendered
+
+    write_rendered(path, lambda: to_tina(net, allow_lossy=allow_lossy))
 
 
 # -- import -----------------------------------------------------------------------------------------
