@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench lint clean
+.PHONY: run test bench lint clean bytecode
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -12,14 +12,20 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test]' --config-settings editable_mode=compat
 	touch $(STAMP)
 
-run: $(STAMP)
+# An editable install leaves the package as source, and with PYTHONDONTWRITEBYTECODE set nothing caches
+# the compiled modules: every start would compile them again (about 30 ms of a small net's check).
+# pip compiles the packages it installs; this does the same for ours (files already fresh are skipped).
+bytecode: $(STAMP)
+	$(BIN)/python -m compileall -q petrigrasp simulator > /dev/null
+
+run: bytecode
 	$(BIN)/python -m petrigrasp.main_job
 
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -q
 
-bench: $(STAMP)
+bench: bytecode
 	$(BIN)/python benchmarks/statespace.py
 	$(BIN)/python benchmarks/simulate.py
 

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 REPO = HERE.parent
 DEFAULT_MCC = REPO.parent / "shared" / "mcc"
 PEERS = HERE / "peers"
@@ -213,6 +214,19 @@ def ours_command() -> list[str]:
     return [found] if found else [sys.executable, "-m", "petrigrasp.cli"]
 
 
+def compile_ours() -> str | None:
+    """Write the bytecode of the petrigrasp package this checkout holds, as pip does for installed
+    packages such as the peers. An editable install leaves it as source, and with PYTHONDONTWRITEBYTECODE
+    set (as on this machine) every run of ours would compile it again, 30 ms that the peers never pay."""
+    package = ROOT / "petrigrasp"
+    if not package.is_dir():
+        return None
+    import compileall
+
+    compileall.compile_dir(str(package), quiet=1)
+    return str(package.relative_to(ROOT))
+
+
 def ours_available(cmd: list[str]) -> tuple[bool, str]:
     """Whether ``petrigrasp check`` exists: ``check --help`` must exit 0 and mention ``--format``."""
     try:
@@ -347,6 +361,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
 
     ours_cmd = shlex.split(args.ours) if args.ours else ours_command()
+    compiled = compile_ours()
     have_ours, why = ours_available(ours_cmd)
     print(
         f"state-space benchmark: {len(nets)} nets from {args.mcc}, timeout {args.timeout:g} s, "
@@ -357,6 +372,8 @@ def main(argv: list[str] | None = None) -> int:
             f"NOTE: `petrigrasp check` is not available yet ({' '.join(ours_cmd)} check --help: {why});"
             " timing the peers only."
         )
+    if compiled:
+        print(f"compiled the bytecode of {compiled} (pip does that for the peers when it installs them)")
     py = [sys.executable, "-W", "ignore"]
     ok_ours = (0, 1)  # 1 = a property violated (e.g. a deadlock), still a complete answer
     all_results: dict[str, dict[str, Result]] = {}

@@ -1,7 +1,5 @@
 """``python -m petrigrasp`` is the command line."""
 
-import sys
+from petrigrasp.cli import run
 
-from petrigrasp.cli import main
-
-sys.exit(main())
+run()

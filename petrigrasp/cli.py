@@ -173,5 +173,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
 
+def run() -> None:
+    """The console script: ``main``, then exit without the interpreter's teardown.
+
+    Why: tearing down a process that has imported numpy (freeing modules and arrays one by one) takes
+    about 10 ms here, a tenth of a small net's whole ``check``. Every command has finished its work,
+    closed its files and printed everything when ``main`` returns, so the only thing left to do is to
+    flush the standard streams. ``main`` itself returns normally, for callers in the same process.
+    """
+    code = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except BrokenPipeError:  # a reader that went away (``petrigrasp check net | head``)
+        pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 from typing import Any
 
 from petrigrasp.analysis.check import CheckResult
@@ -223,6 +222,8 @@ def reachability_dot(r: CheckResult) -> str | None:
 
 def write_check_dot(r: CheckResult, path: str) -> list[str]:
     """Write the net to PATH and, when small enough, the reachability graph beside it (``.rg.dot``)."""
+    from pathlib import Path
+
     from petrigrasp.io.dot import net_to_dot
 
     written = [path]

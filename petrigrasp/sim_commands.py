@@ -15,10 +15,12 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from petrigrasp.errors import EXIT_VIOLATED, InputError, PetrigraspError, did_you_mean
+
+if TYPE_CHECKING:  # pragma: no cover - the commands import pathlib when they run (4 ms of every start-up)
+    from pathlib import Path
 
 MAX_SWEEP_RUNS = 100_000
 SWEEP_KEYS = ("object.radius_cm", "object.x_cm", "object.y_cm", "object.mass_kg", "object.k_F_N_per_m",
@@ -100,6 +102,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None,
             force: bool = False) -> list[dict[str, Any]]:
     """Run each scenario both ways; the annotated rows (and plots, when ``plot_dir`` is given)."""
+    from pathlib import Path
+
     from petrigrasp.runner import run_both
     from petrigrasp.scenario import load_scenario
     from petrigrasp.sim_report import plot_run
@@ -240,6 +244,7 @@ def sweep(scenario_path: str | Path, varies: Sequence[Vary], modes: Sequence[boo
 
 def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: str | Path) -> Path:
     import csv
+    from pathlib import Path
 
     cols = ["coordination", "phases", "complete", "phase3_not_reached", "n_uP", "n_uV", "dx_cm", "dy_cm",
             "Q_e", "held_s", "released", "error"]
@@ -263,6 +268,8 @@ def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: s
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from petrigrasp.sim_report import plot_robustness
 
     varies = [parse_vary(v) for v in args.vary]

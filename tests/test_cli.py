@@ -14,9 +14,9 @@ from petrigrasp.cli import main
 MCC = Path(__file__).resolve().parents[2] / "shared" / "mcc"
 
 
-def run(*args: str) -> subprocess.CompletedProcess[str]:
+def run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "petrigrasp", *args], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=120, env=env)
 
 
 def write(tmp_path: Path, name: str, text: str) -> str:
@@ -120,3 +120,23 @@ def test_convert_round_trip(tmp_path: Path) -> None:
     from petrigrasp.io.pnml import read_pnml
 
     assert read_pnml(out) == load(src)
+
+
+def test_process_exit_keeps_exit_code_and_whole_output(tmp_path: Path) -> None:
+    """The console entry skips the interpreter's teardown: the exit code and every byte of a large
+    report (piped, so block-buffered) must still come out, and writing to a reader that quit is quiet."""
+    import os
+
+    buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    f = write(tmp_path, "chain.pn", "net chain place a = 1, b, c trans t: a -> b trans u: b -> c end")
+    r = run("check", f, "--format", "json", env=buffered)
+    assert r.returncode == 1 and r.stdout.endswith("}\n") and json.loads(r.stdout)["deadlock"]["found"]
+    names = " ".join(f"p{i}" for i in range(3000))
+    big = write(tmp_path, "wide.pn", f"net wide place {', '.join(f'p{i} = 1' for i in range(3000))} "
+                                     f"trans t: p0 -> p0 end")
+    r = run("check", big, "--format", "json", env=buffered)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.endswith("}\n") and len(r.stdout) > 65536 and set(json.loads(r.stdout)["place_bounds"]) == set(names.split())
+    head = subprocess.run(f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
+                          shell=True, capture_output=True, text=True, timeout=120, env=buffered)
+    assert len(head.stdout) == 100 and "Traceback" not in head.stderr and "Exception" not in head.stderr

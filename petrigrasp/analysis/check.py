@@ -20,7 +20,7 @@ from petrigrasp.errors import (
     InputError,
     did_you_mean,
 )
-from petrigrasp.model import Net, Scope
+from petrigrasp.model.net import Net
 
 REQUIREMENTS = ("bounded", "deadlock-free", "live", "quasi-live", "safe", "reversible")
 DEFAULT_REQUIRE = frozenset({"bounded", "deadlock-free"})
@@ -147,6 +147,8 @@ def _unexpected_dead_states(net: Net, space: object) -> list[int]:
     dead = np.flatnonzero(space.out_degree == 0)  # type: ignore[attr-defined]
     if net.final is None:
         return [int(s) for s in dead]
+    from petrigrasp.model.expr import Scope
+
     names = [p.name for p in net.places]
     out = []
     for s in dead:
@@ -200,9 +202,15 @@ def run_check(net: Net, options: CheckOptions | None = None, rules: object | Non
     from petrigrasp.analysis.statespace import explore
 
     p, t, note = _semiflows(net, options.semiflow_rows)
+    bounds = None
+    if p is not None:
+        from petrigrasp.analysis.invariants import semiflow_bounds
+
+        by_name = semiflow_bounds(net, p)
+        bounds = [by_name[pl.name] for pl in net.places]
     try:
         space = explore(net, max_states=options.max_states, time_budget_s=options.time_budget_s,
-                        progress=options.progress)
+                        progress=options.progress, bounds=bounds)
     except BudgetExceeded as exc:
         return _unbounded(net, exc, options, started, p, t, note)
     props = analyse(net, space)

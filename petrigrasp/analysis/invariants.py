@@ -50,6 +50,7 @@ from petrigrasp.model.net import Marking, Net
 
 DEFAULT_MAX_ROWS = 20_000
 _SAFE = 2**62  # int64 arithmetic is exact while every intermediate stays below this
+_SLICED_ABOVE = 200_000  # rows x pairs beyond which the bit-sliced adjacency test is faster
 
 Semiflow = dict[str, int]
 
@@ -84,6 +85,8 @@ def _adjacent(old: np.ndarray, union: np.ndarray) -> np.ndarray:
     pair is adjacent iff no current row other than the pair itself has its support inside the union,
     i.e. iff exactly two current supports lie inside it.
     """
+    if old.shape[0] * union.shape[0] > _SLICED_ABOVE:
+        return _adjacent_sliced(old, union)
     out = np.zeros(union.shape[0], dtype=bool)
     chunk = max(1, 2_000_000 // max(1, old.shape[0] * old.shape[1]))
     for lo in range(0, union.shape[0], chunk):
@@ -91,6 +94,38 @@ def _adjacent(old: np.ndarray, union: np.ndarray) -> np.ndarray:
         inside = ((old[None, :, :] & ~u[:, None, :]) == 0).all(axis=2)
         out[lo:lo + chunk] = inside.sum(axis=1) == 2
     return out
+
+
+def _adjacent_sliced(old: np.ndarray, union: np.ndarray) -> np.ndarray:
+    """``_adjacent`` with the pairs as bits: for each support bit, one bit vector of the pairs whose
+    union has it. A row lies inside the unions where all of its bits' vectors are set (a few ANDs of
+    pairs/64 words), and three saturating bit counters tell which pairs hold a third row.
+
+    Why: the direct test touches rows x pairs x words elements (18 million for the last step of
+    BridgeAndVehicles' T-semiflows, 485 rows x 36,960 pairs, about 30 ms); this one rows x bits x
+    pairs / 64, about 4x less time.
+    """
+    n_pairs = union.shape[0]
+    n_words = (n_pairs + 63) // 64
+    pair_bits = np.unpackbits(union.view(np.uint8), axis=1, bitorder="little")  # pairs x support bits
+    n_bits = pair_bits.shape[1]
+    sliced = np.zeros((n_bits + 1, n_words * 8), dtype=np.uint8)
+    sliced[:n_bits, :(n_pairs + 7) // 8] = np.packbits(pair_bits.T, axis=1, bitorder="little")
+    sliced[n_bits] = 0xFF  # every pair: pads the bit lists of rows with fewer bits
+    sliced = sliced.view(np.uint64)
+    row_bits = np.unpackbits(old.view(np.uint8), axis=1, bitorder="little").astype(bool)
+    k = row_bits.sum(axis=1)
+    bits = np.full((old.shape[0], max(1, int(k.max()))), n_bits, dtype=np.int64)
+    rows_i, bits_i = np.nonzero(row_bits)
+    bits[rows_i, np.arange(rows_i.size) - np.repeat(np.cumsum(k) - k, k)] = bits_i
+    one, two, three = (np.zeros(n_words, dtype=np.uint64) for _ in range(3))  # pairs holding >= 1, 2, 3
+    step = max(1, 4096 // (n_words * bits.shape[1]))  # small blocks: fresh memory costs more than ops
+    for lo in range(0, old.shape[0], step):
+        for inside in np.bitwise_and.reduce(sliced[bits[lo:lo + step]], axis=1):
+            three |= two & inside
+            two |= one & inside
+            one |= inside
+    return ~np.unpackbits(three.view(np.uint8), bitorder="little")[:n_pairs].astype(bool)
 
 
 def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS,
@@ -172,13 +207,7 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS,
             combo = combo[np.sort(first)]
         table = np.concatenate([table[zero], combo], axis=0)
     # Columns left over are all zero in every row (no row survives otherwise): nothing to do.
-    result = []
-    for row in table[:, m:]:
-        vals = [int(v) for v in row]
-        g0 = 0
-        for v in vals:
-            g0 = gcd(g0, v)
-        result.append(tuple(v // g0 for v in vals))
+    result = [tuple(y) for y in _normalise_rows(table[:, m:]).tolist()]
     result.sort(key=lambda y: [i for i, v in enumerate(y) if v])
     return result
 

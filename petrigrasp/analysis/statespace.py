@@ -34,7 +34,7 @@ Exploration stops with ``BudgetExceeded`` (exit code 3) beyond ``max_states`` or
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -49,6 +49,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 DEFAULT_MAX_STATES = 5_000_000
 NETWORKX_LIMIT = 100_000
+_MAX_HINT = 1 << 31  # larger place bounds are not worth a digit of their own up front
 _WORD_BITS = 63  # fields live in the low 63 bits, so keys are non-negative int64
 _HASH_MULT = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9, 0xD6E8FEB86659FD93,
                        0xFF51AFD7ED558CCD, 0xC4CEB9FE1A85EC53, 0x94D049BB133111EB, 0xBF58476D1CE4E5B9],
@@ -638,11 +639,16 @@ def release_memory() -> None:
 
 
 def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: float | None = None,
-            progress: Callable[[int, int], None] | None = None) -> StateSpace:
+            progress: Callable[[int, int], None] | None = None,
+            bounds: Sequence[int | None] | None = None) -> StateSpace:
     """Breadth-first reachability graph of ``net`` (no guards) under the interleaving semantics.
 
     Raises ``BudgetExceeded`` when more than ``max_states`` states are found or ``time_budget_s``
-    seconds pass; ``progress(states, depth)`` is called after every BFS level.
+    seconds pass; ``progress(states, depth)`` is called after every BFS level. ``bounds`` (per place, or
+    None) are known upper bounds of the counts, e.g. from P-semiflows: the key digits start that wide,
+    which spares the re-encodings of a growing place (BridgeAndVehicles: 12 layouts -> 1). A hint is
+    taken only if it keeps the key in as many words, and overflow is still detected, so a wrong one
+    costs time, never an answer.
     """
     t_start = time.perf_counter()
     deadline = None if time_budget_s is None else t_start + time_budget_s
@@ -651,6 +657,12 @@ def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: fl
     init = np.array([p.initial for p in net.places], dtype=np.int64).reshape(n_p, 1)
     radix = [max(int(p.initial), 1) + 1 if p.capacity is None else p.capacity + 1 for p in net.places]
     layout = _Layout.make(radix)
+    if bounds is not None:
+        hinted = [r if b is None or not 0 <= b < _MAX_HINT else max(r, int(b) + 1)
+                  for r, b in zip(radix, bounds, strict=True)]
+        wide = _Layout.make(hinted)
+        if wide.n_words <= layout.n_words:
+            radix, layout = hinted, wide
     t_dtype = np.int16 if n_t < 2**15 else np.int32
     t_rows = _pad_rows(n_t)  # rows of the enabled matrix
     t_shift = t_rows.bit_length() - 1

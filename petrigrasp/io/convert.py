@@ -6,19 +6,22 @@ Writing: ``.pnml``, ``.net``, ``.dot``. Formats are imported on use, to keep the
 
 from __future__ import annotations
 
-from pathlib import Path
+import os
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from petrigrasp.errors import InterchangeError
 from petrigrasp.model.net import Net
+
+if TYPE_CHECKING:  # pragma: no cover - annotations only (pathlib costs 4 ms of start-up)
+    from pathlib import Path
 
 READ_EXTENSIONS = (".pn", ".pnml", ".net")
 WRITE_EXTENSIONS = (".pnml", ".net", ".dot")
 
 
 def _ext(path: str | Path) -> str:
-    return Path(path).suffix.lower()
+    return os.path.splitext(path)[1].lower()
 
 
 def load_net(path: str | Path, **dsl_options: Any) -> Net:

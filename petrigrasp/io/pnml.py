@@ -16,13 +16,17 @@ predicates and priorities have no PNML ptnet counterpart: writing a net that has
 
 from __future__ import annotations
 
+import os
 import re
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 from petrigrasp.errors import InterchangeError, ModelError, Span
 from petrigrasp.model.net import Net, Place
+
+if TYPE_CHECKING:  # pragma: no cover - pathlib costs 4 ms of start-up that reading never needs
+    from pathlib import Path
 
 PNML_NS = "http://www.pnml.org/version-2009/grammar/pnml"
 PTNET_TYPE = "http://www.pnml.org/version-2009/grammar/ptnet"
@@ -330,7 +334,7 @@ def _read(data: bytes | str, filename: str | None) -> tuple[Net, dict[str, str]]
 
 
 def _stem(filename: str | None) -> str:
-    return Path(filename).stem if filename else "net"
+    return os.path.splitext(os.path.basename(filename))[0] if filename else "net"
 
 
 def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:
@@ -364,7 +368,8 @@ def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:
 # -- public reading API -----------------------------------------------------------------------------
 def _read_bytes(path: str | Path) -> bytes:
     try:
-        return Path(path).read_bytes()
+        with open(path, "rb") as f:
+            return f.read()
     except OSError as exc:
         raise InterchangeError(f"{path}: cannot read: {exc.strerror or exc}") from None
 

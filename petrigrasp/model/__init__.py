@@ -1,23 +1,25 @@
-"""The net model: immutable nets and markings, expressions, and pure firing semantics."""
+"""The net model: immutable nets and markings, expressions, and pure firing semantics.
 
-from petrigrasp.model.expr import (
-    TRUE,
-    Aggregate,
-    Arith,
-    BoolOp,
-    Compare,
-    Const,
-    Expr,
-    Not,
-    PlaceRef,
-    Scope,
-    SignalRef,
-)
-from petrigrasp.model.net import Marking, Net, Place, Signal, SignalRule, Transition
-from petrigrasp.model.semantics import StepResult, enabled, enabled_transitions, fire, fire_sequence, step
+The names below are loaded on first use, so that a P/T net read from PNML does not import the
+expression and semantics modules (the command line's start-up time counts on small nets).
+"""
 
-__all__ = [
-    "TRUE", "Aggregate", "Arith", "BoolOp", "Compare", "Const", "Expr", "Marking", "Net", "Not",
-    "Place", "PlaceRef", "Scope", "Signal", "SignalRef", "SignalRule", "StepResult", "Transition",
-    "enabled", "enabled_transitions", "fire", "fire_sequence", "step",
-]
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+_WHERE = {
+    **dict.fromkeys(("TRUE", "Aggregate", "Arith", "BoolOp", "Compare", "Const", "Expr", "Not", "PlaceRef",
+                     "Scope", "SignalRef"), "expr"),
+    **dict.fromkeys(("Marking", "Net", "Place", "Signal", "SignalRule", "Transition"), "net"),
+    **dict.fromkeys(("StepResult", "enabled", "enabled_transitions", "fire", "fire_sequence", "step"),
+                    "semantics"),
+}
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _WHERE:
+        raise AttributeError(f"module 'petrigrasp.model' has no attribute {name!r}")
+    return getattr(import_module(f"petrigrasp.model.{_WHERE[name]}"), name)

@@ -19,11 +19,14 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from petrigrasp.errors import ModelError, Span
-from petrigrasp.model.expr import Expr, Value
+
+if TYPE_CHECKING:  # pragma: no cover - annotations only: reading a P/T net needs no expressions
+    from petrigrasp.model.expr import Expr, Value
 
 
 @dataclass(frozen=True)

@@ -443,3 +443,44 @@ def test_mcc_all_semiflows_check_against_incidence(model: str):
     assert ps and ts
     check_semiflow_properties(net, ps, "p")
     check_semiflow_properties(net, ts, "t")
+
+
+# -- the two adjacency tests of the double description step ----------------------------------------
+@st.composite
+def supports_and_pairs(draw):
+    n_bits = draw(st.integers(2, 130))
+    rows = draw(st.lists(st.integers(1, 2**n_bits - 1), min_size=2, max_size=40, unique=True))
+    pairs = draw(st.lists(st.tuples(st.integers(0, len(rows) - 1), st.integers(0, len(rows) - 1)),
+                          min_size=1, max_size=200))
+    return n_bits, rows, [(a, b) for a, b in pairs if a != b] or [(0, 1)]
+
+
+def _packed(values: list[int], n_bits: int) -> np.ndarray:
+    words = max(1, (n_bits + 63) // 64)
+    return np.array([[(v >> (64 * w)) & (2**64 - 1) for w in range(words)] for v in values], dtype=np.uint64)
+
+
+@settings(max_examples=300, deadline=None)
+@given(supports_and_pairs())
+def test_bit_sliced_adjacency_counts_rows_inside_each_union(case):
+    """Both adjacency tests against a count of the rows inside each union, with Python integers as sets."""
+    from petrigrasp.analysis.invariants import _adjacent, _adjacent_sliced
+
+    n_bits, rows, pairs = case
+    unions = [rows[a] | rows[b] for a, b in pairs]
+    expected = np.array([sum(1 for r in rows if r & ~u == 0) == 2 for u in unions])
+    old, union = _packed(rows, n_bits), _packed(unions, n_bits)
+    assert (_adjacent_sliced(old, union) == expected).all()
+    assert (_adjacent(old, union) == expected).all()
+
+
+def test_bridge_t_semiflows_same_with_either_adjacency_test(monkeypatch):
+    """BridgeAndVehicles' 688 minimal T-semiflows take the bit-sliced test in their last step; the
+    direct test must give the same set."""
+    import petrigrasp.analysis.invariants as invariants
+
+    net = read_pnml(MCC / "BridgeAndVehicles-PT-V04P05N02.pnml")
+    sliced = t_semiflows(net)
+    monkeypatch.setattr(invariants, "_SLICED_ABOVE", 10**18)
+    direct = t_semiflows(net)
+    assert len(sliced) == 688 and sliced == direct

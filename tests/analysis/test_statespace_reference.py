@@ -193,3 +193,18 @@ def test_progress_and_networkx() -> None:
     assert g.number_of_nodes() == 2 and g.number_of_edges() == 2
     assert space.marking(1).counts == (0, 1)
     assert space.find((0, 1)) == 1 and space.find((1, 1)) is None
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(conservative_nets(), st.data())
+def test_bound_hints_change_nothing_but_the_layout(net: Net, data) -> None:
+    """``bounds`` only widens key digits up front: exact, too small, too large or missing hints all give
+    the same graph (same ids, edges and parents) as no hint."""
+    plain = explore(net, max_states=MAX_STATES)
+    exact = plain.place_bounds.tolist()
+    hint = data.draw(st.lists(st.one_of(st.none(), st.integers(0, 8), st.sampled_from(exact)),
+                              min_size=len(exact), max_size=len(exact)))
+    for bounds in (exact, hint, [2**62] * len(exact)):
+        space = explore(net, max_states=MAX_STATES, bounds=bounds)
+        for field in ("markings", "dst", "transition", "indptr", "parent", "parent_transition"):
+            assert (getattr(space, field) == getattr(plain, field)).all(), field
