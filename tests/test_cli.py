@@ -136,7 +136,8 @@ def test_process_exit_keeps_exit_code_and_whole_output(tmp_path: Path) -> None:
                                      f"trans t: p0 -> p0 end")
     r = run("check", big, "--format", "json", env=buffered)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.endswith("}\n") and len(r.stdout) > 65536 and set(json.loads(r.stdout)["place_bounds"]) == set(names.split())
+    assert r.stdout.endswith("}\n") and len(r.stdout) > 65536
+    assert set(json.loads(r.stdout)["place_bounds"]) == set(names.split())
     head = subprocess.run(f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
                           shell=True, capture_output=True, text=True, timeout=120, env=buffered)
     assert len(head.stdout) == 100 and "Traceback" not in head.stderr and "Exception" not in head.stderr

@@ -49,6 +49,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 DEFAULT_MAX_STATES = 5_000_000
 NETWORKX_LIMIT = 100_000
+_SMALL_LEVEL = 1 << 16  # places (or arcs) x frontier up to which a level is done in whole-array passes
 _MAX_HINT = 1 << 31  # larger place bounds are not worth a digit of their own up front
 _WORD_BITS = 63  # fields live in the low 63 bits, so keys are non-negative int64
 _HASH_MULT = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9, 0xD6E8FEB86659FD93,
@@ -247,6 +248,9 @@ class _Layout:
     def decode(self, keys: np.ndarray, dtype: type | None = None) -> np.ndarray:
         """Keys (words x n) to columns (places x n): one unsigned division per field, remainders by
         multiply-subtract (numpy's ``%`` is several times slower than ``//`` by a scalar)."""
+        if len(self.radix) * keys.shape[1] <= _SMALL_LEVEL:  # one broadcast pass: call overhead rules
+            radix = np.array(self.radix, dtype=np.int64)[:, None]
+            return ((keys[self.word] // self.mult[:, None]) % radix).astype(dtype or self.dtype)
         cols = np.empty((len(self.radix), keys.shape[1]), dtype=dtype or self.dtype)
         places = list(range(len(self.radix)))
         for w in range(self.n_words):
@@ -467,6 +471,36 @@ class _Compiled:
     reset_mask: tuple[tuple[int, ...], ...]  # per t: reset places
     priorities: np.ndarray
     max_growth: np.ndarray  # per place: the largest increment (or value after a reset) of any t
+    lower_arcs: _Arcs  # ``lower`` and ``upper`` flattened, for whole-frontier tests of small levels
+    upper_arcs: _Arcs
+    growth_t: np.ndarray  # ``growth`` flattened: transition, place, increment, is_reset per entry
+    growth_p: np.ndarray
+    growth_inc: np.ndarray
+    growth_reset: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Arcs:
+    """Per-transition (place, value) tests as flat arrays sorted by transition: ``ts`` are the
+    transitions with at least one test and ``starts`` where each one's tests begin."""
+
+    place: np.ndarray
+    value: np.ndarray
+    ts: np.ndarray
+    starts: np.ndarray
+
+    @staticmethod
+    def make(per_t: tuple[tuple[tuple[int, int], ...], ...]) -> _Arcs:
+        ts = [t for t, arcs in enumerate(per_t) if arcs]
+        starts = np.cumsum([0] + [len(per_t[t]) for t in ts[:-1]], dtype=np.int64)[:len(ts)]
+        flat = [pv for t in ts for pv in per_t[t]]
+        return _Arcs(np.array([p for p, _ in flat], dtype=np.int64),
+                     np.array([v for _, v in flat], dtype=np.int64), np.array(ts, dtype=np.int64), starts)
+
+    def holds(self, cols: np.ndarray, test: Callable[..., np.ndarray]) -> np.ndarray:
+        """``ts`` x frontier: every test of the transition holds (``test(count, value)``)."""
+        ok = test(cols[self.place], self.value[:, None])
+        return np.logical_and.reduceat(ok, self.starts, axis=0)
 
 
 def _compile(net: Net) -> _Compiled:
@@ -509,8 +543,11 @@ def _compile(net: Net) -> _Compiled:
     for grow in growth:
         for p, inc, _ in grow:
             max_growth[p] = max(max_growth[p], inc)
+    flat_growth = [(t, p, inc, rs) for t, grow in enumerate(growth) for p, inc, rs in grow]
+    g_t, g_p, g_inc, g_reset = (np.array([g[i] for g in flat_growth], dtype=dt)
+                                for i, dt in enumerate((np.int64, np.int64, np.int64, bool)))
     return _Compiled(tuple(lower), tuple(upper), never, change, tuple(growth), tuple(resets), prio,
-                     max_growth)
+                     max_growth, _Arcs.make(tuple(lower)), _Arcs.make(tuple(upper)), g_t, g_p, g_inc, g_reset)
 
 
 def _pad_rows(n_t: int) -> int:
@@ -526,6 +563,15 @@ def _enabled_matrix(comp: _Compiled, cols: np.ndarray) -> np.ndarray:
     n_t = len(comp.lower)
     f = cols.shape[1]
     m = np.zeros((_pad_rows(n_t), f), dtype=bool)
+    if f * (comp.lower_arcs.place.size + comp.upper_arcs.place.size) <= _SMALL_LEVEL:
+        # a few whole-array passes instead of a few per arc: small levels are all call overhead
+        m[:n_t] = True
+        if comp.lower_arcs.ts.size:
+            m[comp.lower_arcs.ts] = comp.lower_arcs.holds(cols, np.greater_equal)
+        if comp.upper_arcs.ts.size:
+            m[comp.upper_arcs.ts] &= comp.upper_arcs.holds(cols, np.less)
+        m[:n_t][comp.never] = False
+        return _apply_priorities(comp, m, f)
     tmp = np.empty(f, dtype=bool)
     for t in range(n_t):
         row = m[t]
@@ -549,6 +595,10 @@ def _enabled_matrix(comp: _Compiled, cols: np.ndarray) -> np.ndarray:
                 row &= tmp
         if first:
             row[:] = True
+    return _apply_priorities(comp, m, f)
+
+
+def _apply_priorities(comp: _Compiled, m: np.ndarray, f: int) -> np.ndarray:
     levels = sorted(set(comp.priorities.tolist()))  # (np.unique would import numpy.ma: 20 ms)
     if len(levels) > 1:
         higher = np.zeros(f, dtype=bool)
@@ -813,18 +863,18 @@ def _overflow(comp: _Compiled, layout: _Layout, cols: np.ndarray, colmax: np.nda
     fmax = layout.field_max
     if not (colmax + comp.max_growth > fmax).any():
         return None
-    fmax_l = fmax.tolist()
-    needed = [0] * cols.shape[0]
-    bad = False
-    for t, grow in enumerate(comp.growth):
-        for p, inc, is_reset in grow:
-            if not is_reset and int(colmax[p]) + inc <= fmax_l[p]:
-                continue
-            row = en[t]
-            if not row.any():
-                continue
-            v = inc if is_reset else int(cols[p][row].max()) + inc
-            if v > fmax_l[p]:
-                needed[p] = max(needed[p], v)
-                bad = True
-    return needed if bad else None
+    gp, inc, is_reset = comp.growth_p, comp.growth_inc, comp.growth_reset
+    cand = np.flatnonzero(is_reset | (colmax[gp] + inc > fmax[gp]))  # arcs that could overflow at all
+    if not cand.size:
+        return None
+    gt, gp, inc, is_reset = comp.growth_t[cand], gp[cand], inc[cand], is_reset[cand]
+    enabled = en[gt]  # candidate arcs x frontier
+    fires = enabled.any(axis=1)
+    top = np.where(enabled, cols[gp], 0).max(axis=1).astype(np.int64)  # largest source count where it fires
+    value = np.where(is_reset, inc, top + inc)
+    bad = fires & (value > fmax[gp])
+    if not bad.any():
+        return None
+    needed = np.zeros(cols.shape[0], dtype=np.int64)
+    np.maximum.at(needed, gp[bad], value[bad])
+    return needed.tolist()

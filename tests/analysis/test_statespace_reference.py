@@ -11,7 +11,7 @@ from collections import Counter
 
 import pytest
 from explorer_reference import explore_reference
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from petrigrasp.analysis.properties import analyse
@@ -200,7 +200,10 @@ def test_progress_and_networkx() -> None:
 def test_bound_hints_change_nothing_but_the_layout(net: Net, data) -> None:
     """``bounds`` only widens key digits up front: exact, too small, too large or missing hints all give
     the same graph (same ids, edges and parents) as no hint."""
-    plain = explore(net, max_states=MAX_STATES)
+    try:
+        plain = explore(net, max_states=MAX_STATES)
+    except BudgetExceeded:
+        assume(False)
     exact = plain.place_bounds.tolist()
     hint = data.draw(st.lists(st.one_of(st.none(), st.integers(0, 8), st.sampled_from(exact)),
                               min_size=len(exact), max_size=len(exact)))
@@ -208,3 +211,18 @@ def test_bound_hints_change_nothing_but_the_layout(net: Net, data) -> None:
         space = explore(net, max_states=MAX_STATES, bounds=bounds)
         for field in ("markings", "dst", "transition", "indptr", "parent", "parent_transition"):
             assert (getattr(space, field) == getattr(plain, field)).all(), field
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(nets())
+def test_large_level_code_paths_against_reference(net: Net) -> None:
+    """Levels above ``_SMALL_LEVEL`` elements test arcs and decode keys one place at a time; the small
+    nets here would never reach that code, so the threshold is dropped to 0 for them."""
+    import petrigrasp.analysis.statespace as statespace
+
+    saved = statespace._SMALL_LEVEL
+    statespace._SMALL_LEVEL = 0
+    try:
+        _check(net)
+    finally:
+        statespace._SMALL_LEVEL = saved

@@ -1,0 +1,51 @@
+"""How much fluid each of the twelve runs moves, beside its valve effort n_uV (docs/scenarios.md).
+
+    python examples/fluid_moved.py [--scenarios DIR]
+
+For every scenario with and without coordination (LC): the fluid volume pumped into and out of the
+actuators, sum over joints and samples of |V_A[k+1] - V_A[k]| with the chamber volume of eq. 16,
+V_A = V_dead + dV/dphi * phi + C_A * p (the gripper file's actuator parameters); the same split at the
+first sample of the release (the plan's first opening, k_PDE of eq. 2); the path of the joint torques,
+sum |M[k+1] - M[k]|; and n_uV (eq. 21). A valve has to be open for fluid to reach an actuator, so no
+valve law can make coordination cheaper in n_uV where it moves more fluid: this table is the evidence for
+the effort rows marked '!' in `petrigrasp compare`.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from petrigrasp.runner import run_both
+from petrigrasp.scenario import load_scenario
+from simulator.params import load_params
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--scenarios", type=Path, default=ROOT / "scenarios")
+    args = ap.parse_args()
+    print("scenario  LC   fluid moved ul (approach+grasp / release)  torque path mNm  n_uV")
+    for n in range(1, 7):
+        scenario = load_scenario(args.scenarios / f"scenario-{n}.yaml")
+        params = load_params(scenario.gripper).joint
+        for r in run_both(scenario):
+            trace = r.trace
+            phi = trace.plant_series("phi_rad")
+            volume = (params.actuator_dead_volume_m3 + params.actuator_displacement_m3_per_rad * phi
+                      + params.actuator_compliance_m3_per_Pa * trace.plant_series("pressure_Pa"))
+            moved = np.abs(np.diff(volume, axis=0)).sum(axis=1) * 1e9  # per sample step, microlitres
+            opening = np.flatnonzero(np.diff(trace.phi_r, axis=0).min(axis=1) < 0)  # eq. 2
+            k_pde = int(opening[0]) if opening.size else len(moved)
+            torque_path = np.abs(np.diff(trace.plant_series("torque_Nm"), axis=0)).sum() * 1e3
+            lc = "on " if r.coordination else "off"
+            print(f"{n:<9} {lc}  {moved.sum():7.0f} ({moved[:k_pde].sum():5.0f} / {moved[k_pde:].sum():5.0f})"
+                  f"{'':20} {torque_path:9.0f}  {r.metrics.n_uV:6.0f}")
+
+
+if __name__ == "__main__":
+    main()
