@@ -29,7 +29,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenarios", type=Path, default=ROOT / "scenarios")
     args = ap.parse_args()
-    print("scenario  LC   fluid moved ul (approach+grasp / release)  torque path mNm  n_uV")
+    print("scenario  LC   fluid moved (ul)  before k_PDE  from k_PDE  contact torque path (mNm)  n_uV")
     for n in range(1, 7):
         scenario = load_scenario(args.scenarios / f"scenario-{n}.yaml")
         params = load_params(scenario.gripper).joint
@@ -43,8 +43,9 @@ def main() -> None:
             k_pde = int(opening[0]) if opening.size else len(moved)
             torque_path = np.abs(np.diff(trace.plant_series("torque_Nm"), axis=0)).sum() * 1e3
             lc = "on " if r.coordination else "off"
-            print(f"{n:<9} {lc}  {moved.sum():7.0f} ({moved[:k_pde].sum():5.0f} / {moved[k_pde:].sum():5.0f})"
-                  f"{'':20} {torque_path:9.0f}  {r.metrics.n_uV:6.0f}")
+            before, after = moved[:k_pde].sum(), moved[k_pde:].sum()
+            print(f"{n:<9} {lc}  {moved.sum():16.0f}  {before:12.0f}  {after:10.0f}  {torque_path:25.0f}  "
+                  f"{r.metrics.n_uV:4.0f}")
 
 
 if __name__ == "__main__":

@@ -37,8 +37,18 @@ def _on_off(text: str) -> bool:
     raise argparse.ArgumentTypeError(f"expected 'on' or 'off', got {text!r}")
 
 
-def add_commands(subparsers: Any) -> None:
-    """Register ``simulate``, ``compare`` and ``sweep`` on an ``add_subparsers()`` object."""
+def add_commands(subparsers: Any, only: str | None = None) -> None:
+    """Register ``simulate``, ``compare`` and ``sweep`` (or ``only`` that one) on an ``add_subparsers()``
+    object."""
+    if only in (None, "simulate"):
+        _add_simulate(subparsers)
+    if only in (None, "compare"):
+        _add_compare(subparsers)
+    if only in (None, "sweep"):
+        _add_sweep(subparsers)
+
+
+def _add_simulate(subparsers: Any) -> None:
     sim = subparsers.add_parser("simulate", help="run one scenario on the bundled gripper, print the metrics",
                                 description="Run SCENARIO.yaml closed loop (paper eqs. 18-22 metrics).")
     sim.add_argument("scenario", metavar="SCENARIO", help="a scenario YAML file")
@@ -50,6 +60,8 @@ def add_commands(subparsers: Any) -> None:
     sim.add_argument("--force", action="store_true", help="run a coordination net that fails its checks")
     sim.set_defaults(func=cmd_simulate)
 
+
+def _add_compare(subparsers: Any) -> None:
     cmp = subparsers.add_parser("compare", help="Tables III and IV: each scenario with and without LC",
                                 description="Run each SCENARIO with and without coordination; print ours "
                                             "beside the paper's Tables III and IV.")
@@ -59,6 +71,8 @@ def add_commands(subparsers: Any) -> None:
     cmp.add_argument("--force", action="store_true", help="run coordination nets that fail their checks")
     cmp.set_defaults(func=cmd_compare)
 
+
+def _add_sweep(subparsers: Any) -> None:
     sw = subparsers.add_parser("sweep", help="a grid of perturbed scenarios on all cores: robustness map",
                                description="Vary object keys over grids, run every point with and without "
                                            "coordination in parallel, write a CSV table and a robustness "

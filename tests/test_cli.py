@@ -141,3 +141,21 @@ def test_process_exit_keeps_exit_code_and_whole_output(tmp_path: Path) -> None:
     head = subprocess.run(f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
                           shell=True, capture_output=True, text=True, timeout=120, env=buffered)
     assert len(head.stdout) == 100 and "Traceback" not in head.stderr and "Exception" not in head.stderr
+
+
+@pytest.mark.parametrize("argv", [
+    ["check", "net.pnml", "--format", "json", "--max-states", "10", "--require", "live"],
+    ["convert", "a.pn", "b.pnml", "--joints", "3", "--allow-lossy"],
+    ["simulate", "s.yaml", "--coordination", "off", "--format", "json"],
+    ["compare", "a.yaml", "b.yaml", "--format", "markdown"],
+    ["sweep", "s.yaml", "--vary", "object.x_cm=0:1:3", "--jobs", "2"],
+])
+def test_one_command_parser_reads_its_arguments_as_the_whole_one(argv: list[str]) -> None:
+    """``main`` builds only the command named first; it must parse that command exactly as the full
+    parser does, and every command the full parser knows must be buildable alone."""
+    from petrigrasp.cli import COMMANDS, build_parser
+
+    assert vars(build_parser(argv[0]).parse_args(argv)) == vars(build_parser().parse_args(argv))
+    full = build_parser()
+    commands = next(a for a in full._actions if a.dest == "command").choices
+    assert sorted(commands) == sorted(COMMANDS)

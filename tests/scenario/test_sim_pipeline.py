@@ -4,7 +4,6 @@ scenarios both ways (twelve full runs, about 3 s)."""
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 from pathlib import Path
@@ -14,7 +13,7 @@ import pytest
 from petrigrasp import cli
 from petrigrasp.runner import run, run_both
 from petrigrasp.scenario import load_scenario
-from petrigrasp.sim_commands import SweepSpecError, add_commands, parse_vary, sweep
+from petrigrasp.sim_commands import SweepSpecError, parse_vary, sweep
 from petrigrasp.sim_report import annotate, render_compare
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,17 +21,7 @@ SCEN = ROOT / "scenarios"
 
 
 def _cli(argv: list[str], monkeypatch: pytest.MonkeyPatch) -> int:
-    """cli.main with the simulation commands registered (the lead adds add_commands to cli.py)."""
-    original = cli.build_parser
-
-    def build() -> argparse.ArgumentParser:
-        parser = original()
-        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-        if "simulate" not in sub.choices:
-            add_commands(sub)
-        return parser
-
-    monkeypatch.setattr(cli, "build_parser", build)
+    """cli.main as the console script runs it (monkeypatch kept for the callers' signature)."""
     return cli.main(argv)
 
 

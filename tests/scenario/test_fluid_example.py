@@ -1,0 +1,20 @@
+"""examples/fluid_moved.py, the evidence docs/scenarios.md gives for the effort rows marked '!'."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_fluid_table_rows_add_up_and_free_motion_is_the_same_both_ways() -> None:
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "fluid_moved.py")], capture_output=True,
+                         text=True, timeout=300, check=True).stdout.splitlines()
+    rows = {(int(f[0]), f[1]): [float(x) for x in f[2:]] for f in (line.split() for line in out[1:])}
+    assert len(rows) == 12
+    for total, before, after, torque_path, n_uv in rows.values():
+        assert total > 0 and abs(before + after - total) <= 1 and n_uv > 0 and torque_path >= 0
+    # scenario 2: the object is out of reach, the fingers move freely and coordination changes nothing
+    assert rows[(2, "on")] == rows[(2, "off")] and rows[(2, "on")][3] == 0
