@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 # the compiled modules: every start would compile them again (about 30 ms of a small net's check).
 # pip compiles the packages it installs; this does the same for ours (files already fresh are skipped).
 bytecode: $(STAMP)
-	$(BIN)/python -m compileall -q petrigrasp simulator > /dev/null
+	$(BIN)/python -m compileall -q petrigrasp simulator
 
 run: bytecode
 	$(BIN)/python -m petrigrasp.main_job

@@ -40,7 +40,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
 REPO = HERE.parent
 DEFAULT_MCC = REPO.parent / "shared" / "mcc"
 PEERS = HERE / "peers"
@@ -218,13 +217,15 @@ def compile_ours() -> str | None:
     """Write the bytecode of the petrigrasp package this checkout holds, as pip does for installed
     packages such as the peers. An editable install leaves it as source, and with PYTHONDONTWRITEBYTECODE
     set (as on this machine) every run of ours would compile it again, 30 ms that the peers never pay."""
-    package = ROOT / "petrigrasp"
+    package = REPO / "petrigrasp"
     if not package.is_dir():
         return None
     import compileall
 
-    compileall.compile_dir(str(package), quiet=1)
-    return str(package.relative_to(ROOT))
+    if not compileall.compile_dir(str(package), quiet=1):
+        print(f"NOTE: compiling {package} failed (see above); ours is timed compiling on every start")
+        return None
+    return str(package.relative_to(REPO))
 
 
 def ours_available(cmd: list[str]) -> tuple[bool, str]:

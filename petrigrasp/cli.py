@@ -62,6 +62,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     Why ``only``: each subparser costs argparse a round of gettext lookups (stat calls for every locale
     directory), so ``petrigrasp check`` on a small net spares about 5 ms by not building the other four.
     """
+    if only is not None and only not in COMMANDS:
+        raise ValueError(f"unknown command {only!r}; known: {', '.join(COMMANDS)}")
     parser = argparse.ArgumentParser(
         prog="petrigrasp",
         description="Petri-net grasp coordination: check nets, convert them, run the gripper scenarios.")
@@ -177,7 +179,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        if sys.stdout is not None:  # write errors (a full disk) are reported here, not at exit
+            sys.stdout.flush()
+        return code
     except PetrigraspError as exc:
         print(f"petrigrasp: {exc.format()}" if exc.span is None else exc.format(), file=sys.stderr)
         return exc.exit_code
@@ -199,12 +204,14 @@ def run() -> None:
     closed its files and printed everything when ``main`` returns, so the only thing left to do is to
     flush the standard streams. ``main`` itself returns normally, for callers in the same process.
     """
+    import contextlib
+
     code = main()
-    try:
-        sys.stdout.flush()
-        sys.stderr.flush()
-    except BrokenPipeError:  # a reader that went away (``petrigrasp check net | head``)
-        pass
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None:  # None: started with the stream closed
+            # a reader that went away (``| head``) or a full disk: main has said what it could
+            with contextlib.suppress(OSError):
+                stream.flush()
     os._exit(code)
 
 

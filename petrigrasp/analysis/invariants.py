@@ -107,10 +107,13 @@ def _adjacent_sliced(old: np.ndarray, union: np.ndarray) -> np.ndarray:
     """
     n_pairs = union.shape[0]
     n_words = (n_pairs + 63) // 64
-    pair_bits = np.unpackbits(union.view(np.uint8), axis=1, bitorder="little")  # pairs x support bits
-    n_bits = pair_bits.shape[1]
+    n_bits = union.shape[1] * 64
     sliced = np.zeros((n_bits + 1, n_words * 8), dtype=np.uint8)
-    sliced[:n_bits, :(n_pairs + 7) // 8] = np.packbits(pair_bits.T, axis=1, bitorder="little")
+    block = max(64, (1 << 22) // n_bits // 64 * 64)  # pairs per transposition: 4 MB of unpacked bits
+    for lo in range(0, n_pairs, block):  # lo is a multiple of 64, so of 8: whole bytes of ``sliced``
+        pair_bits = np.unpackbits(union[lo:lo + block].view(np.uint8), axis=1, bitorder="little")
+        packed = np.packbits(pair_bits.T, axis=1, bitorder="little")  # support bits x pairs/8
+        sliced[:n_bits, lo // 8:lo // 8 + packed.shape[1]] = packed
     sliced[n_bits] = 0xFF  # every pair: pads the bit lists of rows with fewer bits
     sliced = sliced.view(np.uint64)
     row_bits = np.unpackbits(old.view(np.uint8), axis=1, bitorder="little").astype(bool)

@@ -51,6 +51,7 @@ DEFAULT_MAX_STATES = 5_000_000
 NETWORKX_LIMIT = 100_000
 _SMALL_LEVEL = 1 << 16  # places (or arcs) x frontier up to which a level is done in whole-array passes
 _MAX_HINT = 1 << 31  # larger place bounds are not worth a digit of their own up front
+_PACKED_KEY_BITS = 38  # keys up to this long pack with the index of up to 2**25 candidates (_dedupe)
 _WORD_BITS = 63  # fields live in the low 63 bits, so keys are non-negative int64
 _HASH_MULT = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9, 0xD6E8FEB86659FD93,
                        0xFF51AFD7ED558CCD, 0xC4CEB9FE1A85EC53, 0x94D049BB133111EB, 0xBF58476D1CE4E5B9],
@@ -696,9 +697,11 @@ def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: fl
     Raises ``BudgetExceeded`` when more than ``max_states`` states are found or ``time_budget_s``
     seconds pass; ``progress(states, depth)`` is called after every BFS level. ``bounds`` (per place, or
     None) are known upper bounds of the counts, e.g. from P-semiflows: the key digits start that wide,
-    which spares the re-encodings of a growing place (BridgeAndVehicles: 12 layouts -> 1). A hint is
-    taken only if it keeps the key in as many words, and overflow is still detected, so a wrong one
-    costs time, never an answer.
+    which spares the re-encodings of a growing place (BridgeAndVehicles: 12 layouts -> 1). They are
+    taken only if the keys keep their number of words and stay short enough for the packed sort, never
+    for a place with a capacity (its digit is exact already), and overflow is still detected, so a
+    wrong hint costs time, never an answer. The graph is the same with or without them; with keys of
+    several words the states of one BFS level may be numbered in another order (the key order).
     """
     t_start = time.perf_counter()
     deadline = None if time_budget_s is None else t_start + time_budget_s
@@ -708,10 +711,11 @@ def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: fl
     radix = [max(int(p.initial), 1) + 1 if p.capacity is None else p.capacity + 1 for p in net.places]
     layout = _Layout.make(radix)
     if bounds is not None:
-        hinted = [r if b is None or not 0 <= b < _MAX_HINT else max(r, int(b) + 1)
-                  for r, b in zip(radix, bounds, strict=True)]
+        hinted = [r if b is None or pl.capacity is not None or not 0 <= b < _MAX_HINT else max(r, int(b) + 1)
+                  for r, b, pl in zip(radix, bounds, net.places, strict=True)]
         wide = _Layout.make(hinted)
-        if wide.n_words <= layout.n_words:
+        # as many words, and keys short enough that a level's sort still packs key and index
+        if wide.n_words <= layout.n_words and wide.key_bits <= max(layout.key_bits, _PACKED_KEY_BITS):
             radix, layout = hinted, wide
     t_dtype = np.int16 if n_t < 2**15 else np.int32
     t_rows = _pad_rows(n_t)  # rows of the enabled matrix
@@ -762,7 +766,7 @@ def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: fl
         marks.extend(cols.T)
         if n_p:
             lvl_max.append(colmax)
-            np.minimum(place_min, cols.min(axis=1), out=place_min)
+            np.minimum(place_min, cols.min(axis=1).astype(np.int64), out=place_min)
             token_max = max(token_max, int(cols.sum(axis=0, dtype=np.int64).max()))
         else:
             lvl_max.append(np.zeros(0, dtype=np.int64))
@@ -857,17 +861,29 @@ def _overflow(comp: _Compiled, layout: _Layout, cols: np.ndarray, colmax: np.nda
               en: np.ndarray) -> list[int] | None:
     """None if no enabled firing overflows a digit; else per place the largest value it must hold.
 
-    The common case costs one comparison per place: the largest count in the frontier plus the largest
-    increment any transition makes there still fits.
+    First one comparison per place: the largest count in the frontier plus the largest increment any
+    transition makes there still fits. Where it does not (on every level once a place sits at the top of
+    its digit, which layouts sized by bounds make usual), only the growth arcs that could overflow are
+    looked at, each over the sources where its transition is enabled.
     """
     fmax = layout.field_max
     if not (colmax + comp.max_growth > fmax).any():
         return None
     gp, inc, is_reset = comp.growth_p, comp.growth_inc, comp.growth_reset
-    cand = np.flatnonzero(is_reset | (colmax[gp] + inc > fmax[gp]))  # arcs that could overflow at all
+    cand = np.flatnonzero(is_reset | (colmax[gp] + inc > fmax[gp]))
     if not cand.size:
         return None
     gt, gp, inc, is_reset = comp.growth_t[cand], gp[cand], inc[cand], is_reset[cand]
+    if cand.size * cols.shape[1] > _SMALL_LEVEL:  # large levels: one arc at a time, no arcs x frontier copy
+        needed = [0] * cols.shape[0]
+        top = fmax.tolist()
+        for t, p, i, r in zip(gt.tolist(), gp.tolist(), inc.tolist(), is_reset.tolist(), strict=True):
+            row = en[t]
+            if row.any():
+                v = i if r else int(cols[p][row].max()) + i
+                if v > top[p]:
+                    needed[p] = max(needed[p], v)
+        return needed if any(needed) else None
     enabled = en[gt]  # candidate arcs x frontier
     fires = enabled.any(axis=1)
     top = np.where(enabled, cols[gp], 0).max(axis=1).astype(np.int64)  # largest source count where it fires
@@ -875,6 +891,6 @@ def _overflow(comp: _Compiled, layout: _Layout, cols: np.ndarray, colmax: np.nda
     bad = fires & (value > fmax[gp])
     if not bad.any():
         return None
-    needed = np.zeros(cols.shape[0], dtype=np.int64)
-    np.maximum.at(needed, gp[bad], value[bad])
-    return needed.tolist()
+    needed_a = np.zeros(cols.shape[0], dtype=np.int64)
+    np.maximum.at(needed_a, gp[bad], value[bad])
+    return needed_a.tolist()

@@ -7,7 +7,24 @@ expression and semantics modules (the command line's start-up time counts on sma
 from __future__ import annotations
 
 from importlib import import_module
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # pragma: no cover - the names as type checkers and editors should see them
+    from petrigrasp.model.expr import (
+        TRUE,
+        Aggregate,
+        Arith,
+        BoolOp,
+        Compare,
+        Const,
+        Expr,
+        Not,
+        PlaceRef,
+        Scope,
+        SignalRef,
+    )
+    from petrigrasp.model.net import Marking, Net, Place, Signal, SignalRule, Transition
+    from petrigrasp.model.semantics import StepResult, enabled, enabled_transitions, fire, fire_sequence, step
 
 _WHERE = {
     **dict.fromkeys(("TRUE", "Aggregate", "Arith", "BoolOp", "Compare", "Const", "Expr", "Not", "PlaceRef",
@@ -16,10 +33,21 @@ _WHERE = {
     **dict.fromkeys(("StepResult", "enabled", "enabled_transitions", "fire", "fire_sequence", "step"),
                     "semantics"),
 }
-__all__ = sorted(_WHERE)
+__all__ = [
+    "TRUE", "Aggregate", "Arith", "BoolOp", "Compare", "Const", "Expr", "Marking", "Net", "Not",
+    "Place", "PlaceRef", "Scope", "Signal", "SignalRef", "SignalRule", "StepResult", "Transition",
+    "enabled", "enabled_transitions", "fire", "fire_sequence", "step",
+]
+assert sorted(__all__) == sorted(_WHERE)
 
 
 def __getattr__(name: str) -> Any:
     if name not in _WHERE:
         raise AttributeError(f"module 'petrigrasp.model' has no attribute {name!r}")
-    return getattr(import_module(f"petrigrasp.model.{_WHERE[name]}"), name)
+    value = getattr(import_module(f"petrigrasp.model.{_WHERE[name]}"), name)
+    globals()[name] = value  # the next lookup is a plain attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_WHERE))

@@ -480,7 +480,11 @@ def test_bridge_t_semiflows_same_with_either_adjacency_test(monkeypatch):
     import petrigrasp.analysis.invariants as invariants
 
     net = read_pnml(MCC / "BridgeAndVehicles-PT-V04P05N02.pnml")
+    calls = []
+    real = invariants._adjacent_sliced
+    monkeypatch.setattr(invariants, "_adjacent_sliced", lambda old, new: calls.append(1) or real(old, new))
     sliced = t_semiflows(net)
+    assert calls == [1]  # the last elimination step, 485 rows x 36,960 pairs
     monkeypatch.setattr(invariants, "_SLICED_ABOVE", 10**18)
     direct = t_semiflows(net)
-    assert len(sliced) == 688 and sliced == direct
+    assert calls == [1] and len(sliced) == 688 and sliced == direct

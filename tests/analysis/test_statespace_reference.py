@@ -195,11 +195,19 @@ def test_progress_and_networkx() -> None:
     assert space.find((0, 1)) == 1 and space.find((1, 1)) is None
 
 
+def _graph(space) -> tuple[Counter, dict]:
+    """The graph by markings: the multiset of (source, transition, target) and each marking's depth."""
+    rows = [tuple(int(c) for c in row) for row in space.markings]
+    triples = zip(space.src.tolist(), space.transition.tolist(), space.dst.tolist(), strict=True)
+    edges = Counter((rows[s], int(t), rows[d]) for s, t, d in triples)
+    return edges, dict(zip(rows, space.depth.tolist(), strict=True))
+
+
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(conservative_nets(), st.data())
 def test_bound_hints_change_nothing_but_the_layout(net: Net, data) -> None:
     """``bounds`` only widens key digits up front: exact, too small, too large or missing hints all give
-    the same graph (same ids, edges and parents) as no hint."""
+    the same graph as no hint; with one-word keys (these nets) even the same state ids and parents."""
     try:
         plain = explore(net, max_states=MAX_STATES)
     except BudgetExceeded:
@@ -207,10 +215,28 @@ def test_bound_hints_change_nothing_but_the_layout(net: Net, data) -> None:
     exact = plain.place_bounds.tolist()
     hint = data.draw(st.lists(st.one_of(st.none(), st.integers(0, 8), st.sampled_from(exact)),
                               min_size=len(exact), max_size=len(exact)))
-    for bounds in (exact, hint, [2**62] * len(exact)):
+    for bounds in (exact, hint, [1000] * len(exact), [2**20] * len(exact)):
         space = explore(net, max_states=MAX_STATES, bounds=bounds)
         for field in ("markings", "dst", "transition", "indptr", "parent", "parent_transition"):
             assert (getattr(space, field) == getattr(plain, field)).all(), field
+
+
+def test_bound_hints_on_multiword_keys() -> None:
+    """Keys of two words (twelve places of 8 bits): hints that move the word boundary renumber states
+    within a level but leave the graph (edges by marking, depths) as it is, and a hint that would need
+    more words is not taken. Two transitions each take one token from six places, 60 times at most:
+    61 x 61 states, and t_a/t_b fire in every state where their sides are not empty."""
+    k = 60
+    places = [Place(f"a{i}", k) for i in range(12)] + [Place("b", 0), Place("c", 0)]
+    t_a = Transition("t_a", tuple((i, 1) for i in range(6)), ((12, 1),))
+    t_b = Transition("t_b", tuple((i, 1) for i in range(6, 12)), ((13, 1),))
+    net = Net("two_sides", tuple(places), (t_a, t_b))
+    plain = explore(net)
+    assert plain.n_states == (k + 1) ** 2 and plain.n_edges == 2 * k * (k + 1)
+    exact = [k] * 12 + [k, k]
+    for bounds in (exact, [None] * 12 + [k, k], [2**30] * 14):
+        space = explore(net, bounds=bounds)
+        assert _graph(space) == _graph(plain)
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

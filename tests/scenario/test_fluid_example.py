@@ -9,7 +9,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_fluid_table_rows_add_up_and_free_motion_is_the_same_both_ways() -> None:
+def test_fluid_table_rows_add_up_and_follow_the_effort() -> None:
     out = subprocess.run([sys.executable, str(ROOT / "examples" / "fluid_moved.py")], capture_output=True,
                          text=True, timeout=300, check=True).stdout.splitlines()
     rows = {(int(f[0]), f[1]): [float(x) for x in f[2:]] for f in (line.split() for line in out[1:])}
@@ -18,3 +18,8 @@ def test_fluid_table_rows_add_up_and_free_motion_is_the_same_both_ways() -> None
         assert total > 0 and abs(before + after - total) <= 1 and n_uv > 0 and torque_path >= 0
     # scenario 2: the object is out of reach, the fingers move freely and coordination changes nothing
     assert rows[(2, "on")] == rows[(2, "off")] and rows[(2, "on")][3] == 0
+    # what docs/scenarios.md says of the table: more fluid with coordination exactly where n_uV is higher
+    # (1, 4 and 5), less where it is lower (3 and 6)
+    for n in (1, 3, 4, 5, 6):
+        on, off = rows[(n, "on")], rows[(n, "off")]
+        assert (on[0] > off[0]) == (on[4] > off[4]) == (n in (1, 4, 5)), n

@@ -20,8 +20,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SCEN = ROOT / "scenarios"
 
 
-def _cli(argv: list[str], monkeypatch: pytest.MonkeyPatch) -> int:
-    """cli.main as the console script runs it (monkeypatch kept for the callers' signature)."""
+def _cli(argv: list[str]) -> int:
     return cli.main(argv)
 
 
@@ -102,7 +101,7 @@ def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                           capsys: pytest.CaptureFixture) -> None:
     trace, plot = tmp_path / "t.csv", tmp_path / "p.png"
     code = _cli(["simulate", str(SCEN / "scenario-2.yaml"), "--format", "json", "--trace", str(trace),
-                 "--plot", str(plot)], monkeypatch)
+                 "--plot", str(plot)])
     assert code == 0
     d = json.loads(capsys.readouterr().out)
     assert d["phases"] == [1] and d["coordination"] is True and not d["complete"]
@@ -114,19 +113,19 @@ def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                 "thumb.contact", "thumb.contact_true", "thumb.phase", "thumb.valve", "pump", "object_x_cm"):
         assert col in rows[0]
     assert plot.stat().st_size > 10_000
-    code = _cli(["simulate", str(SCEN / "scenario-2.yaml"), "--coordination", "off"], monkeypatch)
+    code = _cli(["simulate", str(SCEN / "scenario-2.yaml"), "--coordination", "off"])
     out = capsys.readouterr().out
     assert code == 0 and "phases reached      [1]" in out and "phase 3 not reached" in out
 
 
 def test_command_errors_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                capsys: pytest.CaptureFixture) -> None:
-    assert _cli(["simulate", str(tmp_path / "none.yaml")], monkeypatch) == 2
+    assert _cli(["simulate", str(tmp_path / "none.yaml")]) == 2
     assert "no such scenario file" in capsys.readouterr().err
-    assert _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "x_cm=0:1:2"], monkeypatch) == 2
+    assert _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "x_cm=0:1:2"]) == 2
     assert "did you mean 'object.x_cm'?" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        _cli(["simulate", str(SCEN / "scenario-1.yaml"), "--coordination", "maybe"], monkeypatch)
+        _cli(["simulate", str(SCEN / "scenario-1.yaml"), "--coordination", "maybe"])
 
 
 @pytest.mark.parametrize("spec, message", [("object.x_cm", "expected KEY=START:STOP:N"),
@@ -154,8 +153,7 @@ def test_sweep_in_parallel(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert rows[0]["complete"] and rows[1]["complete"]  # the planned object, both ways
     out_csv, out_png = tmp_path / "s.csv", tmp_path / "s.png"
     code = _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "object.x_cm=0:0.3:2", "--vary",
-                 "object.radius_cm=1.5:1.5:1", "--jobs", "2", "--csv", str(out_csv), "--plot", str(out_png)],
-                monkeypatch)
+                 "object.radius_cm=1.5:1.5:1", "--jobs", "2", "--csv", str(out_csv), "--plot", str(out_png)])
     captured = capsys.readouterr()
     assert code == 0 and "minimal aim reached" in captured.out and "sweep" in captured.err
     with out_csv.open(encoding="utf-8") as f:
