@@ -156,14 +156,28 @@ def last_line(text: str, limit: int = 100) -> str:
     return line if len(line) <= limit else line[: limit - 3] + "..."
 
 
-def measure(tool: str, cmd: list[str], repeat: int, timeout: float, ok_codes: tuple[int, ...]) -> Result:
-    """Run ``cmd`` up to ``repeat`` times; the median wall time, the largest peak, the counts."""
+def measure(tool: str, cmd: list[str], repeat: int, timeout: float, ok_codes: tuple[int, ...],
+            warmup: int = 0) -> Result:
+    """Run ``cmd`` up to ``repeat`` times after ``warmup`` runs that are not counted; the median wall
+    time, the largest peak, the counts.
+
+    Why a warm-up: a start right after another tool's run is slower on this VM (pm4py leaves 150-200 MB
+    of freed memory and cold caches behind): ``petrigrasp check`` of Philosophers took 0.153 s (median
+    of 8) right after a pm4py run and 0.127 s right after one of its own. That decides a ratio near its
+    target, and every tool gets the same warm-up, so it favours none.
+    """
+    counted: Run | None = None
+    for _ in range(warmup):
+        first = run_once(cmd, timeout)
+        if first.timed_out or first.wall_s > LONG_RUN_S:
+            counted = first  # long enough that start-up does not matter: it is the measurement
+            break
     walls: list[float] = []
     peaks: list[float] = []
     counts: tuple[int | None, int | None] = (None, None)
     extra: dict[str, object] = {}
-    for _ in range(repeat):
-        run = run_once(cmd, timeout)
+    for i in range(repeat):
+        run = counted if i == 0 and counted is not None else run_once(cmd, timeout)
         if run.timed_out:
             return Result(
                 tool,
@@ -328,8 +342,15 @@ def main(argv: list[str] | None = None) -> int:
         "--repeat",
         type=int,
         default=None,
-        help="runs per tool and net, median reported (default 3; 1 on nets over "
+        help="runs per tool and net, median reported (default 5; 1 on nets over "
         f"{BIG_STATES:,} states; a run over {LONG_RUN_S:g} s is not repeated)",
+    )
+    ap.add_argument(
+        "--warmup",
+        type=int,
+        default=None,
+        help="uncounted runs per tool and net before the timed ones (default 1; 0 on nets over "
+        f"{BIG_STATES:,} states)",
     )
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds per run before it is killed (300)")
     ap.add_argument("--nets", nargs="+", metavar="NAME", help="nets to run (model names or unique prefixes)")
@@ -350,6 +371,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.repeat is not None and args.repeat < 1:
         ap.error("--repeat must be at least 1")
+    if args.warmup is not None and args.warmup < 0:
+        ap.error("--warmup must be at least 0")
     if args.timeout <= 0:
         ap.error("--timeout must be positive")
     if not (args.mcc / "oracle.csv").exists():
@@ -382,12 +405,13 @@ def main(argv: list[str] | None = None) -> int:
         net = oracle[model]
         path = str(args.mcc / f"{model}.pnml")
         big = net.states > BIG_STATES
-        repeat = args.repeat if args.repeat is not None else (1 if big else 3)
+        repeat = args.repeat if args.repeat is not None else (1 if big else 5)
+        warmup = args.warmup if args.warmup is not None else (0 if big else 1)
         res: dict[str, Result] = {}
         print(f"  {model} ({net.states:,} states) ...", end="", flush=True)
         if have_ours:
             cmd = [*ours_cmd, "check", path, "--format", "json", "--max-states", str(MAX_STATES)]
-            res["ours"] = measure("ours", cmd, repeat, args.timeout, ok_ours)
+            res["ours"] = measure("ours", cmd, repeat, args.timeout, ok_ours, warmup)
         else:
             res["ours"] = Result("ours", "unavailable")
         if not args.skip_peers:
@@ -397,7 +421,8 @@ def main(argv: list[str] | None = None) -> int:
                 ("plain", "plain_bfs.py", model in PLAIN_BFS_NETS),
             ):
                 if wanted:
-                    res[tool] = measure(tool, [*py, str(PEERS / script), path], repeat, args.timeout, (0,))
+                    res[tool] = measure(tool, [*py, str(PEERS / script), path], repeat, args.timeout, (0,),
+                                        warmup)
                 elif tool != "plain":
                     why = f"over {BIG_STATES:,} states (use --all-peers)"
                     res[tool] = Result(tool, "skipped", message=why)

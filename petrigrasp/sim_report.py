@@ -142,7 +142,8 @@ def _cells(r: dict[str, Any]) -> list[str]:
 LEGEND = ("ours (paper). '*': phases or minimal aim differ from the paper; '!': the change that "
           "coordination brings to this criterion goes the other way than in the paper (or is below 0.5 % on "
           "one side only). "
-          "'held s': time all fingers touched the object together (true contact), our physical outcome.")
+          "'held s': time all fingers touched the object together (true contact), our physical outcome. "
+          "Why ours differs where it does: docs/scenarios.md ('Where ours differs, and why').")
 
 
 def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:

@@ -41,6 +41,7 @@ that net only; the caller must say so when reporting them.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
+from itertools import compress
 from math import gcd
 
 import numpy as np
@@ -211,7 +212,8 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS,
         table = np.concatenate([table[zero], combo], axis=0)
     # Columns left over are all zero in every row (no row survives otherwise): nothing to do.
     result = [tuple(y) for y in _normalise_rows(table[:, m:]).tolist()]
-    result.sort(key=lambda y: [i for i, v in enumerate(y) if v])
+    positions = range(n)
+    result.sort(key=lambda y: list(compress(positions, y)))  # by support, as the sorted index lists
     return result
 
 
@@ -255,8 +257,7 @@ def p_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bo
     rows = [i for i in range(len(net.places)) if i not in resets]
     c = np.asarray(net.incidence)[rows, :]
     found = minimal_semiflows(c, max_rows=max_rows, what=f"P-semiflows of '{net.name}'")
-    names = [net.places[i].name for i in rows]
-    return [{names[i]: v for i, v in enumerate(y) if v} for y in found]
+    return _named(found, [net.places[i].name for i in rows])
 
 
 def t_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bool = False) -> list[Semiflow]:
@@ -269,8 +270,13 @@ def t_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bo
     cols = [i for i in range(len(net.transitions)) if i not in resets]
     c = np.asarray(net.incidence)[:, cols].T
     found = minimal_semiflows(c, max_rows=max_rows, what=f"T-semiflows of '{net.name}'")
-    names = [net.transitions[i].name for i in cols]
-    return [{names[i]: v for i, v in enumerate(x) if v} for x in found]
+    return _named(found, [net.transitions[i].name for i in cols])
+
+
+def _named(found: list[tuple[int, ...]], names: list[str]) -> list[Semiflow]:
+    """Each vector as ``{name: entry}`` over its support, in name order (C-level iteration: a net
+    with hundreds of semiflows over tens of nodes spends milliseconds here otherwise)."""
+    return [dict(zip(compress(names, y), filter(None, y), strict=True)) for y in found]
 
 
 def _as_vector(vec: Mapping[str, int], index: Mapping[str, int], size: int, what: str) -> list[int]:
