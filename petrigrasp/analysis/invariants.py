@@ -103,8 +103,8 @@ def _adjacent_sliced(old: np.ndarray, union: np.ndarray) -> np.ndarray:
     pairs/64 words), and three saturating bit counters tell which pairs hold a third row.
 
     Why: the direct test touches rows x pairs x words elements (18 million for the last step of
-    BridgeAndVehicles' T-semiflows, 485 rows x 36,960 pairs, about 30 ms); this one rows x bits x
-    pairs / 64, about 4x less time.
+    BridgeAndVehicles' T-semiflows, 485 rows x 36,960 pairs, 30-58 ms here depending on the load); this
+    one rows x bits x pairs / 64, a quarter to a third of the time (8-14 ms).
     """
     n_pairs = union.shape[0]
     n_words = (n_pairs + 63) // 64

@@ -38,7 +38,6 @@ __all__ = [
     "Place", "PlaceRef", "Scope", "Signal", "SignalRef", "SignalRule", "StepResult", "Transition",
     "enabled", "enabled_transitions", "fire", "fire_sequence", "step",
 ]
-assert sorted(__all__) == sorted(_WHERE)
 
 
 def __getattr__(name: str) -> Any:

@@ -104,3 +104,17 @@ def test_guard_needs_signal_values() -> None:
         enabled(n, n.initial_marking, "t")
     with pytest.raises(ModelError, match="no value"):
         enabled(n, n.initial_marking, "t", {"D": True})
+
+
+def test_model_package_names_resolve_lazily() -> None:
+    """``petrigrasp.model`` loads its names on first use; every exported name must resolve, to the object
+    of the module that defines it, and ``dir()`` must list them."""
+    import importlib
+
+    import petrigrasp.model as model
+
+    assert sorted(model.__all__) == sorted(model._WHERE)
+    for name in model.__all__:
+        owner = importlib.import_module(f"petrigrasp.model.{model._WHERE[name]}")
+        assert getattr(model, name) is getattr(owner, name)
+    assert set(model.__all__) <= set(dir(model))
