@@ -131,13 +131,13 @@ def test_process_exit_keeps_exit_code_and_whole_output(tmp_path: Path) -> None:
     f = write(tmp_path, "chain.pn", "net chain place a = 1, b, c trans t: a -> b trans u: b -> c end")
     r = run("check", f, "--format", "json", env=buffered)
     assert r.returncode == 1 and r.stdout.endswith("}\n") and json.loads(r.stdout)["deadlock"]["found"]
-    names = " ".join(f"p{i}" for i in range(3000))
-    big = write(tmp_path, "wide.pn", f"net wide place {', '.join(f'p{i} = 1' for i in range(3000))} "
+    names = {f"p{i}" for i in range(3000)}
+    big = write(tmp_path, "wide.pn", f"net wide place {', '.join(f'{p} = 1' for p in sorted(names))} "
                                      f"trans t: p0 -> p0 end")
     r = run("check", big, "--format", "json", env=buffered)
     assert r.returncode == 0, r.stderr
     assert r.stdout.endswith("}\n") and len(r.stdout) > 65536
-    assert set(json.loads(r.stdout)["place_bounds"]) == set(names.split())
+    assert set(json.loads(r.stdout)["place_bounds"]) == names
     head = subprocess.run(f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
                           shell=True, capture_output=True, text=True, timeout=120, env=buffered)
     assert len(head.stdout) == 100 and "Traceback" not in head.stderr and "Exception" not in head.stderr

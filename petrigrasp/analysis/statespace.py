@@ -468,16 +468,15 @@ class _Compiled:
     upper: tuple[tuple[tuple[int, int], ...], ...]  # per t: (place, bound) with m < bound
     never: np.ndarray  # per t: statically disabled
     change: np.ndarray  # T x P: post - pre (reset places: post)
-    growth: tuple[tuple[tuple[int, int, bool], ...], ...]  # per t: (place, increment, is_reset)
     reset_mask: tuple[tuple[int, ...], ...]  # per t: reset places
     priorities: np.ndarray
     max_growth: np.ndarray  # per place: the largest increment (or value after a reset) of any t
     lower_arcs: _Arcs  # ``lower`` and ``upper`` flattened, for whole-frontier tests of small levels
     upper_arcs: _Arcs
-    growth_t: np.ndarray  # ``growth`` flattened: transition, place, increment, is_reset per entry
-    growth_p: np.ndarray
-    growth_inc: np.ndarray
-    growth_reset: np.ndarray
+    growth_t: np.ndarray  # per growth arc (a place a transition adds to, or resets to post > 0): t,
+    growth_p: np.ndarray  # the place,
+    growth_inc: np.ndarray  # the increment (after a reset: the value it is reset to),
+    growth_reset: np.ndarray  # whether it is a reset
 
 
 @dataclass(frozen=True)
@@ -507,7 +506,7 @@ class _Arcs:
 def _compile(net: Net) -> _Compiled:
     pre, post, read, reset = net.pre, net.post, net.read, net.reset
     cap = net.capacity
-    lower, upper, growth, resets = [], [], [], []
+    lower, upper, growth, resets = [], [], [], []  # growth: (t, place, increment, is_reset) per arc
     never = np.zeros(len(net.transitions), dtype=bool)
     change = (post - pre).astype(np.int64)
     for i, t in enumerate(net.transitions):
@@ -533,22 +532,18 @@ def _compile(net: Net) -> _Compiled:
                              "(petrigrasp.analysis.sampled) for nets with signals")
         for p in t.resets:
             change[i, p] = post[i, p]
-        grow = tuple((int(p), int(change[i, p]), bool(reset[i, p])) for p in range(len(net.places))
-                     if change[i, p] > 0 or (reset[i, p] and post[i, p] > 0))
+        growth += [(i, p, int(change[i, p]), bool(reset[i, p])) for p in range(len(net.places))
+                   if change[i, p] > 0 or (reset[i, p] and post[i, p] > 0)]
         lower.append(lo)
         upper.append(tuple(sorted(bounds.items())))
-        growth.append(grow)
         resets.append(tuple(int(p) for p in t.resets))
     prio = np.array([t.priority for t in net.transitions], dtype=np.int64)
-    max_growth = np.zeros(len(net.places), dtype=np.int64)
-    for grow in growth:
-        for p, inc, _ in grow:
-            max_growth[p] = max(max_growth[p], inc)
-    flat_growth = [(t, p, inc, rs) for t, grow in enumerate(growth) for p, inc, rs in grow]
-    g_t, g_p, g_inc, g_reset = (np.array([g[i] for g in flat_growth], dtype=dt)
+    g_t, g_p, g_inc, g_reset = (np.array([g[i] for g in growth], dtype=dt)
                                 for i, dt in enumerate((np.int64, np.int64, np.int64, bool)))
-    return _Compiled(tuple(lower), tuple(upper), never, change, tuple(growth), tuple(resets), prio,
-                     max_growth, _Arcs.make(tuple(lower)), _Arcs.make(tuple(upper)), g_t, g_p, g_inc, g_reset)
+    max_growth = np.zeros(len(net.places), dtype=np.int64)
+    np.maximum.at(max_growth, g_p, g_inc)
+    return _Compiled(tuple(lower), tuple(upper), never, change, tuple(resets), prio, max_growth,
+                     _Arcs.make(tuple(lower)), _Arcs.make(tuple(upper)), g_t, g_p, g_inc, g_reset)
 
 
 def _pad_rows(n_t: int) -> int:
