@@ -51,7 +51,7 @@ DEFAULT_MAX_STATES = 5_000_000
 NETWORKX_LIMIT = 100_000
 _SMALL_LEVEL = 1 << 16  # places (or arcs) x frontier up to which a level is done in whole-array passes
 _MAX_HINT = 1 << 31  # larger place bounds are not worth a digit of their own up front
-_PACKED_KEY_BITS = 38  # keys up to this long pack with the index of up to 2**25 candidates (_dedupe)
+_PACKED_KEY_BITS = 42  # pack with the index of 2**21 candidates (Kanban's largest level: 1.03M) (_dedupe)
 _WORD_BITS = 63  # fields live in the low 63 bits, so keys are non-negative int64
 _HASH_MULT = np.array([0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9, 0xD6E8FEB86659FD93,
                        0xFF51AFD7ED558CCD, 0xC4CEB9FE1A85EC53, 0x94D049BB133111EB, 0xBF58476D1CE4E5B9],

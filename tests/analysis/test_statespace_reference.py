@@ -252,3 +252,26 @@ def test_large_level_code_paths_against_reference(net: Net) -> None:
         _check(net)
     finally:
         statespace._SMALL_LEVEL = saved
+
+
+def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypatch) -> None:
+    """What the hint is for (``explore``'s docstring): BridgeAndVehicles' places grow past their initial
+    digits eleven times without it (twelve layouts); with its P-semiflow bounds the first is the last."""
+    from pathlib import Path
+
+    import petrigrasp.analysis.statespace as statespace
+    from petrigrasp.analysis.invariants import p_semiflows, semiflow_bounds
+    from petrigrasp.io.pnml import read_pnml
+
+    path = Path(__file__).resolve().parents[3] / "shared" / "mcc" / "BridgeAndVehicles-PT-V04P05N02.pnml"
+    net = read_pnml(path)
+    by_name = semiflow_bounds(net, p_semiflows(net))
+    layouts: list[object] = []
+    make = statespace._Layout.make
+    monkeypatch.setattr(statespace._Layout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
+    plain = explore(net)
+    assert len(layouts) == 12
+    layouts.clear()
+    hinted = explore(net, bounds=[by_name[p.name] for p in net.places])
+    assert len(layouts) == 2  # the default one, and the hinted one that replaces it
+    assert _graph(hinted) == _graph(plain) and hinted.n_states == 2874
