@@ -342,7 +342,7 @@ def _yaml_load(text: str) -> Any:
 
     import yaml  # pyyaml; only needed for YAML files
 
-    class Loader(yaml.SafeLoader):
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]  # libyaml's parser
         pass
 
     float_re = re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?

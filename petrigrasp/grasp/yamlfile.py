@@ -8,6 +8,8 @@ what its anchor holds, so a kilobyte of nested aliases can stand for gigabytes (
 a document whose aliases expand beyond ``MAX_YAML_NODES`` nodes is refused, as is an alias to the
 collection that holds it (a cycle); an integer of thousands of digits is refused before Python would
 convert it. Only PyYAML's safe tags are known (no Python objects). Every error names the file and line.
+The parser is libyaml's where PyYAML was built with it (5-10x faster than the pure-Python one, the same
+events, nodes and marks), else PyYAML's own.
 """
 
 from __future__ import annotations
@@ -31,7 +33,10 @@ class LineDict(dict):
     lines: dict[Any, int]
 
 
-class _Loader(yaml.SafeLoader):
+_SafeLoader: type[yaml.SafeLoader] = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+class _Loader(_SafeLoader):  # type: ignore[valid-type,misc]
     error: type[InputError] = InputError
 
 
@@ -55,7 +60,7 @@ def _construct_int(loader: _Loader, node: yaml.ScalarNode) -> int:
     digits = re.sub(r"[^0-9a-fA-F]", "", str(node.value))
     if len(digits) > _INT_DIGITS:
         raise loader.error(f"line {node.start_mark.line + 1}: an integer of {len(digits)} digits; refused")
-    return int(yaml.SafeLoader.construct_yaml_int(loader, node))
+    return int(yaml.constructor.SafeConstructor.construct_yaml_int(loader, node))
 
 
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
@@ -76,7 +81,7 @@ def check_structure(text: str, name: str, error: type[InputError] = InputError) 
         return error(f"{name}{where}: {message}")
 
     try:
-        for event in yaml.parse(text, Loader=yaml.SafeLoader):
+        for event in yaml.parse(text, Loader=_SafeLoader):
             if isinstance(event, yaml.CollectionStartEvent):
                 if len(open_) >= MAX_NESTING:
                     raise refuse(f"too deeply nested: more than {MAX_NESTING} levels of lists and mappings",

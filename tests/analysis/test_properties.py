@@ -103,14 +103,21 @@ def test_networkx_limit() -> None:
         space.to_networkx(limit=3)
 
 
-def test_reverse_graph_is_the_transposition(read_net, mcc_dir, monkeypatch) -> None:
-    """The counting-sort transposition against numpy's stable sort of all edges by target, on a space of
-    89,621 states (more than 2**16: both 16-bit digit passes run) split into many blocks of sources."""
+@pytest.mark.parametrize("large", [False, True], ids=["numpy", "scipy"])
+def test_reverse_graph_is_the_transposition(read_net, mcc_dir, monkeypatch, large: bool) -> None:
+    """Both transpositions (numpy's counting sort, here split into many blocks of sources, and scipy's
+    compiled one for large graphs) against numpy's stable sort of all edges by target, on a space of
+    89,621 states (more than 2**16: both 16-bit digit passes run)."""
     import numpy as np
 
     import petrigrasp.analysis.properties as properties
 
     monkeypatch.setattr(properties, "_REVERSE_BLOCK", 1000)
+    monkeypatch.setattr(properties, "_LARGE_GRAPH", 0 if large else 10**12)
+    compiled = properties._compiled_transpose
+    calls: list[bool] = []
+    monkeypatch.setattr(properties, "_compiled_transpose",
+                        lambda space: calls.append(True) or compiled(space))
     space = explore(read_net(mcc_dir / "SwimmingPool-PT-01.pnml"))
     assert space.n_states > 1 << 16
     rev = properties.reverse_csr(space)
@@ -118,6 +125,7 @@ def test_reverse_graph_is_the_transposition(read_net, mcc_dir, monkeypatch) -> N
     assert np.array_equal(rev.indices, space.src[order])
     assert np.array_equal(rev.indptr[1:], np.cumsum(np.bincount(space.dst, minlength=space.n_states)))
     assert rev.indptr[0] == 0
+    assert calls == ([True] if large else [])
 
 
 def test_python_sccs_are_scipys(read_net, mcc_dir, monkeypatch) -> None:

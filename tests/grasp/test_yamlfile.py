@@ -40,8 +40,14 @@ def test_an_alias_bomb_is_refused_at_the_line_that_passes_the_limit(tmp_path: Pa
 
 
 def test_nesting_beyond_the_limit_is_refused(tmp_path: Path) -> None:
+    """Refused with its position by our limit, or (10,000 levels, beyond libyaml's own 1,000, which its
+    scanner meets before the first event reaches our check) by libyaml."""
     read_yaml(_write(tmp_path, "x: " + "[" * (MAX_NESTING - 1) + "]" * (MAX_NESTING - 1) + "\n"), "s")
-    with pytest.raises(InputError, match=r"s\.yaml:1:\d+: too deeply nested"):
+    block = "x:\n" + "".join(f"{' ' * i}- \n" for i in range(0, 2 * MAX_NESTING + 4, 2))  # a list in each
+    with pytest.raises(InputError, match=r"s\.yaml:65:\d+: too deeply nested"):
+        read_yaml(_write(tmp_path, block), "s")
+    beyond = r"s\.yaml:1:\d+: (too deeply nested|not valid YAML: exceeded maximum nesting depth)"
+    with pytest.raises(InputError, match=beyond):
         read_yaml(_write(tmp_path, "x: " + "[" * 10_000 + "]" * 10_000 + "\n"), "s")
 
 
