@@ -15,9 +15,13 @@ exclusion, Dijkstra's token ring of 11 machines, a MAPK-like cascade of 6.6 mill
 PNML into a temporary directory and checked against ``shapes.EXPECTED``; pm4py runs on those up to
 1,000,000 states, SNAKES only on the contest nets.
 
-Wall time is ``time.perf_counter`` around the child, from spawn to reaping; peak memory is the child's
-``ru_maxrss`` from ``os.wait4`` (the largest resident set of the process or of any descendant it
-waited for). Every tool's state and edge counts are checked against ``oracle.csv``: a wrong count is a
+Each run goes through a small launcher process (``LAUNCHER``) that forks the command, waits for it and
+reports its wall time (``time.perf_counter`` from the fork to the reaping) and its peak memory
+(``ru_maxrss`` from ``os.wait4``: the largest resident set of the process or of any descendant it
+waited for). Why a launcher: Linux counts a process's resident set before its ``exec`` in its
+``ru_maxrss``, so a child forked straight from this script, which holds what it parsed of the earlier
+runs' output (three million-firing witnesses after the long chain: 550 MiB), would report that as its
+own peak. Every tool's state and edge counts are checked against ``oracle.csv``: a wrong count is a
 FAIL, never a speed-up. The targets (docs/design.md, "Targets"): at least 10x pm4py on every net it
 finishes, 50x SNAKES where SNAKES takes at least 5 s, on Kanban-PT-00005 at least 15x the plain BFS with
 a peak under 1 GiB, the chain no slower than the plain BFS, the MAPK-like cascade under 1 GiB. Bytes per
@@ -33,7 +37,6 @@ import contextlib
 import csv
 import json
 import os
-import resource
 import shlex
 import shutil
 import signal
@@ -41,8 +44,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -108,33 +109,48 @@ class Result:
         return self.status == "ok" and self.counts_ok(oracle)
 
 
+# argv: REPORT CMD...; forks CMD, waits, writes "wall_s maxrss_kib exit_code" to REPORT, exits like CMD
+LAUNCHER = """
+import os, sys, time
+start = time.perf_counter()
+pid = os.fork()
+if pid == 0:
+    try:
+        os.execvp(sys.argv[2], sys.argv[2:])
+    finally:
+        os._exit(127)
+_pid, status, usage = os.wait4(pid, 0)
+end = time.perf_counter()
+code = os.waitstatus_to_exitcode(status)
+with open(sys.argv[1], "w") as f:
+    f.write(f"{end - start} {usage.ru_maxrss} {code}")
+sys.exit(code if code >= 0 else 128 - code)
+"""
+
+
 def run_once(cmd: list[str], timeout: float) -> Run:
-    """Run ``cmd`` in a new session; kill its process group after ``timeout`` seconds."""
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
-        start = time.perf_counter()
-        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out, stderr=err, start_new_session=True)
-        reaped: list[tuple[float, int, resource.struct_rusage]] = []
-
-        def reap() -> None:
-            _pid, status, usage = os.wait4(proc.pid, 0)
-            reaped.append((time.perf_counter(), status, usage))
-
-        waiter = threading.Thread(target=reap, daemon=True)
-        waiter.start()
-        waiter.join(timeout)
-        timed_out = waiter.is_alive()
-        if timed_out:
+    """Run ``cmd`` under ``LAUNCHER`` in a new session; kill its process group after ``timeout`` seconds."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, \
+            tempfile.NamedTemporaryFile("r", suffix=".run") as report:
+        proc = subprocess.Popen([sys.executable, "-c", LAUNCHER, report.name, *cmd], stdin=subprocess.DEVNULL,
+                                stdout=out, stderr=err, start_new_session=True)
+        try:
+            proc.wait(timeout)
+            timed_out = False
+        except subprocess.TimeoutExpired:
+            timed_out = True
             with contextlib.suppress(ProcessLookupError):  # it may have ended just now
                 os.killpg(proc.pid, signal.SIGKILL)
-            waiter.join()
-        end, status, usage = reaped[0]
-        proc.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen
+            proc.wait()
+        fields = report.read().split()
         out.seek(0)
         err.seek(0)
+        wall, peak_kib, code = (float(fields[0]), float(fields[1]), int(fields[2])) if len(fields) == 3 \
+            else (float(timeout), 0.0, proc.returncode)
         return Run(
-            wall_s=end - start,
-            peak_mib=usage.ru_maxrss / 1024.0,  # KiB on Linux
-            returncode=None if timed_out else proc.returncode,
+            wall_s=wall,
+            peak_mib=peak_kib / 1024.0,  # KiB on Linux
+            returncode=None if timed_out else code,
             timed_out=timed_out,
             stdout=out.read().decode("utf-8", "replace"),
             stderr=err.read().decode("utf-8", "replace"),

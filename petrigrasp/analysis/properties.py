@@ -38,6 +38,9 @@ _PY_FRONTIER = 64  # backward searches do levels up to this size in plain Python
 _REVERSE_BLOCK = 1 << 15  # sources per block of the transposition (temporaries: about 60 B an edge)
 _COUNT_EDGES = 1 << 23  # edges per block when the transposition counts each state's predecessors
 _LARGE_GRAPH = 1_000_000  # edges beyond which searches run in scipy's compiled code
+# BFS levels beyond which they do too: narrow levels go in plain Python at about 1 us a state, and past
+# this depth that costs more than importing scipy (0.3 s); a chain of 1,000,001 states: 0.83 s -> 0.37 s
+_DEEP_GRAPH = 300_000
 ALL_PROPERTIES = frozenset({"deadlock", "quasi_live", "live", "one_safe", "stable_marking", "reversible",
                             "home_state", "bounds"})
 
@@ -194,7 +197,7 @@ def reverse_csr(space: StateSpace) -> _Adjacency:
     """The transposed graph (row v lists the predecessors of v, in increasing order), cached on the state
     space.
 
-    Large graphs (whose searches import scipy anyway) are transposed by scipy's compiled CSR-to-CSC
+    Large or deep graphs (whose searches import scipy anyway) are transposed by scipy's compiled CSR-to-CSC
     conversion, 4x faster than numpy on Kanban's 24 million edges (0.3 s against 1.3 s). Its data array
     costs 1 byte an edge: one all-true array serves as input and output (every value written is a true
     read from it), where the public ``transpose`` would hold two. Otherwise, or if that private
@@ -204,7 +207,7 @@ def reverse_csr(space: StateSpace) -> _Adjacency:
     every row stays sorted. (A sort of all edges at once would need an 8-byte index per edge.)
     """
     cached = space.__dict__.get("_reverse_csr")
-    if cached is None and space.n_edges > _LARGE_GRAPH:
+    if cached is None and _searched_by_scipy(space):
         cached = _compiled_transpose(space)
         if cached is not None:
             space.__dict__["_reverse_csr"] = cached
@@ -237,6 +240,10 @@ def reverse_csr(space: StateSpace) -> _Adjacency:
     return cached
 
 
+def _searched_by_scipy(space: StateSpace) -> bool:
+    return space.n_edges > _LARGE_GRAPH or space.max_depth > _DEEP_GRAPH
+
+
 def _index_type(space: StateSpace) -> type[np.signedinteger]:
     # the compiled BFS takes int32 arrays
     return np.int32 if max(space.n_states, space.n_edges) < 2**31 else np.int64
@@ -267,8 +274,8 @@ class _Adjacency:
 
 def reaches_all(space: StateSpace, target: int) -> bool:
     """Whether every state can reach ``target``: one backward BFS over the transposed graph (scipy's
-    compiled one on large graphs)."""
-    if space.n_edges > _LARGE_GRAPH:
+    compiled one on large or deep graphs)."""
+    if _searched_by_scipy(space):
         count = _scipy_bfs_count(reverse_csr(space), target, space.n_states)
         if count is not None:
             return count == space.n_states

@@ -212,7 +212,8 @@ class StateSpace:
         return path
 
     def path_names(self, state: int) -> list[str]:
-        return [self.net.transitions[t].name for t in self.path_to(state)]
+        names = [t.name for t in self.net.transitions]
+        return list(map(names.__getitem__, self.path_to(state)))
 
     def find(self, marking: Marking | tuple[int, ...]) -> int | None:
         """The id of a reachable marking, or None."""

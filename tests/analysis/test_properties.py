@@ -143,3 +143,27 @@ def test_python_sccs_are_scipys(read_net, mcc_dir, monkeypatch) -> None:
         assert n_ours == n_scipy
         pairs = np.unique(np.stack([ours, theirs]), axis=1)  # a bijection between the two numberings
         assert pairs.shape[1] == n_ours == np.unique(pairs[0]).size == np.unique(pairs[1]).size
+
+
+@pytest.mark.parametrize("deep", [False, True], ids=["python", "scipy"])
+def test_deep_graphs_are_searched_by_scipy(monkeypatch, deep: bool) -> None:
+    """A graph deeper than ``_DEEP_GRAPH`` levels is searched by scipy's BFS (the Python levels would cost
+    more than its import), with the answers of the Python search: on a chain 0 -> ... -> 2000 the last
+    state is reached from every state and the first from none but itself; with a way back, from all."""
+    import petrigrasp.analysis.properties as properties
+
+    monkeypatch.setattr(properties, "_DEEP_GRAPH", 1000 if deep else 10**12)
+    counts: list[int | None] = []
+    scipy_count = properties._scipy_bfs_count
+    monkeypatch.setattr(properties, "_scipy_bfs_count",
+                        lambda rev, start, n: counts.append(scipy_count(rev, start, n)) or counts[-1])
+    one_way = explore(Net.build("chain", [("a", 2000), "b"],
+                                [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}]))
+    assert one_way.max_depth == 2000
+    assert properties.reaches_all(one_way, one_way.n_states - 1)
+    assert not properties.reaches_all(one_way, 0)
+    both_ways = explore(Net.build("shuttle", [("a", 2000), "b"],
+                                  [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
+                                   {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}}]))
+    assert properties.reaches_all(both_ways, 0)
+    assert counts == ([2001, 1, 2001] if deep else [])
