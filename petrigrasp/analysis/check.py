@@ -374,19 +374,19 @@ def _unbounded_early(net: Net, options: CheckOptions, flows: Semiflows) -> Check
     shown (the exploration decides, and Karp-Miller after it if need be)."""
     from petrigrasp.analysis.coverability import CoverabilityBudgetExceeded, karp_miller
     from petrigrasp.analysis.invariants import covered_by_p_semiflows
-    from petrigrasp.model.semantics import enabled_transitions
 
     if not net.is_monotone:
         return None
     if flows.p is not None and covered_by_p_semiflows(net, [dict(f) for f in flows.p]):
         return None
     base = CheckResult(net, options, 0.0, "pt", semiflows=flows, required=options.require)
-    ready = set(enabled_transitions(net, net.initial_marking))  # once: per transition it is quadratic
-    for i, t in enumerate(net.transitions):
+    m0 = net.initial_marking.counts
+    for t in net.transitions:
         effect = dict(t.outputs)
         for p, w in t.inputs:
             effect[p] = effect.get(p, 0) - w
-        if i in ready and all(e >= 0 for e in effect.values()) and any(effect.values()):
+        ready = all(m0[p] >= w for p, w in (*t.inputs, *t.reads))  # monotone: only its arcs can disable it
+        if ready and all(e >= 0 for e in effect.values()) and any(effect.values()):
             pumped = tuple(net.places[p].name for p, e in sorted(effect.items()) if e > 0)
             return replace(base, bounded=False, unbounded_places=pumped,
                            pumping=Pumping((), (t.name,), pumped))
