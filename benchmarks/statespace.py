@@ -117,8 +117,9 @@ pid = os.fork()
 if pid == 0:
     try:
         os.execvp(sys.argv[2], sys.argv[2:])
-    finally:
-        os._exit(127)
+    except OSError as exc:
+        print(f"{sys.argv[2]}: {exc.strerror}", file=sys.stderr)
+    os._exit(127)
 _pid, status, usage = os.wait4(pid, 0)
 end = time.perf_counter()
 code = os.waitstatus_to_exitcode(status)

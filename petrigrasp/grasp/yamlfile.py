@@ -8,8 +8,8 @@ what its anchor holds, so a kilobyte of nested aliases can stand for gigabytes (
 a document whose aliases expand beyond ``MAX_YAML_NODES`` nodes is refused, as is an alias to the
 collection that holds it (a cycle); an integer of thousands of digits is refused before Python would
 convert it. Only PyYAML's safe tags are known (no Python objects). Every error names the file and line.
-The parser is libyaml's where PyYAML was built with it (5-10x faster than the pure-Python one, the same
-events, nodes and marks), else PyYAML's own.
+The parser is libyaml's where PyYAML was built with it (4-12x faster than the pure-Python one on the
+bundled files; the same events, nodes and marks), else PyYAML's own.
 """
 
 from __future__ import annotations
