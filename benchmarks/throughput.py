@@ -207,8 +207,9 @@ def commands(repeat: int) -> dict:
 
 
 def sweep_aggregate(runs: int) -> dict:
-    """The sweep of ``runs`` runs (SWEEPS) as one whole process on auto, after a warm-up of one small
-    sweep: wall and CPU, and the aggregate factor, every run's simulated time over the wall time."""
+    """The sweep of ``runs`` runs (SWEEPS) as one whole process on auto (the small sweep of ``commands``,
+    run before, has filled every cache): wall and CPU, and the aggregate factor, every run's simulated
+    time over the wall time."""
     from petrigrasp.grasp.runner import make_plan
     from petrigrasp.grasp.scenario import load_scenario
     from petrigrasp.grasp.sweep import _variant, grid, parse_vary

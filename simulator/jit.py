@@ -137,6 +137,26 @@ def load() -> bool:
 def resolve_kernel(requested: str = "auto", work: int = 0) -> str:
     """"compiled" or "numpy" for a plant of ``work`` (``plant_work``; see the module doc); ParameterError
     for an unknown name or an unavailable compiled kernel asked for by name."""
+    name, named_by = _choice(requested, work)
+    if name == "numpy" or load():
+        return name
+    if named_by is not None:
+        raise ParameterError(f"{named_by}: the compiled kernel is unavailable: {UNAVAILABLE}")
+    global _notified
+    if not _notified:
+        print(f"simulator: numpy kernel ({UNAVAILABLE})", file=sys.stderr)
+        _notified = True
+    return "numpy"
+
+
+def planned_kernel(requested: str = "auto", work: int = 0) -> str:
+    """The kernel ``resolve_kernel`` takes for ``work`` where numba imports, without importing it (a
+    cost estimate before anything is compiled)."""
+    return _choice(requested, work)[0]
+
+
+def _choice(requested: str, work: int) -> tuple[str, str | None]:
+    """The kernel asked for, and what named it (None: auto's choice by ``work``)."""
     name, where = requested, "kernel"
     if name not in KERNELS:
         raise ParameterError(f"kernel: expected one of {', '.join(KERNELS)}, got {name!r}")
@@ -145,18 +165,8 @@ def resolve_kernel(requested: str = "auto", work: int = 0) -> str:
         if name not in KERNELS:
             raise ParameterError(f"{ENV}: expected one of {', '.join(KERNELS)}, got {name!r}")
     if name == "auto":
-        if work <= AUTO_WORK:
-            return "numpy"
-        if load():
-            return "compiled"
-        global _notified
-        if not _notified:
-            print(f"simulator: numpy kernel ({UNAVAILABLE})", file=sys.stderr)
-            _notified = True
-        return "numpy"
-    if name == "compiled" and not load():
-        raise ParameterError(f"{where}: the compiled kernel is unavailable: {UNAVAILABLE}")
-    return name
+        return ("numpy" if work <= AUTO_WORK else "compiled"), None
+    return name, where
 
 
 def plant_work(joints: int, samples: int, sub_steps: int, runs: int) -> int:

@@ -45,6 +45,7 @@ from petrigrasp.errors import BudgetExceeded
 from petrigrasp.model.net import Net
 
 if TYPE_CHECKING:  # pragma: no cover - annotations only: a P/T check never imports the sampled path
+    from petrigrasp.analysis.coverability import Coverability
     from petrigrasp.analysis.properties import Properties
     from petrigrasp.analysis.sampled import SampledSpace, SampledWitness
     from petrigrasp.analysis.statespace import StateSpace, UnboundedNet
@@ -244,19 +245,24 @@ def semiflows(net: Net, options: CheckOptions, p: _Found | None = None,
     time budget) and, given ``spent_s`` (what the rest of the check took), at most that much again
     (at least ``_T_SHARE_MIN_S``): they answer no requirement, so they never take the larger part of
     a check. The note says what was cut or skipped."""
-    if p is None:
-        p = semiflows_of(net, "P", options.semiflow_rows, options.semiflow_time_s)
-    budget = options.semiflow_time_s
+    if p is None:  # within what is left of the check's budget too
+        started = time.perf_counter()
+        p = semiflows_of(net, "P", options.semiflow_rows, _least(options.semiflow_time_s, time_left_s))
+        if time_left_s is not None:
+            time_left_s -= time.perf_counter() - started
+    budget = _least(options.semiflow_time_s, time_left_s)
     if spent_s is not None:
-        share = max(_T_SHARE_MIN_S, spent_s)
-        budget = share if budget is None else min(budget, share)
-    if time_left_s is not None:
-        budget = time_left_s if budget is None else min(budget, time_left_s)
+        budget = _least(budget, max(_T_SHARE_MIN_S, spent_s))
     t = semiflows_of(net, "T", options.semiflow_rows, budget)
     notes = [n for n in (p[1], t[1]) if n]
     if any(tr.resets for tr in net.transitions):
         notes.append("semiflows avoid reset places and resetting transitions, so they hold with the resets")
     return Semiflows(p[0], t[0], "; ".join(notes) or None)
+
+
+def _least(a: float | None, b: float | None) -> float | None:
+    """The smaller of two time budgets (None: no budget)."""
+    return b if a is None else a if b is None else min(a, b)
 
 
 def _time_left(options: CheckOptions, started: float) -> float | None:
@@ -273,9 +279,7 @@ def _pt_witness(space: StateSpace, state: int) -> Witness:
 
 def _unexpected_dead_states(net: Net, space: StateSpace) -> list[int]:
     """Dead states that the net's ``final`` predicate does not declare final."""
-    import numpy as np
-
-    dead = np.flatnonzero(space.out_degree == 0)
+    dead = space.dead_states
     if net.final is None:
         return [int(s) for s in dead]
     from petrigrasp.model.expr import Scope
@@ -317,20 +321,26 @@ def _never_dead(net: Net) -> Deadlock | None:
     return None
 
 
+def _pt_base(net: Net, options: CheckOptions, flows: Semiflows) -> CheckResult:
+    """The P/T result before any state is known: the semiflows, and the deadlock answer if the net's
+    structure gives it."""
+    return CheckResult(net, options, 0.0, "pt", semiflows=flows, required=options.require,
+                       deadlock=_never_dead(net))
+
+
 def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semiflows) -> CheckResult:
     """The exploration stopped before the end: decide boundedness where that can be done soundly."""
     from petrigrasp.analysis.coverability import CoverabilityBudgetExceeded, karp_miller
     from petrigrasp.analysis.invariants import covered_by_p_semiflows
     from petrigrasp.analysis.statespace import UnboundedNet
 
-    base = CheckResult(net, options, 0.0, "pt", semiflows=flows, required=options.require,
-                       deadlock=_never_dead(net))
+    base = _pt_base(net, options, flows)
     if isinstance(exc, UnboundedNet):  # a transition that only adds tokens can fire forever: definite
         return _generator_pumps(net, exc, base)
     if not net.is_monotone:
         return replace(base, budget_message=f"{exc.message} (the net is not monotone, so Karp-Miller cannot "
                        "decide boundedness)")
-    if flows.p is not None and covered_by_p_semiflows(net, [dict(f) for f in flows.p]):
+    if flows.p is not None and covered_by_p_semiflows(net, flows.p):
         return replace(base, bounded=True, budget_message=f"{exc.message} (the net is structurally bounded: "
                        "P-semiflows cover every place)")
     try:
@@ -341,12 +351,10 @@ def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semi
                            pumping=_pumping(km.witness), budget_message=exc.message)
         return replace(base, budget_message=f"{exc.message}; Karp-Miller coverability also ran out: "
                        f"{km.message}")
-    bounds = {p: (None if b is None else int(b)) for p, b in cov.place_bounds.items()}
     if cov.bounded:
-        return replace(base, bounded=True, place_bounds=bounds, budget_message=f"{exc.message} (Karp-Miller: "
-                       "the net is bounded, but larger than the budget)")
-    return replace(base, bounded=False, unbounded_places=tuple(cov.unbounded_places), place_bounds=bounds,
-                   pumping=_pumping(cov.witness))
+        return replace(base, bounded=True, place_bounds=_bounds(cov), budget_message=f"{exc.message} "
+                       "(Karp-Miller: the net is bounded, but larger than the budget)")
+    return _coverability_unbounded(base, cov)
 
 
 def _generator_pumps(net: Net, exc: UnboundedNet, base: CheckResult) -> CheckResult:
@@ -365,33 +373,22 @@ def _generator_pumps(net: Net, exc: UnboundedNet, base: CheckResult) -> CheckRes
         known = set(pumped) | set(km.unbounded_places)
         return replace(result, unbounded_places=tuple(p.name for p in net.places if p.name in known),
                        budget_message=f"{exc.message}; other places may be unbounded too: {km.message}")
-    bounds = {p: (None if b is None else int(b)) for p, b in cov.place_bounds.items()}
-    return replace(result, unbounded_places=tuple(cov.unbounded_places), place_bounds=bounds)
+    return replace(result, unbounded_places=tuple(cov.unbounded_places), place_bounds=_bounds(cov))
+
+
 def _unbounded_early(net: Net, options: CheckOptions, flows: Semiflows) -> CheckResult | None:
-    """A monotone net shown unbounded before the exploration, which would spend its whole budget on it:
-    a transition enabled initially that takes no tokens it does not give back and adds some fires for
-    ever (structural, instant); a small net gets a Karp-Miller search within a small budget. None: not
-    shown (the exploration decides, and Karp-Miller after it if need be)."""
+    """A small monotone net shown unbounded by a Karp-Miller search within a small budget before the
+    exploration, which would spend its whole budget on it. None: not shown (the exploration decides,
+    stopping at once where a transition enabled in a reached marking only adds tokens, and Karp-Miller
+    after it if need be)."""
     from petrigrasp.analysis.coverability import CoverabilityBudgetExceeded, karp_miller
     from petrigrasp.analysis.invariants import covered_by_p_semiflows
 
-    if not net.is_monotone:
+    if not net.is_monotone or len(net.places) > EARLY_KARP_MILLER_PLACES:
         return None
-    if flows.p is not None and covered_by_p_semiflows(net, [dict(f) for f in flows.p]):
+    if flows.p is not None and covered_by_p_semiflows(net, flows.p):
         return None
-    base = CheckResult(net, options, 0.0, "pt", semiflows=flows, required=options.require)
-    m0 = net.initial_marking.counts
-    for t in net.transitions:
-        effect = dict(t.outputs)
-        for p, w in t.inputs:
-            effect[p] = effect.get(p, 0) - w
-        ready = all(m0[p] >= w for p, w in (*t.inputs, *t.reads))  # monotone: only its arcs can disable it
-        if ready and all(e >= 0 for e in effect.values()) and any(effect.values()):
-            pumped = tuple(net.places[p].name for p, e in sorted(effect.items()) if e > 0)
-            return replace(base, bounded=False, unbounded_places=pumped,
-                           pumping=Pumping((), (t.name,), pumped))
-    if len(net.places) > EARLY_KARP_MILLER_PLACES:
-        return None
+    base = _pt_base(net, options, flows)
     try:
         cov = karp_miller(net, max_nodes=EARLY_KARP_MILLER_NODES, time_budget_s=EARLY_KARP_MILLER_TIME_S)
     except CoverabilityBudgetExceeded as km:
@@ -399,11 +396,18 @@ def _unbounded_early(net: Net, options: CheckOptions, flows: Semiflows) -> Check
             return None
         return replace(base, bounded=False, unbounded_places=km.unbounded_places,
                        pumping=_pumping(km.witness))
-    if cov.bounded:
-        return None
-    bounds = {p: (None if b is None else int(b)) for p, b in cov.place_bounds.items()}
-    return replace(base, bounded=False, unbounded_places=tuple(cov.unbounded_places), place_bounds=bounds,
-                   pumping=_pumping(cov.witness))
+    return None if cov.bounded else _coverability_unbounded(base, cov)
+
+
+def _bounds(cov: Coverability) -> dict[str, int | None]:
+    """Karp-Miller's bound of each place (None: unbounded)."""
+    return {p: (None if b is None else int(b)) for p, b in cov.place_bounds.items()}
+
+
+def _coverability_unbounded(base: CheckResult, cov: Coverability) -> CheckResult:
+    """Unbounded by a complete Karp-Miller graph: its unbounded places, bounds and pumping witness."""
+    return replace(base, bounded=False, unbounded_places=tuple(cov.unbounded_places),
+                   place_bounds=_bounds(cov), pumping=_pumping(cov.witness))
 
 
 def _pumping(w: object) -> Pumping | None:
@@ -480,8 +484,8 @@ def _check_sampled(net: Net, options: CheckOptions,
         space = explore_sampled(net, max_states=options.max_states, time_budget_s=options.time_budget_s,
                                 monitors=monitors or None, symmetry=symmetry, progress=options.progress)
     except BudgetExceeded as exc:
-        return CheckResult(net, options, 0.0, "sampled", semiflows=semiflows(net, options), required=required,
-                           budget_message=exc.message), []
+        return CheckResult(net, options, 0.0, "sampled", required=required, budget_message=exc.message,
+                           semiflows=semiflows(net, options, time_left_s=_time_left(options, started))), []
     props = analyse_sampled(space)
     flows = semiflows(net, options, time_left_s=_time_left(options, started))
 

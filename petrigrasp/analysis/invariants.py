@@ -98,8 +98,12 @@ def _popcount(words: np.ndarray) -> np.ndarray:
     return np.unpackbits(words.view(np.uint8), axis=1).sum(axis=1)
 
 
+def _past(deadline: float | None) -> bool:
+    return deadline is not None and time.perf_counter() > deadline
+
+
 def _check_time(deadline: float | None) -> None:
-    if deadline is not None and time.perf_counter() > deadline:
+    if _past(deadline):
         raise _OutOfTime
 
 
@@ -199,9 +203,12 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS, w
             f"{what}: {rows} rows after {elapsed:.2f} s at column elimination {step} of {m} ({reason}); the "
             "net may have very many minimal semiflows", rows=rows, elapsed_s=elapsed, reason=reason)
 
+    def out_of_time() -> SemiflowBudgetExceeded:
+        return cut(f"time budget {time_budget_s:.3g} s", table.shape[0])
+
     while table.shape[0]:
-        if deadline is not None and time.perf_counter() > deadline:
-            raise cut(f"time budget {time_budget_s:.3g} s", table.shape[0])
+        if _past(deadline):
+            raise out_of_time()
         col = table[:, :m]
         npos = (col > 0).sum(axis=0)
         nneg = (col < 0).sum(axis=0)
@@ -229,8 +236,8 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS, w
         if n_pairs * (n // 64 + 1) > _MAX_CELLS:  # the support words of the candidate pairs
             raise cut(f"{n_pairs:,} candidate pairs of {n:,} columns, budget {_MAX_CELLS:,} words",
                       table.shape[0])
-        if deadline is not None and time.perf_counter() > deadline:  # the previous step ran past it
-            raise cut(f"time budget {time_budget_s:.3g} s", table.shape[0])
+        if _past(deadline):  # the basis update above may have run past it
+            raise out_of_time()
         supp = _pack(table[:, m:] != 0)
         pa = np.repeat(pos, len(neg))
         nb = np.tile(neg, len(pos))
@@ -240,7 +247,7 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS, w
         try:
             ok = _adjacent(supp, union, deadline)
         except _OutOfTime:
-            raise cut(f"time budget {time_budget_s:.3g} s", table.shape[0]) from None
+            raise out_of_time() from None
         pa, nb = pa[ok], nb[ok]
         n_rows = int(zero.sum()) + len(pa)
         if n_rows > max_rows:

@@ -111,7 +111,7 @@ def analyse(net_or_space, space: StateSpace | None = None, *,
     out: dict[str, object] = {}
     n = space.n_states
 
-    dead_states = np.flatnonzero(space.indptr[1:] == space.indptr[:-1])  # no cached out-degree array
+    dead_states = space.dead_states
     fired = space.firing_counts > 0
     if "deadlock" in wanted:
         out["deadlock"] = bool(dead_states.size)

@@ -195,6 +195,11 @@ class StateSpace:
     def out_degree(self) -> np.ndarray:
         return np.diff(self.indptr)
 
+    @cached_property
+    def dead_states(self) -> np.ndarray:
+        """The states that enable nothing, in id order (the first is a deadlock at least distance)."""
+        return np.flatnonzero(self.indptr[1:] == self.indptr[:-1])
+
     def marking(self, state: int) -> Marking:
         return Marking(tuple(int(c) for c in self.markings_of([state])[0]))
 
@@ -202,14 +207,7 @@ class StateSpace:
         """Transition indices of a shortest firing sequence from the initial marking to ``state``."""
         if not 0 <= state < self.n_states:
             raise IndexError(f"state {state} out of range 0..{self.n_states - 1}")
-        path: list[int] = []
-        parent, via = self.parent.data, self.parent_transition.data  # memoryviews: fast scalar reads
-        s = int(state)
-        while s != 0:
-            path.append(via[s])
-            s = parent[s]
-        path.reverse()
-        return path
+        return _tree_path(self.parent.data, self.parent_transition.data, int(state))  # memoryviews: fast
 
     def path_names(self, state: int) -> list[str]:
         names = [t.name for t in self.net.transitions]
@@ -883,6 +881,17 @@ def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: fl
     return _Explorer(net, max_states, time_budget_s, progress, bounds, stop).run()
 
 
+def _tree_path(parent: memoryview, via: memoryview, state: int) -> list[int]:
+    """The transitions from the root (state 0) to ``state`` along the BFS tree ``parent``/``via``."""
+    path: list[int] = []
+    s = state
+    while s != 0:
+        path.append(via[s])
+        s = parent[s]
+    path.reverse()
+    return path
+
+
 def _int_type(top: int, signed: bool) -> type:
     """The smallest integer dtype that holds 0..top (and -1 when ``signed``)."""
     for dt in ((np.int8, np.int16, np.int32) if signed else (np.uint8, np.uint16, np.uint32)):
@@ -1031,13 +1040,7 @@ class _Explorer:
             hint="raise --max-states, or check a smaller instance")
 
     def _unbounded(self, state: int, t: int) -> UnboundedNet:
-        parent, ptrans = self.parent.view(), self.ptrans.view()
-        path: list[int] = []
-        s = state
-        while s != 0:
-            path.append(int(ptrans[s]))
-            s = int(parent[s])
-        path.reverse()
+        path = _tree_path(self.parent.view().data, self.ptrans.view().data, state)
         names = self.net.transitions
         pumped = tuple(int(p) for p in np.flatnonzero(self.comp.change[t] > 0))
         places = ", ".join(self.net.places[p].name for p in pumped)

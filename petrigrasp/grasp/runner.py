@@ -7,7 +7,6 @@ This module and ``scenario`` are where the simulator meets the coordination laye
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
@@ -115,15 +114,14 @@ def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = No
     exceeds ``time_budget_s`` (None: no budget); the message names the keys that make it so. Nothing
     is compiled for it: the kernel is the one the simulator's auto choice will take for ``runs`` runs
     (``simulator.jit``), compiled wherever that is possible, since that is the faster."""
-    from simulator.jit import AUTO_WORK, ENV, plant_work
+    from simulator.jit import planned_kernel, plant_work
 
     plan = make_plan(scenario) if plan is None else plan
     gripper = _probe(scenario)
     n_sub = int(gripper.integrator.n_sub)
-    work = plant_work(len(gripper.joints), int(plan.k_max), n_sub, runs)
-    kernel = ("numpy" if os.environ.get(ENV) == "numpy" or gripper.integrator.method != "rk4"
-              or work <= AUTO_WORK else "compiled")
-    cost = Cost(int(plan.k_max), n_sub, kernel)
+    rk4 = gripper.integrator.method == "rk4"  # as the gripper weighs it: Radau runs numpy whatever the kernel
+    work = plant_work(len(gripper.joints), int(plan.k_max), n_sub, runs) if rk4 else 0
+    cost = Cost(int(plan.k_max), n_sub, planned_kernel("auto", work))
     if time_budget_s is None or cost.least_s <= time_budget_s:
         return cost
     where = scenario.source or scenario.name

@@ -28,7 +28,7 @@ def state_space_dot(r: CheckResult) -> str | None:
         return None
     lines = [f"digraph {dot_quote(net.name + ' reachability')} {{", "  node [shape=box, fontsize=10];"]
     if isinstance(space, StateSpace):
-        dead = {int(s) for s in (space.out_degree == 0).nonzero()[0]}
+        dead = set(space.dead_states.tolist())
         markings = [space.marking(s) for s in range(space.n_states)]
         names = [t.name for t in net.transitions]
         edges = [(int(a), int(b), names[t]) for a, b, t in zip(space.src, space.dst, space.transition,

@@ -87,3 +87,16 @@ def test_unknown_requirements_are_bad_input() -> None:
         parse_require("lively")
     with pytest.raises(InputError, match="unknown required properties"):
         CheckOptions(require=frozenset({"fast"}))
+
+
+def test_a_sampled_check_out_of_time_spends_no_more_on_semiflows() -> None:
+    """The check's time budget bounds all of it: once the sampled exploration has used it up, the
+    P- and T-semiflows are not computed (each would have had up to its own second)."""
+    from petrigrasp.dsl import load_grasp
+    from tests.paths import NETS
+
+    net, _ = load_grasp(NETS / "grasp.pn", 2)
+    r = run_check(net, CheckOptions(time_budget_s=1e-6))
+    assert r.budget_message is not None and "time budget" in r.budget_message
+    assert r.semiflows.p is None and r.semiflows.t is None
+    assert r.semiflows.note is not None and r.semiflows.note.count("no time left") == 2

@@ -26,8 +26,10 @@ def test_a_source_transition_is_unbounded_at_once() -> None:
 
 
 def test_a_transition_that_gives_back_what_it_takes_and_more() -> None:
+    # t pumps b; u moves any number of b's tokens on to c: both are unbounded, a stays at 1
     r, _ = _check("  place a = 1, b, c\n  trans t: a -> a, b\n  trans u: b -> c")
-    assert r.bounded is False and "b" in r.unbounded_places
+    assert r.bounded is False and set(r.unbounded_places) == {"b", "c"}
+    assert r.place_bounds == {"a": 1, "b": None, "c": None}
 
 
 def test_a_pump_of_two_transitions_is_found_by_karp_miller() -> None:

@@ -11,6 +11,8 @@ from __future__ import annotations
 import random
 from collections.abc import Callable, Iterator
 
+from petrigrasp.limits import MAX_NESTING
+from simulator.params import BUNDLED
 from tests.fuzz.harness import BAD_INPUT, Case, Fifo, Sparse, Symlink
 from tests.paths import MCC, NETS, SCENARIOS
 
@@ -58,12 +60,18 @@ def tina(lines: list[str]) -> str:
 SCENARIO = (SCENARIOS / "scenario-1.yaml").read_text()
 COMMON = (SCENARIOS / "common.yaml").read_text()
 GRASP = (NETS / "grasp.pn").read_text()
-TWO_FINGER = (SCENARIOS.parent / "simulator" / "data" / "two_finger.yaml").read_text()
+TWO_FINGER = BUNDLED["two-finger"].read_text()
 
 
-def scenario(extra: str = "", base: str = SCENARIO) -> str:
-    """scenario-1 placed in ``scenarios/`` (so its include and nets resolve), with ``extra`` appended."""
-    return base + extra
+def scenario(extra: str = "") -> str:
+    """scenario-1's text with ``extra`` appended (written to ``scenarios/``, where its include and nets
+    resolve)."""
+    return SCENARIO + extra
+
+
+def including(name: str) -> str:
+    """scenario-1's text including ``name`` after common.yaml."""
+    return SCENARIO.replace("include: common.yaml", f"include: [common.yaml, {name}]")
 
 
 def with_common(*pairs: str) -> dict[str, str]:
@@ -82,8 +90,12 @@ def check(path: str, *extra: str) -> tuple[str, ...]:
     return ("check", path, *FAST, *extra)
 
 
+def sweep(vary: str, *extra: str, scenario: str = "scenarios/scenario-1.yaml") -> tuple[str, ...]:
+    """A one-job, quiet sweep of ``scenario`` over ``vary``."""
+    return ("sweep", scenario, "--vary", vary, "--jobs", "1", "--quiet", *extra)
+
+
 # -- size and depth ----------------------------------------------------------------------------------
-MAX_NESTING = 64  # the documented limit (README, "Limits")
 
 
 def _nested(n: int, template: str, atom: str) -> str:
@@ -204,21 +216,17 @@ def size_and_depth() -> Iterator[Case]:
             ("simulate", "scenarios/s.yaml"),
             {
                 "scenarios/deep.yaml": f"x: {'[' * n}1{']' * n}\n",
-                "scenarios/s.yaml": SCENARIO.replace(
-                    "include: common.yaml", "include: [common.yaml, deep.yaml]"
-                ),
+                "scenarios/s.yaml": including("deep.yaml"),
             },
             BAD_INPUT,
         )
     # XML: deep nesting of PNML pages and of property-file formulas
     for n in (1000, 50000):
-        pages = "<page id='p{0}'>" * 1
         deep = "".join(f"<page id='g{i}'>" for i in range(n)) + "<place id='p'/>" + "</page>" * n
         doc = (
             '<pnml xmlns="http://www.pnml.org/version-2009/grammar/pnml"><net id="n" '
             f'type="http://www.pnml.org/version-2009/grammar/ptnet">{deep}</net></pnml>'
         )
-        del pages
         yield Case(f"pnml-deep-pages-{n}", check("n.pnml"), {"n.pnml": doc}, frozenset({0, 1, 2}))
         formula = (
             "<negation>" * n + "<is-fireable><transition>t</transition></is-fireable>" + "</negation>" * n
@@ -335,15 +343,7 @@ def numbers() -> Iterator[Case]:
         )
         yield Case(
             f"sweep-n-{label}",
-            (
-                "sweep",
-                "scenarios/scenario-1.yaml",
-                "--vary",
-                f"object.x_cm=0:1:{v}",
-                "--jobs",
-                "1",
-                "--quiet",
-            ),
+            sweep(f"object.x_cm=0:1:{v}"),
             {},
             BAD_INPUT,
         )
@@ -387,15 +387,7 @@ def numbers() -> Iterator[Case]:
         )
         yield Case(
             f"sweep-float-{text}",
-            (
-                "sweep",
-                "scenarios/scenario-1.yaml",
-                "--vary",
-                f"object.x_cm=0:{text}:3",
-                "--jobs",
-                "1",
-                "--quiet",
-            ),
+            sweep(f"object.x_cm=0:{text}:3"),
             {},
             BAD_INPUT,
         )
@@ -458,51 +450,26 @@ def special_files() -> Iterator[Case]:
     }
     for ext, text in bom_nets.items():
         yield Case(f"bom-{ext}", check(f"b.{ext}"), {f"b.{ext}": text.encode()}, frozenset({0}))
-    # scenario files: the same rules
+    # scenario files and what they name: the same rules
+    simulate_s = ("simulate", "scenarios/s.yaml")
+    where = (  # case id prefix, command, the file that is special, the other files, what stderr names
+        ("scenario", ("simulate", "s.yaml"), "s.yaml", {}, None),
+        ("include", simulate_s, "scenarios/x.yaml", {"scenarios/s.yaml": including("x.yaml")}, r"x\.yaml"),
+        ("gripper-file", simulate_s, "scenarios/g.yaml",
+         with_common("parameters: two-finger ", "parameters: g.yaml "), r"g\.yaml"),
+        ("net-file", simulate_s, "nets/x.pn", with_common("net: ../nets/grasp.pn", "net: ../nets/x.pn"),
+         r"x\.pn"),
+        ("formulas", check("nets/grasp.pn", "--formulas", "f.xml"), "f.xml", {}, r"f\.xml"),
+    )
     for what, spec in (
         ("fifo", Fifo()),
         ("directory", None),
         ("binary", bytes(range(256)) * 4),
         ("dev-zero", Symlink("/dev/zero")),
     ):
-        yield Case(f"scenario-{what}", ("simulate", "s.yaml"), {"s.yaml": spec}, BAD_INPUT, isolated=True)
-        yield Case(
-            f"include-{what}",
-            ("simulate", "scenarios/s.yaml"),
-            {
-                "scenarios/x.yaml": spec,
-                "scenarios/s.yaml": SCENARIO.replace(
-                    "include: common.yaml", "include: [common.yaml, x.yaml]"
-                ),
-            },
-            BAD_INPUT,
-            isolated=True,
-            expect=r"x\.yaml",
-        )
-        yield Case(
-            f"gripper-file-{what}",
-            ("simulate", "scenarios/s.yaml"),
-            {"scenarios/g.yaml": spec, **with_common("parameters: two-finger ", "parameters: g.yaml ")},
-            BAD_INPUT,
-            isolated=True,
-            expect=r"g\.yaml",
-        )
-        yield Case(
-            f"net-file-{what}",
-            ("simulate", "scenarios/s.yaml"),
-            {"nets/x.pn": spec, **with_common("net: ../nets/grasp.pn", "net: ../nets/x.pn")},
-            BAD_INPUT,
-            isolated=True,
-            expect=r"x\.pn",
-        )
-        yield Case(
-            f"formulas-{what}",
-            check("nets/grasp.pn", "--formulas", "f.xml"),
-            {"f.xml": spec},
-            BAD_INPUT,
-            isolated=True,
-            expect=r"f\.xml",
-        )
+        for prefix, argv, special, others, expect in where:
+            yield Case(f"{prefix}-{what}", argv, {special: spec, **others}, BAD_INPUT, isolated=True,
+                       expect=expect)
     yield Case(
         "scenario-bom",
         ("simulate", "scenarios/s.yaml"),
@@ -616,7 +583,7 @@ def alias_bombs() -> Iterator[Case]:
         ("simulate", "scenarios/s.yaml"),
         {
             "scenarios/b.yaml": bomb,
-            "scenarios/s.yaml": SCENARIO.replace("include: common.yaml", "include: [common.yaml, b.yaml]"),
+            "scenarios/s.yaml": including("b.yaml"),
         },
         BAD_INPUT,
         isolated=True,
@@ -639,7 +606,7 @@ def alias_bombs() -> Iterator[Case]:
     )
     yield Case(
         "yaml-bomb-sweep",
-        ("sweep", "scenarios/s.yaml", "--vary", "object.x_cm=0:0.1:2", "--jobs", "1", "--quiet"),
+        sweep("object.x_cm=0:0.1:2", scenario="scenarios/s.yaml"),
         {"scenarios/s.yaml": SCENARIO + bomb},
         BAD_INPUT,
         isolated=True,
@@ -705,8 +672,7 @@ def time_budgets() -> Iterator[Case]:
     )
     yield Case(
         "sweep-stiff",
-        ("sweep", "scenarios/s.yaml", "--vary", "object.k_F_N_per_m=1e6:1e7:2", "--jobs", "1", "--quiet",
-         "--time-budget", "1"),
+        sweep("object.k_F_N_per_m=1e6:1e7:2", "--time-budget", "1", scenario="scenarios/s.yaml"),
         {"scenarios/s.yaml": SCENARIO.replace("y_cm: 4.75", "y_cm: 4.75\n  mass_kg: 1.0e-6")},
         frozenset({2, 3}),
         expect=budget,
@@ -796,27 +762,10 @@ def outputs() -> Iterator[Case]:
         BAD_INPUT,
         expect=same,
     )
-    yield Case(
-        "trace-is-scenario",
-        ("simulate", "scenarios/scenario-1.yaml", "--trace", "scenarios/scenario-1.yaml"),
-        {},
-        BAD_INPUT,
-        expect=same,
-    )
-    yield Case(
-        "trace-is-included",
-        ("simulate", "scenarios/scenario-1.yaml", "--trace", "scenarios/common.yaml"),
-        {},
-        BAD_INPUT,
-        expect=same,
-    )
-    yield Case(
-        "trace-is-net",
-        ("simulate", "scenarios/scenario-1.yaml", "--trace", "nets/grasp.pn"),
-        {},
-        BAD_INPUT,
-        expect=same,
-    )
+    for what, read in (("scenario", "scenarios/scenario-1.yaml"), ("included", "scenarios/common.yaml"),
+                       ("net", "nets/grasp.pn")):
+        yield Case(f"trace-is-{what}", ("simulate", "scenarios/scenario-1.yaml", "--trace", read), {},
+                   BAD_INPUT, expect=same)
     yield Case(
         "plot-is-scenario",
         ("simulate", "scenarios/scenario-1.yaml", "--plot", "scenarios/scenario-1.yaml"),
@@ -832,34 +781,14 @@ def outputs() -> Iterator[Case]:
     for opt in ("--csv", "--plot"):
         yield Case(
             f"sweep{opt}-is-scenario",
-            (
-                "sweep",
-                "scenarios/scenario-1.yaml",
-                "--vary",
-                "object.x_cm=0:0.1:2",
-                "--jobs",
-                "1",
-                "--quiet",
-                opt,
-                "scenarios/scenario-1.yaml",
-            ),
+            sweep("object.x_cm=0:0.1:2", opt, "scenarios/scenario-1.yaml"),
             {},
             BAD_INPUT,
             expect=same,
         )
         yield Case(
             f"sweep{opt}-is-net",
-            (
-                "sweep",
-                "scenarios/scenario-1.yaml",
-                "--vary",
-                "object.x_cm=0:0.1:2",
-                "--jobs",
-                "1",
-                "--quiet",
-                opt,
-                "nets/uncoordinated.pn",
-            ),
+            sweep("object.x_cm=0:0.1:2", opt, "nets/uncoordinated.pn"),
             {},
             BAD_INPUT,
             expect=same,
@@ -901,17 +830,7 @@ def outputs() -> Iterator[Case]:
         )
         yield Case(
             f"sweep-plot-extension-{ext or 'none'}",
-            (
-                "sweep",
-                "scenarios/scenario-1.yaml",
-                "--vary",
-                "object.x_cm=0:0.1:2",
-                "--jobs",
-                "1",
-                "--quiet",
-                "--plot",
-                f"fig.{ext}" if ext else "fig",
-            ),
+            sweep("object.x_cm=0:0.1:2", "--plot", f"fig.{ext}" if ext else "fig"),
             {},
             BAD_INPUT,
             expect="extension|format",
@@ -919,17 +838,7 @@ def outputs() -> Iterator[Case]:
         )
     yield Case(
         "sweep-csv-nodir",
-        (
-            "sweep",
-            "scenarios/scenario-1.yaml",
-            "--vary",
-            "object.x_cm=0:0.1:2",
-            "--jobs",
-            "1",
-            "--quiet",
-            "--csv",
-            "ro/x.csv",
-        ),
+        sweep("object.x_cm=0:0.1:2", "--csv", "ro/x.csv"),
         {"ro": None},
         BAD_INPUT,
         readonly=("ro",),
@@ -1094,19 +1003,7 @@ def accepted() -> Iterator[Case]:
         codes = frozenset({0}) if spec.endswith("1.5:1") else BAD_INPUT
         yield Case(
             f"sweep-range-{spec}",
-            (
-                "sweep",
-                "scenarios/scenario-1.yaml",
-                "--vary",
-                spec,
-                "--jobs",
-                "1",
-                "--quiet",
-                "--csv",
-                "o.csv",
-                "--plot",
-                "o.png",
-            ),
+            sweep(spec, "--csv", "o.csv", "--plot", "o.png"),
             {},
             codes,
             outputs=("o.csv", "o.png"),
@@ -1183,7 +1080,7 @@ def messages() -> Iterator[Case]:
         ("simulate", "scenarios/s.yaml"),
         {
             "scenarios/d": None,
-            "scenarios/s.yaml": SCENARIO.replace("include: common.yaml", "include: [common.yaml, d]"),
+            "scenarios/s.yaml": including("d"),
         },
         BAD_INPUT,
         expect="is a directory",

@@ -183,9 +183,9 @@ def _run_in_process(case: Case, root: Path) -> Outcome:
         signal.signal(signal.SIGALRM, previous)
         sys.stdin, sys.stdout, sys.stderr = saved
         os.chdir(cwd)
-        import matplotlib.pyplot as plt
-
-        plt.close("all")
+        plt = sys.modules.get("matplotlib.pyplot")  # figures a case left open, if it drew any
+        if plt is not None:
+            plt.close("all")
     return Outcome(code, out.getvalue().decode("utf-8", "replace"), err.getvalue().decode("utf-8", "replace"),
                    escaped, hung)
 

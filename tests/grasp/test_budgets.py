@@ -11,9 +11,9 @@ from petrigrasp.errors import BudgetExceeded
 from petrigrasp.grasp.loop import _within_budget
 from petrigrasp.grasp.runner import check_budget, run
 from petrigrasp.grasp.scenario import load_scenario
-from tests.paths import ROOT
+from tests.paths import SCENARIOS
 
-SCENARIO = ROOT / "scenarios" / "scenario-1.yaml"
+SCENARIO = SCENARIOS / "scenario-1.yaml"
 
 
 def test_a_stiff_light_object_is_refused_before_the_run_naming_its_keys() -> None:

@@ -11,7 +11,7 @@ import pytest
 from petrigrasp.dsl import load_grasp
 from petrigrasp.errors import InputError
 from petrigrasp.grasp import Coordinator, Plant, Sample, closed_loop
-from tests.grasp.ramp_plan import K_MAX, PARAMS, ROOT, plan
+from tests.grasp.ramp_plan import K_MAX, ROOT, make, plan
 
 
 @dataclass(frozen=True)
@@ -69,11 +69,9 @@ def test_the_toy_plant_satisfies_the_protocol() -> None:
     assert isinstance(p.reset(), Sample)
 
 
-def test_closed_loop_with_coordination_reaches_1_2_3_5() -> None:
+def test_closed_loop_with_coordination_reaches_1_2_3_5(grasp) -> None:
     # the thumb's object is nearer (contact at phi = 3, k = 4 + 1 sample of lag) than the forefinger's (7)
-    net, rules = load_grasp(ROOT / "nets/grasp.pn")
-    phi, M = plan(2)
-    c = Coordinator(net, rules, phi, M, net.joints, 0.1, PARAMS)
+    c = make(*grasp)
     trace = closed_loop(c, ToyPlant((3.0, 7.0)))
     assert len(trace) == K_MAX
     # k_RC: the thumb reaches phi = 3 under the reference phi_r[4] = 3 of sample 4, so C is read true at
@@ -88,10 +86,8 @@ def test_closed_loop_with_coordination_reaches_1_2_3_5() -> None:
     assert trace.final_plant is not None
 
 
-def test_closed_loop_checks_joints_and_sample_time() -> None:
-    net, rules = load_grasp(ROOT / "nets/grasp.pn")
-    phi, M = plan(2)
-    c = Coordinator(net, rules, phi, M, net.joints, 0.1, PARAMS)
+def test_closed_loop_checks_joints_and_sample_time(grasp) -> None:
+    c = make(*grasp)
     with pytest.raises(InputError, match="samples every"):
         closed_loop(c, ToyPlant((3.0, 7.0), sample_time_s=0.01))
     with pytest.raises(InputError, match="plant joints"):
@@ -122,7 +118,8 @@ def test_baseline_observer_reads_table_iv() -> None:
     assert _baseline(lambda k: (False, False), lambda k: (0.0, 0.0)) == (1,)
 
 
-def test_the_time_budget_leaves_out_the_first_samples_one_time_costs(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_time_budget_leaves_out_the_first_samples_one_time_costs(grasp, monkeypatch: pytest.MonkeyPatch
+                                                                       ) -> None:
     # a fresh install compiles the plant's kernel in its first step (up to a minute): that is not the
     # run's pace. A fake clock: the first step costs 1000 s, every later one 0.01 s.
     from petrigrasp.errors import BudgetExceeded
@@ -136,9 +133,7 @@ def test_the_time_budget_leaves_out_the_first_samples_one_time_costs(monkeypatch
             clock[0] += 1000.0 if self.k == 0 else 0.01
             return super().step(phi_ref_rad, torque_ref_Nm)
 
-    net, rules = load_grasp(ROOT / "nets/grasp.pn")
-    phi, M = plan(2)
-    c = Coordinator(net, rules, phi, M, net.joints, 0.1, PARAMS)
+    c = make(*grasp)
     trace = closed_loop(c, SlowStart((3.0, 7.0)), time_budget_s=1.0)  # 29 samples x 0.01 s after the first
     assert len(trace) == K_MAX
     with pytest.raises(BudgetExceeded, match=r"took 0\.1 s for samples 2 to 16 of its 30, "):

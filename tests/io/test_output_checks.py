@@ -46,7 +46,7 @@ def test_a_read_only_directory_is_refused(tmp_path: Path) -> None:
         check_outputs([ro / "a.csv"])
 
 
-def test_standard_output_is_no_file(tmp_path: Path) -> None:
+def test_standard_output_is_no_file() -> None:
     check_outputs(["-", None], ["-"])
 
 

@@ -225,6 +225,24 @@ def test_auto_picks_the_kernel_by_the_plant_work_that_follows(monkeypatch) -> No
     assert kernel() == "numpy" and kernel(runs=12) == "compiled"
 
 
+def test_the_planned_kernel_is_auto_s_choice_without_numba(monkeypatch) -> None:
+    """What a run's cost estimate assumes: auto's choice by the work, $SIMULATOR_KERNEL over it, a name
+    over both, and nothing imported (numba marked unavailable: the plan still names compiled)."""
+    monkeypatch.delenv(jit.ENV, raising=False)
+    monkeypatch.setattr(jit, "_tried", True)
+    monkeypatch.setattr(jit, "_numba", None)
+    assert jit.planned_kernel("auto", jit.AUTO_WORK) == "numpy"
+    assert jit.planned_kernel("auto", jit.AUTO_WORK + 1) == "compiled"
+    monkeypatch.setenv(jit.ENV, "compiled")
+    assert jit.planned_kernel("auto", 1) == "compiled"
+    assert jit.planned_kernel("numpy", 10**9) == "numpy"
+    monkeypatch.setenv(jit.ENV, "numpy")
+    assert jit.planned_kernel("auto", 10**9) == "numpy"
+    monkeypatch.setenv(jit.ENV, "fast")
+    with pytest.raises(ParameterError, match=jit.ENV):
+        jit.planned_kernel("auto", 1)
+
+
 def test_without_numba_auto_runs_numpy_and_compiled_is_refused(monkeypatch, capsys) -> None:
     monkeypatch.delenv(jit.ENV, raising=False)
     monkeypatch.setattr(jit, "_tried", True)
