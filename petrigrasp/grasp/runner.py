@@ -27,6 +27,7 @@ DEFAULT_TIME_BUDGET_S = 120.0  # per run, as check's exploration
 MIN_STEP_COST_S = {"numpy": 20e-6, "compiled": 0.1e-6}
 MIN_SAMPLE_COST_S = 100e-6
 MAX_PLAN_S = 600.0  # the longest run, as plan.duration_s
+BASELINE = "baseline"  # the variant name of the uncoordinated run (references unmodified, eqs. 18-19)
 
 
 class SimulationFailed(PetrigraspError):
@@ -45,6 +46,16 @@ class RunResult(ArrayValue):
     wall_s: float = field(compare=False)  # wall-clock time of the closed loop: not part of the value
     plan: Any  # simulator.Plan
     fingers: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # the gripper's fingers -> joints
+    variant: str = ""  # the coordination variant's name ("" : the net's name; "baseline" without coordination)
+    net_file: str = ""  # the .pn file of ``net``
+
+    @property
+    def variant_name(self) -> str:
+        """The label of this run's coordination: the variant's name, else the net's ("baseline" for the
+        uncoordinated run)."""
+        if self.variant:
+            return self.variant
+        return self.net if self.coordination else BASELINE
 
     @property
     def simulated_s(self) -> float:
@@ -55,8 +66,8 @@ class RunResult(ArrayValue):
         m = self.metrics
         s = self.scenario
         return {
-            "scenario": s.name, "coordination": self.coordination, "paper_scenario": s.paper_scenario,
-            "net": self.net, "rules": self.rules,
+            "scenario": s.stem, "coordination": self.coordination, "paper_scenario": s.paper_scenario,
+            "variant": self.variant_name, "net": self.net, "net_file": self.net_file, "rules": self.rules,
             "phases": list(m.phases), "complete": m.complete, "phase3_not_reached": m.phase3_not_reached,
             "feedback": m.feedback,
             "n_uP": m.n_uP, "n_uV": m.n_uV, "dx_cm": round(m.dx_cm, 6), "dy_cm": round(m.dy_cm, 6),
@@ -203,7 +214,7 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
     wall = time.perf_counter() - started
     metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers)
     return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan,
-                     gripper.fingers)
+                     gripper.fingers, scenario.variant if coordination else "", str(ref.path))
 
 
 def run_both(scenario: Scenario, k_max: int | None = None, force: bool = False,

@@ -100,6 +100,12 @@ class Scenario:
     K_R_rad_per_Nm: float
     files: tuple[Path, ...] = field(default=(), compare=False)  # this file and every file it includes
     outcome: Outcome = field(default_factory=Outcome)
+    variant: str = ""  # the name ``--variant`` gave ``coordination`` ("": the scenario's own net)
+
+    @property
+    def stem(self) -> str:
+        """The scenario file's stem (rows are labelled by it), else its name."""
+        return self.source.stem if self.source is not None else self.name
 
     def input_files(self) -> tuple[Path, ...]:
         """Every file the scenario reads: itself, what it includes, its nets and the gripper file; an
