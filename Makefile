@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench lint clean bytecode figures
+.PHONY: run test bench lint clean bytecode figures variants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -30,6 +30,22 @@ figures: bytecode
 		--vary object.radius_cm=1.0:2.4:8 --coordination both --quiet \
 		--csv out/sweep-scenario-1.csv --plot docs/img/sweep-scenario-1.png
 
+# The shipped coordination variants beside the paper's net (nets/README.md): the six scenarios of Table II
+# and the 13 x 8 grid of scenario 1 (520 runs), each with its summary; docs/scenarios.md quotes them.
+VARIANTS := --variant paper=nets/grasp.pn --variant no_release_wait=nets/variants/no_release_wait.pn \
+	--variant majority_timeout=nets/variants/majority_timeout.pn \
+	--variant leader_follower=nets/variants/leader_follower.pn
+SIX := $(foreach n,1 2 3 4 5 6,scenarios/scenario-$(n).yaml)
+
+variants: bytecode
+	mkdir -p out
+	$(BIN)/petrigrasp compare $(SIX) $(VARIANTS) --format markdown --summary out/variants-six-summary.md \
+		> out/variants-six.md
+	$(BIN)/petrigrasp sweep scenarios/scenario-1.yaml --vary object.x_cm=-0.6:0.6:13 \
+		--vary object.radius_cm=1.0:2.4:8 $(VARIANTS) --plot-diff paper,leader_follower --quiet \
+		--csv out/variants-grid.csv --plot out/variants-grid.png --summary out/variants-grid-summary.md
+	@echo "wrote out/variants-six.md, out/variants-six-summary.md, out/variants-grid.csv, .png and -summary.md"
+
 test: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/mypy
@@ -40,6 +56,7 @@ bench: bytecode
 	$(BIN)/python benchmarks/simulate.py
 	$(BIN)/python benchmarks/queries.py
 	$(BIN)/python benchmarks/throughput.py
+	$(BIN)/python benchmarks/variants.py
 	$(BIN)/python benchmarks/fuzz.py
 
 lint: $(STAMP)

@@ -70,3 +70,9 @@ def time_budget(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--time-budget", type=seconds, default=SIMULATION_TIME_BUDGET_S, metavar="SECONDS",
                         help=f"wall-clock budget of each run (default {SIMULATION_TIME_BUDGET_S:g} s); a run "
                              "whose parameters need more is refused before it starts")
+
+
+def variants(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--variant", metavar="NAME=NET.pn[:RULES]", action="append", default=[],
+                        help="a coordination variant to run every scenario under (repeatable; default: the "
+                             "scenario's own net, named by the net's name)")

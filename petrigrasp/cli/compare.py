@@ -1,61 +1,140 @@
-"""``petrigrasp compare SCENARIO...``: Tables III and IV, each scenario with and without coordination
-beside the paper's values."""
+"""``petrigrasp compare SCENARIO... [--variant NAME=NET.pn[:RULES] ...]``: Tables III and IV, each scenario
+under every coordination variant and once without coordination, beside the paper's values, and the
+variant summary."""
 
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from petrigrasp.cli import args as A
+from petrigrasp.errors import EXIT_VIOLATED
 
 if TYPE_CHECKING:  # pragma: no cover - annotations only
-    from petrigrasp.grasp.runner import RunResult
+    from petrigrasp.grasp.variants import VariantCheck, VariantSpec
 
 
 def add_parser(sub: Any) -> None:
-    cmp = sub.add_parser("compare", help="Tables III and IV: each scenario with and without LC",
-                         description="Run each SCENARIO with and without coordination; print ours beside "
-                                     "the paper's Tables III and IV.")
+    cmp = sub.add_parser("compare",
+                         help="Tables III and IV: each scenario under every variant and without LC",
+                         description="Run each SCENARIO under every coordination variant (default: its own "
+                                     "net) and once without coordination; print ours beside the paper's "
+                                     "Tables III and IV, then the summary per variant.")
     cmp.add_argument("scenarios", metavar="SCENARIO", nargs="+")
+    A.variants(cmp)
     cmp.add_argument("--format", choices=("text", "json", "markdown"), default="text")
     cmp.add_argument("--plot-dir", metavar="DIR", help="write Fig. 3 of every run")
-    cmp.add_argument("--force", action="store_true", help="run coordination nets that fail their checks")
+    cmp.add_argument("--summary", metavar="FILE.md|FILE.json", default=None,
+                     help="also write the variant summary to FILE")
+    cmp.add_argument("--force", action="store_true", help="run variants whose nets fail their checks")
     A.time_budget(cmp)
     cmp.set_defaults(func=run)
 
 
-def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, force: bool = False,
-            time_budget_s: float | None = None) -> list[dict[str, Any]]:
-    """Run each scenario both ways; the annotated rows (and plots, when ``plot_dir`` is given)."""
-    from petrigrasp.cli.simulate import rows
-    from petrigrasp.grasp.runner import check_budget, run_both
-    from petrigrasp.grasp.scenario import load_scenario
+class Comparison(list[dict[str, Any]]):
+    """The rows of ``compare`` (a list, as before), with the variants' checks beside them."""
 
-    scenarios = [load_scenario(p) for p in paths]  # all validated before the first run
-    for sc in scenarios if time_budget_s is not None else ():  # every run's cost before the first run
-        check_budget(sc, time_budget_s, runs=2 * len(scenarios))
+    checks: list[VariantCheck]
+    skipped: list[VariantCheck]
+
+
+def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, force: bool = False,
+            time_budget_s: float | None = None, variants: Sequence[VariantSpec] = (),
+            on_checked: Any = None) -> Comparison:
+    """Run each scenario under every variant (default: its own net) and once without coordination, on
+    the same plan; the annotated rows in that order (and plots, when ``plot_dir`` is given). Every
+    scenario is validated and every variant checked before the first run; a variant whose net fails its
+    checks is skipped unless ``force``."""
+    from petrigrasp.cli.simulate import rows
+    from petrigrasp.grasp.runner import RunResult, check_budget, make_plan, run
+    from petrigrasp.grasp.scenario import load_scenario
+    from petrigrasp.grasp.variants import apply_variant, check_names, check_variant, own_variant
+
+    scenarios = [load_scenario(p) for p in paths]
+    check_names(variants)
+    planned = []  # (scenario, [its variant scenarios], own flags)
+    checks: dict[tuple[Any, ...], VariantCheck] = {}
+    for sc in scenarios:
+        specs = list(variants) or ([own_variant(sc)] if sc.coordination is not None else [])
+        applied = [apply_variant(sc, spec) for spec in specs]
+        for v in applied:
+            ref = v.coordination
+            assert ref is not None
+            key = (v.variant, ref.path, ref.rules, ref.joints, ref.participating, ref.params)
+            if key not in checks:
+                checks[key] = check_variant(v)
+        planned.append((sc, applied))
+    ok = [c for c in checks.values() if c.passed or force]
+    skipped = [c for c in checks.values() if not (c.passed or force)]
+    if on_checked is not None:
+        on_checked(ok, skipped)
+    skip_names = {c.spec.name for c in skipped}
+    total = sum(len(a) + 1 for _, a in planned)
+    for sc, _ in planned if time_budget_s is not None else ():  # every run's cost before the first
+        check_budget(sc, time_budget_s, runs=total)
     if plot_dir is not None:
         from petrigrasp.io.output import check_outputs
         from petrigrasp.report.plots import check_plot_path, plot_run
 
         check_plot_path("fig.png")  # matplotlib is there
         check_outputs([], directories=[plot_dir])
-    results: list[RunResult] = []
-    for sc in scenarios:
-        # the runs this process makes (the simulator's kernel choice)
-        results.extend(run_both(sc, force=force, time_budget_s=time_budget_s, runs=2 * len(scenarios)))
+    results: list[tuple[RunResult, bool]] = []
+    for sc, applied in planned:
+        plan = make_plan(sc)  # the planned object's: the same for every variant and the baseline
+        for v in applied:
+            if v.variant in skip_names:
+                continue
+            own = sc.coordination is not None and _same_net(v.coordination, sc.coordination)
+            results.append((run(v, True, plan=plan, force=True, runs=total, time_budget_s=time_budget_s),
+                            own))
+        results.append((run(sc, False, plan=plan, force=force, runs=total, time_budget_s=time_budget_s),
+                        True))
     if plot_dir is not None:  # after every run: a run that fails leaves no figures behind
         out = Path(plot_dir)
         out.mkdir(parents=True, exist_ok=True)
-        for r in results:
-            plot_run(r, out / f"{r.scenario.name}-lc-{'on' if r.coordination else 'off'}.png")
-    return rows(results)
+        for r, _ in results:
+            plot_run(r, out / f"{r.scenario.stem}-{r.variant_name}.png")
+    dicts = [r.to_dict() for r, _ in results]
+    for d, (_, own) in zip(dicts, results, strict=True):
+        d["own_net"] = own
+    from petrigrasp.grasp.paper import annotate
+
+    del rows
+    out_rows = Comparison(annotate(dicts))
+    out_rows.checks, out_rows.skipped = ok, skipped
+    return out_rows
+
+
+def _same_net(a: Any, b: Any) -> bool:
+    """Whether two net references run the same net and rules with the same parameters."""
+    from petrigrasp.grasp.scenario import load_net_ref
+
+    (na, ra), (nb, rb) = load_net_ref(a), load_net_ref(b)
+    return bool(a.path == b.path and na.name == nb.name and ra.name == rb.name
+                and ra.param_values(a.params_dict) == rb.param_values(b.params_dict))
 
 
 def run(args: argparse.Namespace) -> int:
+    from petrigrasp.cli.sweep import _report_checks
+    from petrigrasp.grasp.summary import summarize
+    from petrigrasp.grasp.variants import parse_variant
     from petrigrasp.report.simulation import render_compare
+    from petrigrasp.report.summary import check_summary_path, render_summary, write_summary
 
-    print(render_compare(compare(args.scenarios, args.plot_dir, args.force, args.time_budget), args.format))
-    return 0
+    specs = [parse_variant(v) for v in args.variant]
+    if args.summary:
+        check_summary_path(args.summary)
+    result = compare(args.scenarios, args.plot_dir, args.force, args.time_budget, specs,
+                     on_checked=_report_checks)
+    summary = summarize(result, result.checks, result.skipped, point=lambda r: r["scenario"])
+    print(render_compare(list(result), args.format))
+    if args.format == "text":
+        print()
+        print(render_summary(summary, "text"))
+    if args.summary:
+        write_summary(summary, args.summary)
+        print(f"wrote {args.summary}", file=sys.stderr)
+    return EXIT_VIOLATED if result.skipped else 0

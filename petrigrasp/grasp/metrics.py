@@ -44,6 +44,10 @@ from petrigrasp.grasp.trace import Trace
 from petrigrasp.grasp.values import ArrayValue
 
 MINIMAL_AIM = (1, 3, 5)
+# What the feedback tells the superior level: phase 3 (all joints together) was never reached, or it was
+# and a contact was lost in it before the release (the object dropped or squeezed out after the grasp).
+FEEDBACK_KINDS = {"phase3_not_reached": "phase 3 not reached",
+                  "contact_lost": "contact lost in phase 3 before the release"}
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,7 @@ class Metrics:
     complete: bool  # the minimal aim: phases 1, 3 and 5 reached
     phase3_not_reached: bool  # the paper's feedback to the superior level
     feedback: str | None
+    feedback_kind: str | None  # FEEDBACK_KINDS: the grasp never completed, or the object was lost after it
     n_uP: int  # eq. 22
     n_uV: float  # eq. 21
     dx_cm: float
@@ -193,6 +198,13 @@ def finger_forces(trace: Trace, force: np.ndarray, fingers: Mapping[str, Sequenc
     return np.stack([force[:, c].sum(axis=1) for c in cols], axis=1)
 
 
+def feedback_kind_of(trace: Trace, k: int) -> str:
+    """``contact_lost`` when every participating joint was in phase 3 together at a sample up to ``k``
+    (the sample of the feedback), else ``phase3_not_reached``."""
+    grasped_at = next((r.k for r in trace.records if r.phases and all(p == 3 for p in r.phases)), None)
+    return "contact_lost" if grasped_at is not None and grasped_at <= k else "phase3_not_reached"
+
+
 def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: Outcome = Outcome(),
              fingers: Mapping[str, Sequence[str]] | None = None) -> Metrics:
     """Tables III/IV's criteria and the physical verdict for one run (see the module doc)."""
@@ -200,7 +212,9 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
     q, q_phi, q_M = q_e(s.phi_w, s.phi, s.M_w, s.M, K_R_rad_per_Nm)
     dx, dy = excursion_cm(s.object_xy_m)
     phases = trace.phases_reached()
-    feedback = next((e.message for e in trace.events if e.kind == "phase3_not_reached"), None)
+    event = next((e for e in trace.events if e.kind == "phase3_not_reached"), None)
+    feedback = event.message if event is not None else None
+    feedback_kind = None if event is None else feedback_kind_of(trace, event.k)
     F = finger_forces(trace, s.force, fingers)
     pressing = (F > 0.0).all(axis=1) & (F.sum(axis=1) >= outcome.min_force_N)
     held = longest_run(pressing)
@@ -212,6 +226,7 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
                and moved <= outcome.max_move_cm)
     return Metrics(
         phases=phases, complete=complete, phase3_not_reached=trace.failed,
-        feedback=feedback, n_uP=n_uP(s.pump), n_uV=n_uV(s.valve), dx_cm=dx, dy_cm=dy, Q_e=q, Q_phi=q_phi,
+        feedback=feedback, feedback_kind=feedback_kind, n_uP=n_uP(s.pump), n_uV=n_uV(s.valve), dx_cm=dx,
+        dy_cm=dy, Q_e=q, Q_phi=q_phi,
         Q_M=q_M, K_R_rad_per_Nm=float(K_R_rad_per_Nm), samples=len(trace), held_s=held_s,
         released=released, moved_cm=moved, grasped=grasped, false_alarm=trace.failed and grasped)

@@ -53,9 +53,16 @@ def annotate(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
     ``differs`` lists what is qualitatively different from the paper: ``phases`` (another set of phases),
     ``complete`` (minimal aim), and for a metric the direction of the change coordination brings
-    (``Q_e`` when ours rises with LC and the paper's falls, or one of them is unchanged)."""
-    by_key = {(r["scenario"], r["coordination"]): r for r in rows}
+    (``Q_e`` when ours rises with LC and the paper's falls, or one of them is unchanged).
+    A coordinated row is compared with the paper's Table III only when it ran the scenario's own net
+    (``own_net``, default true): another variant is not what the paper measured. Each is paired with the
+    baseline row of its scenario."""
+    baseline = {r["scenario"]: r for r in rows if not r["coordination"]}
+    own = {r["scenario"]: r for r in rows if r["coordination"] and r.get("own_net", True)}
     for r in rows:
+        if r["coordination"] and not r.get("own_net", True):
+            r["paper"], r["differs"] = None, []
+            continue
         p = paper_row(r.get("paper_scenario"), r["coordination"])
         r["paper"] = p
         differs: list[str] = []
@@ -64,7 +71,7 @@ def annotate(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
                 differs.append("phases")
             if r["complete"] != p["complete"]:
                 differs.append("complete")
-            other = by_key.get((r["scenario"], not r["coordination"]))
+            other = (baseline if r["coordination"] else own).get(r["scenario"])
             p_other = paper_row(r.get("paper_scenario"), not r["coordination"])
             if other is not None and p_other is not None:
                 lc, no = (r, other) if r["coordination"] else (other, r)

@@ -18,6 +18,7 @@ from petrigrasp.grasp.checks import checked
 from petrigrasp.grasp.metrics import Metrics, evaluate
 from petrigrasp.grasp.scenario import NetRef, ObjectCm, Scenario, load_net_ref
 from petrigrasp.grasp.values import ArrayValue
+from petrigrasp.grasp.variants import shown_path
 
 DEFAULT_TIME_BUDGET_S = 120.0  # per run, as check's exploration
 # Lower bounds of what an integration step (per plant kernel) and a controller sample (net, rules,
@@ -46,7 +47,7 @@ class RunResult(ArrayValue):
     wall_s: float = field(compare=False)  # wall-clock time of the closed loop: not part of the value
     plan: Any  # simulator.Plan
     fingers: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # the gripper's fingers -> joints
-    variant: str = ""  # the coordination variant's name ("" : the net's name; "baseline" without coordination)
+    variant: str = ""  # the coordination variant's name ("": the net's name; "baseline" without LC)
     net_file: str = ""  # the .pn file of ``net``
 
     @property
@@ -69,7 +70,7 @@ class RunResult(ArrayValue):
             "scenario": s.stem, "coordination": self.coordination, "paper_scenario": s.paper_scenario,
             "variant": self.variant_name, "net": self.net, "net_file": self.net_file, "rules": self.rules,
             "phases": list(m.phases), "complete": m.complete, "phase3_not_reached": m.phase3_not_reached,
-            "feedback": m.feedback,
+            "feedback": m.feedback, "feedback_kind": m.feedback_kind,
             "n_uP": m.n_uP, "n_uV": m.n_uV, "dx_cm": round(m.dx_cm, 6), "dy_cm": round(m.dy_cm, 6),
             "Q_e": round(m.Q_e, 6), "Q_phi": round(m.Q_phi, 6), "Q_M": round(m.Q_M, 6),
             "K_R_rad_per_Nm": m.K_R_rad_per_Nm, "false_alarm": m.false_alarm,
@@ -92,7 +93,8 @@ def make_plan(scenario: Scenario) -> Any:
     from simulator import ParameterError, plan_grasp
 
     try:
-        plan = plan_grasp(scenario.gripper, _object_spec(scenario.planned_object), scenario.sample_time_s,
+        plan = plan_grasp(scenario.gripper_source, _object_spec(scenario.planned_object),
+                          scenario.sample_time_s,
                           scenario.duration_s, **dict(scenario.plan_timing))
     except ParameterError as exc:
         raise InputError(f"{scenario.source or scenario.name}: plan: {exc}") from None
@@ -154,7 +156,8 @@ def _probe(scenario: Scenario, with_object: bool = True) -> Any:
     from simulator import ParameterError, load_gripper
 
     try:
-        return load_gripper(scenario.gripper, obj=_object_spec(scenario.object) if with_object else None,
+        return load_gripper(scenario.gripper_source,
+                            obj=_object_spec(scenario.object) if with_object else None,
                             contact_sensing=scenario.contact_sensing, sample_time_s=scenario.sample_time_s,
                             kernel="numpy")
     except ParameterError as exc:
@@ -168,7 +171,7 @@ def make_gripper(scenario: Scenario, samples: int, runs: int = 1) -> Any:
     from simulator import ParameterError, load_gripper
 
     try:
-        return load_gripper(scenario.gripper, obj=_object_spec(scenario.object),
+        return load_gripper(scenario.gripper_source, obj=_object_spec(scenario.object),
                             contact_sensing=scenario.contact_sensing, sample_time_s=scenario.sample_time_s,
                             samples=samples, runs=runs)
     except ParameterError as exc:
@@ -214,7 +217,7 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
     wall = time.perf_counter() - started
     metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers)
     return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan,
-                     gripper.fingers, scenario.variant if coordination else "", str(ref.path))
+                     gripper.fingers, scenario.variant if coordination else "", shown_path(ref.path))
 
 
 def run_both(scenario: Scenario, k_max: int | None = None, force: bool = False,

@@ -101,6 +101,13 @@ class Scenario:
     files: tuple[Path, ...] = field(default=(), compare=False)  # this file and every file it includes
     outcome: Outcome = field(default_factory=Outcome)
     variant: str = ""  # the name ``--variant`` gave ``coordination`` ("": the scenario's own net)
+    gripper_overrides: tuple[tuple[str, Any], ...] = ()  # gripper-file keys the scenario sets (dotted)
+
+    @property
+    def gripper_source(self) -> Any:
+        """What the simulator loads: the gripper's name or file, or its parameters with the scenario's
+        overrides applied."""
+        return gripper_with(self.gripper, self.gripper_overrides) if self.gripper_overrides else self.gripper
 
     @property
     def stem(self) -> str:
@@ -134,7 +141,7 @@ class Scenario:
             lo, hi = OBJECT_RANGES[key]
             if not lo <= value <= hi:
                 raise ScenarioError(f"object.{key}: expected a number from {lo:g} to {hi:g}, got {value:g}")
-        problem = start_overlap(self.gripper, obj)
+        problem = start_overlap(self.gripper, obj, self.gripper_overrides)
         if problem:
             raise ScenarioError(f"object: {problem}")
         return replace(self, object=obj, name=f"{self.name}[" + ", ".join(
@@ -152,11 +159,44 @@ class _Origin:
     line: int | None
 
 
+NET_SECTIONS = ("coordination", "baseline")  # the keys that name a net, its rules and their params
+
+
+def _net_file(section: Mapping[str, Any], origin: _Origin | None, fallback: Path) -> Path | None:
+    net = section.get("net")
+    if not isinstance(net, str):
+        return None
+    return ((origin.file if origin else fallback).parent / net).resolve()
+
+
+def _inherit_net_section(base: dict[str, Any], over: Mapping[str, Any], origins: dict[str, _Origin],
+                         file: Path, path: str) -> None:
+    """How an including file's net section combines with the included one's (docs/scenarios.md,
+    "Includes"): another ``net`` file starts from that file's own rules and their defaults (the included
+    ``rules``, ``net_name`` and ``params`` are dropped); other ``rules`` start from their own defaults
+    (the included ``params`` are dropped); ``params: {}`` or ``params: null`` means none inherited.
+    Parameters belong to the rules that declare them: carried into other rules they would be refused or,
+    worse, mean something else."""
+    if "net" in over and _net_file(over, _Origin(file, None), file) != _net_file(
+            base, origins.get(f"{path}.net"), file):
+        for key in ("rules", "net_name", "params"):
+            base.pop(key, None)
+    elif "rules" in over and over["rules"] != base.get("rules"):
+        base.pop("params", None)
+    if "params" in over and not over["params"]:
+        base.pop("params", None)
+
+
 def _merge(base: dict[str, Any], over: Mapping[str, Any], origins: dict[str, _Origin], file: Path,
-           prefix: str = "") -> None:
+           prefix: str = "", known: dict[str, _Origin] | None = None) -> None:
+    """Merge ``over`` (read from ``file``) into ``base`` key by key, recording origins; ``known``: where
+    the keys of ``base`` came from (default ``origins``)."""
     lines = getattr(over, "lines", {})
     for key, value in over.items():
         path = f"{prefix}{key}"
+        if (not prefix and key in NET_SECTIONS and isinstance(value, Mapping)
+                and isinstance(base.get(key), dict)):
+            _inherit_net_section(base[key], value, origins if known is None else known, file, path)
         origins[path] = _Origin(file, lines.get(key))
         if isinstance(value, Mapping) and isinstance(base.get(key), dict):
             _merge(base[key], value, origins, file, path + ".")
@@ -215,7 +255,7 @@ def _resolve_includes(path: Path, stack: tuple[Path, ...], origins: dict[str, _O
                 if target.is_file():  # a problem inside it: the message names it
                     raise
                 raise ScenarioError(f"{where}: include '{item}': {exc.message}") from None
-            _merge(merged, sub, {}, target)  # origins of the included keys were recorded by the recursion
+            _merge(merged, sub, {}, target, known=origins)  # the recursion recorded their origins
     own = LineDict({k: v for k, v in data.items() if k != "include"})
     own.lines = getattr(data, "lines", {})
     _merge(merged, own, origins, path)
@@ -339,13 +379,13 @@ def _object(v: _V, data: Any, path: str) -> ObjectCm:
                     v.number(d["y_cm"], f"{path}.y_cm", within=OBJECT_RANGES["y_cm"]), **opt)
 
 
-def start_overlap(gripper: str, obj: ObjectCm) -> str | None:
+def start_overlap(gripper: str, obj: ObjectCm, overrides: tuple[tuple[str, Any], ...] = ()) -> str | None:
     """What ``obj`` interpenetrates with the hand of ``gripper`` open, as a sentence; None if it starts
     clear. An object inside a finger or the palm at the start is wedged or blasted away by the contact
     forces in the first sample, not grasped: bad input."""
     from simulator import ObjectSpec, start_overlaps
 
-    params = _gripper_params(gripper)
+    params = gripper_with(gripper, overrides)
     found = start_overlaps(params, ObjectSpec.from_cm(obj.radius_cm, obj.x_cm, obj.y_cm))
     if not found:
         return None
@@ -356,13 +396,6 @@ def start_overlap(gripper: str, obj: ObjectCm) -> str | None:
     return (f"the object (radius {obj.radius_cm:g} cm at ({obj.x_cm:g}, {obj.y_cm:g}) cm) overlaps "
             f"{', '.join(parts[:-1]) + ' and ' + parts[-1] if len(parts) > 1 else parts[0]} at the start; "
             "it must start clear of the open hand")
-
-
-@lru_cache(maxsize=8)
-def _gripper_params(gripper: str) -> Any:
-    from simulator import load_params
-
-    return load_params(gripper)
 
 
 @lru_cache(maxsize=32)
@@ -485,21 +518,81 @@ def _net_ref(v: _V, data: Any, path: str, fingers: Mapping[str, tuple[str, ...]]
     return ref
 
 
-def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, dict[str, tuple[str, ...]]]:
-    d = v.keys(data, "gripper", {"parameters", "contact_sensing", "sample_time_s"}, {"parameters"})
-    from simulator import BUNDLED, ParameterError, load_params
+# Sections of a gripper parameter file a scenario may override key by key under ``gripper:``
+# (simulator/README.md lists their keys); ``plan`` is the scenario's own ``plan.timing``.
+GRIPPER_SECTIONS = ("pump", "valve_block", "valves", "joint_defaults", "contact", "support", "palm", "world",
+                    "controller", "detection", "integration")
+
+
+def _flatten(data: Mapping[str, Any], prefix: str) -> list[tuple[str, Any]]:
+    out: list[tuple[str, Any]] = []
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            out += _flatten(value, f"{prefix}{key}.")
+        else:
+            out.append((f"{prefix}{key}", _plain(value)))
+    return out
+
+
+def set_leaf(tree: dict[str, Any], path: str, value: Any) -> None:
+    """Set the dotted ``path`` of a nested mapping, creating the mappings on the way."""
+    *heads, last = path.split(".")
+    node = tree
+    for h in heads:
+        node = node.setdefault(h, {})
+        if not isinstance(node, dict):
+            raise KeyError(path)
+    node[last] = value
+
+
+@lru_cache(maxsize=64)
+def gripper_with(gripper: str, overrides: tuple[tuple[str, Any], ...]) -> Any:
+    """The gripper parameters of ``gripper`` (a bundled name or a file) with ``overrides`` (dotted paths
+    into the file, in the file's units) applied; a ``simulator.ParameterError`` names the key."""
+    import copy
+
+    from simulator import load_params
+    from simulator.params import BUNDLED, parse_params, read_file
+
+    if not overrides:
+        return load_params(gripper)
+    data = copy.deepcopy(read_file(BUNDLED.get(gripper, gripper)))
+    for path, value in overrides:
+        set_leaf(data, path, value)
+    return parse_params(data, gripper)
+
+
+def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, dict[str, tuple[str, ...]],
+                                        tuple[tuple[str, Any], ...]]:
+    d = v.keys(data, "gripper", {"parameters", "contact_sensing", "sample_time_s", *GRIPPER_SECTIONS},
+               {"parameters"})
+    from simulator import BUNDLED, ParameterError
 
     raw = v.text(d["parameters"], "gripper.parameters")
     gripper = raw if raw in BUNDLED else str(v.file(raw, "gripper.parameters", (".yaml", ".yml", ".json")))
     try:
         if gripper != raw:  # the simulator parses the file: within the limits every YAML input keeps
             check_file(gripper, "gripper parameter file")
-        params = load_params(gripper)
+        params = gripper_with(gripper, ())
     except InputError as exc:  # positioned in the gripper file when the problem is there
         where = f"{exc.span}: {exc.message}" if exc.span else exc.message
         raise v.fail("gripper.parameters", where) from None
     except ParameterError as exc:
         raise v.fail("gripper.parameters", f"invalid gripper parameter file: {exc}") from None
+    overrides: list[tuple[str, Any]] = []
+    for section in GRIPPER_SECTIONS:
+        if section in d:
+            if not isinstance(d[section], Mapping):
+                raise v.fail(f"gripper.{section}", f"expected a mapping of the gripper file's "
+                             f"'{section}' keys, got {_describe(d[section])}")
+            overrides += _flatten(d[section], f"{section}.")
+    if overrides:
+        try:
+            params = gripper_with(gripper, tuple(sorted(overrides)))
+        except ParameterError as exc:  # its message starts with the key path inside the gripper file
+            text = str(exc)
+            path, sep, rest = text.partition(": ")
+            raise v.fail(f"gripper.{path}" if sep else "gripper", rest if sep else text) from None
     sensing = d.get("contact_sensing", "model")
     if sensing not in ("model", "ideal"):
         raise v.fail("gripper.contact_sensing", f"expected 'model' or 'ideal', got {_describe(sensing)}",
@@ -507,7 +600,7 @@ def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, dict[str, tuple[
     t_a = v.number(d["sample_time_s"], "gripper.sample_time_s", positive=True, within=T_A_RANGE_S) \
         if "sample_time_s" in d else None
     fingers = {f.name: tuple(params.joints[i] for i in f.joint_indices) for f in params.fingers}
-    return gripper, sensing, t_a, fingers
+    return gripper, sensing, t_a, fingers, tuple(sorted(overrides))
 
 
 def _timing(v: _V, data: Any) -> tuple[tuple[str, float], ...]:
@@ -541,7 +634,7 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
         if isinstance(p, bool) or not isinstance(p, int) or not 1 <= p <= 6:
             raise v.fail("paper_scenario", f"expected an integer 1..6 (Table II), got {_describe(p)}")
         paper = p
-    gripper, sensing, t_a, fingers = _gripper(v, d["gripper"])
+    gripper, sensing, t_a, fingers, gripper_overrides = _gripper(v, d["gripper"])
     plan = v.keys(d["plan"], "plan", {"object", "duration_s", "timing"}, {"object"})
     planned = _object(v, plan["object"], "plan.object")
     duration = v.number(plan["duration_s"], "plan.duration_s", positive=True, within=DURATION_RANGE_S) \
@@ -549,7 +642,7 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
     timing = _timing(v, plan.get("timing"))
     obj = _object(v, d["object"], "object")
     for key, o in (("plan.object", planned), ("object", obj)):
-        problem = start_overlap(gripper, o)
+        problem = start_overlap(gripper, o, gripper_overrides)
         if problem:
             raise v.fail(key, problem)
     coord_raw = d.get("coordination")
@@ -560,7 +653,8 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
     metrics = v.keys(d["metrics"], "metrics", {"K_R_rad_per_Nm"}, {"K_R_rad_per_Nm"})
     k_r = v.number(metrics["K_R_rad_per_Nm"], "metrics.K_R_rad_per_Nm", positive=True)
     return Scenario(name, main, description, paper, gripper, sensing, t_a, planned, obj, duration, timing,
-                    coordination, baseline, k_r, files, _outcome(v, d.get("outcome")))
+                    coordination, baseline, k_r, files, _outcome(v, d.get("outcome")),
+                    gripper_overrides=gripper_overrides)
 
 
 def _outcome(v: _V, data: Any) -> Outcome:
@@ -572,10 +666,88 @@ def _outcome(v: _V, data: Any) -> Outcome:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read, merge (``include``) and validate a scenario file; ``ScenarioError`` names file and key path."""
+    return read_scenario_file(path).scenario()
+
+
+@dataclass(frozen=True, eq=False)
+class ScenarioFile:
+    """A scenario file read and merged with what it includes, not yet validated: the tree that
+    ``sweep --vary`` changes leaf by leaf before each point is validated as a file would be."""
+
+    tree: Mapping[str, Any]
+    origins: Mapping[str, _Origin]
+    main: Path
+    files: tuple[Path, ...]
+
+    def scenario(self, leaves: Mapping[str, Any] | None = None) -> Scenario:
+        """The validated scenario, with the dotted ``leaves`` set first (``{"object.x_cm": 0.3}``); an
+        error in a set leaf names it as given on the command line (``--vary object.x_cm``)."""
+        import copy
+
+        if not leaves:
+            return parse_scenario(self.tree, dict(self.origins), self.main, self.files)
+        tree = copy.deepcopy(dict(self.tree))
+        origins = dict(self.origins)
+        for key, value in leaves.items():
+            try:
+                set_leaf(tree, key, value)
+            except KeyError:
+                raise ScenarioError(f"--vary {key}: '{key.rpartition('.')[0]}' is not a mapping in "
+                                    f"{self.main}") from None
+            origins[key] = _Origin(Path("--vary"), None)
+        sc = parse_scenario(tree, origins, self.main, self.files)
+        from dataclasses import replace
+
+        return replace(sc, name=f"{sc.name}[" + ", ".join(f"{k}={_show(v)}" for k, v in leaves.items()) + "]")
+
+
+def _show(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def read_scenario_file(path: str | Path) -> ScenarioFile:
+    """Read a scenario file and merge its includes (``ScenarioFile``); not yet validated."""
     p = Path(path)
     if not p.exists():
         raise ScenarioError(f"{p}: no such scenario file")
     origins: dict[str, _Origin] = {}
     files: list[Path] = []
     merged = _resolve_includes(p, (), origins, files)
-    return parse_scenario(merged, origins, p.resolve(), tuple(files))
+    return ScenarioFile(merged, origins, p.resolve(), tuple(files))
+
+
+def _numeric(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def sweepable_keys(source: ScenarioFile, scenario: Scenario) -> dict[str, Any]:
+    """Every numeric leaf ``--vary`` can set, with its value in this scenario (None: the default of the
+    simulator or the rules applies), in the units of the scenario file: the object and the planned
+    object, the plan's timing and duration, the rules' parameters, the gripper's sample time and every
+    number of its parameter file's sections, K_R and the verdict's thresholds."""
+    from simulator.params import read_file
+
+    found: dict[str, Any] = {}
+    tree = source.tree
+    for path, value in _flatten(tree, ""):
+        if _numeric(value) and path != "paper_scenario":
+            found[path] = value
+    for obj in ("object", "plan.object"):
+        for key in sorted(_OBJECT_KEYS):
+            found.setdefault(f"{obj}.{key}", None)
+    found.setdefault("plan.duration_s", None)
+    for key in sorted(_PLAN_TIMING_KEYS):
+        found.setdefault(f"plan.timing.{key}", None)
+    for section, ref in (("coordination", scenario.coordination), ("baseline", scenario.baseline)):
+        if ref is not None:
+            _, rules = load_net_ref(ref)
+            for param in rules.params:
+                found.setdefault(f"{section}.params.{param.name}", None)
+    found.setdefault("gripper.sample_time_s", None)
+    for path, value in _flatten(read_file(scenario.gripper), ""):
+        section = path.partition(".")[0]
+        if section in GRIPPER_SECTIONS and _numeric(value):
+            found.setdefault(f"gripper.{path}", value)
+    for key in sorted(_OUTCOME_KEYS):
+        found.setdefault(f"outcome.{key}", None)
+    return found

@@ -23,6 +23,13 @@ def phases_text(p: Sequence[int]) -> str:
     return "[" + " ".join(str(x) for x in p) + "]"
 
 
+def feedback_text(row: dict[str, Any]) -> str:
+    """The feedback to the superior level in words (``grasp.metrics.FEEDBACK_KINDS``)."""
+    from petrigrasp.grasp.metrics import FEEDBACK_KINDS
+
+    return FEEDBACK_KINDS.get(row.get("feedback_kind") or "phase3_not_reached", "phase 3 not reached")
+
+
 def verdict_text(row: dict[str, Any]) -> str:
     """The physical verdict in words: 'grasped', or what kept the run from counting as a grasp."""
     if row["grasped"]:
@@ -52,7 +59,7 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
              f"  minimal aim [1 3 5] {'reached' if row['complete'] else 'NOT reached'}"]
     if row["phase3_not_reached"]:
         alarm = "; FALSE ALARM: the object was grasped" if row["false_alarm"] else ""
-        lines.append(f"  feedback            phase 3 not reached ({row['feedback']}){alarm}")
+        lines.append(f"  feedback            {feedback_text(row)} ({row['feedback']}){alarm}")
     lines += [f"  n_uP (eq. 22)       {row['n_uP']}",
               f"  n_uV (eq. 21)       {row['n_uV']:g}",
               f"  dx / dy             {row['dx_cm']:.3f} / {row['dy_cm']:.3f} cm",
@@ -75,7 +82,8 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
 
 
 # -- compare -----------------------------------------------------------------------------------------
-_COLUMNS = ("scenario", "LC", "phases", "aim", "n_uP", "n_uV", "dx cm", "dy cm", "Q_e", "grasped", "held s",
+_COLUMNS = ("scenario", "variant", "LC", "phases", "aim", "n_uP", "n_uV", "dx cm", "dy cm", "Q_e", "grasped",
+            "held s",
             "moved cm")
 
 
@@ -91,7 +99,7 @@ def _cells(r: dict[str, Any]) -> list[str]:
         return pair(format(r[key], spec), p.get(key), key)
 
     aim = "yes" if r["complete"] else "no"
-    return [str(r.get("paper_scenario") or r["scenario"]), "on" if r["coordination"] else "off",
+    return [str(r["scenario"]), str(r.get("variant", "")), "on" if r["coordination"] else "off",
             pair(phases_text(r["phases"]), phases_text(p["phases"]) if p else "", "phases"),
             pair(aim, ("yes" if p.get("complete") else "no") if p else "", "complete"),
             num("n_uP", "d"), num("n_uV", "g"), num("dx_cm", ".3f"), num("dy_cm", ".3f"), num("Q_e", ".2f"),
@@ -107,16 +115,16 @@ LEGEND = ("ours (paper). '*': phases or minimal aim differ from the paper; '!': 
 
 
 def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:
-    rows = sorted(rows, key=lambda r: (r.get("paper_scenario") or 99, r["scenario"], not r["coordination"]))
+    """The rows in the order they ran (per scenario: every variant, then the baseline)."""
     if fmt == "json":
         return json.dumps({"rows": rows}, indent=2)
     k_r = sorted({r["K_R_rad_per_Nm"] for r in rows})
     head = (f"Tables III (LC on) and IV (LC off): ours beside the paper's; Q_e with K_R = "
             f"{', '.join(f'{x:g}' for x in k_r)} rad/Nm")
     table = [list(_COLUMNS)] + [_cells(r) for r in rows]
-    feedback = [f"scenario {r.get('paper_scenario') or r['scenario']} "
-                f"(LC {'on' if r['coordination'] else 'off'}): phase 3 not reached -> reported to the "
-                "superior level" + (" (FALSE ALARM: the object was grasped)" if r["false_alarm"] else "")
+    feedback = [f"{r['scenario']} ({r.get('variant', 'LC on' if r['coordination'] else 'LC off')}): "
+                f"{feedback_text(r)} -> reported to the superior level"
+                + (" (FALSE ALARM: the object was grasped)" if r["false_alarm"] else "")
                 for r in rows if r["phase3_not_reached"]]
     rules = sorted({outcome_rule(r["outcome"]) for r in rows})
     feedback = [f"grasped = {x}" for x in rules] + feedback
@@ -169,12 +177,14 @@ def write_trace_csv(result: Any, path: str | Path) -> Path:
 
 
 # -- the sweep CSV -----------------------------------------------------------------------------------
-SWEEP_COLUMNS = ("coordination", "phases", "complete", "phase3_not_reached", "false_alarm", "grasped",
+SWEEP_COLUMNS = ("scenario", "variant", "net", "rules", "coordination", "phases", "complete",
+                 "phase3_not_reached", "feedback_kind", "false_alarm", "grasped",
                  "held_s", "released", "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "error")
 
 
 def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: str | Path) -> Path:
-    """One row per run: the varied keys, then ``SWEEP_COLUMNS``."""
+    """One row per run: the varied keys, then ``SWEEP_COLUMNS`` (``variant`` is "baseline" for the
+    uncoordinated run)."""
     buf = io.StringIO(newline="")
     w = csv.writer(buf)
     w.writerow([*keys, *SWEEP_COLUMNS])

@@ -1006,7 +1006,7 @@ def accepted() -> Iterator[Case]:
             sweep(spec, "--csv", "o.csv", "--plot", "o.png"),
             {},
             codes,
-            outputs=("o.csv", "o.png"),
+            outputs=("o.csv", "o.png", "o-summary.md"),
             limit_s=3 if codes == BAD_INPUT else 30,
         )
     yield Case(
@@ -1038,7 +1038,7 @@ def accepted() -> Iterator[Case]:
         ),
         {},
         frozenset({0, 2}),
-        outputs=("o.csv", "o.png"),
+        outputs=("o.csv", "o.png", "o-summary.md"),
         limit_s=60,
     )
     yield Case(

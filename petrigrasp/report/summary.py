@@ -1,0 +1,97 @@
+"""The variant summary (``grasp.summary.summarize``) as text, Markdown and JSON."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from petrigrasp.io.output import write_atomic
+
+_COLUMNS = ("variant", "net", "check", "runs", "aim", "grasped", "false alarms", "missed alarms",
+            "phase 4", "moved cm", "Q_e", "n_uV", "n_uP")
+_SPEC = {"moved_cm": ".3f", "Q_e": ".2f", "n_uV": ".0f", "n_uP": ".0f"}
+
+
+def _med(v: dict[str, Any], m: str) -> str:
+    med, iqr = v["median"][m], v["iqr"][m]
+    if med is None:
+        return "-"
+    return f"{format(med, _SPEC[m])} ({format(iqr, _SPEC[m])})"
+
+
+def _net(v: dict[str, Any]) -> str:
+    f = v.get("net_file")
+    name = Path(f).name if f else ""
+    return f"{v['net']} ({name}:{v['rules']})" if name else str(v["net"])
+
+
+def _table(summary: dict[str, Any]) -> list[list[str]]:
+    out = [list(_COLUMNS)]
+    for v in summary["variants"]:
+        runs = f"{v['runs']}" + (f" ({v['errors']} failed)" if v["errors"] else "")
+        out.append([v["name"], _net(v), v["check"], runs, str(v["aim"]), str(v["grasped"]),
+                    str(v["false_alarms"]), str(v["missed_alarms"]), str(v["through_phase4"]),
+                    *(_med(v, m) for m in ("moved_cm", "Q_e", "n_uV", "n_uP"))])
+    return out
+
+
+def paired_lines(summary: dict[str, Any]) -> list[str]:
+    """One sentence per ordered pair of variants, each pair once."""
+    lines = []
+    done: set[frozenset[str]] = set()
+    for v in summary["variants"]:
+        for other, c in v["vs"].items():
+            pair = frozenset((v["name"], other))
+            if pair in done or not c["points"]:
+                continue
+            done.add(pair)
+            lines.append(
+                f"{v['name']} vs {other} ({c['points']} points): reaches the aim at {c['aim_only']} where "
+                f"{other} does not, {other} at {c['other_aim_only']} where {v['name']} does not; where both "
+                f"reach it ({c['both_aim']}), {v['name']} moves the object less at {c['better']}, more at "
+                f"{c['worse']}, equally at {c['equal']}; lower Q_e at {c['by']['Q_e']['better']} "
+                f"(higher {c['by']['Q_e']['worse']}), fewer valve samples n_uV at "
+                f"{c['by']['n_uV']['better']} (more {c['by']['n_uV']['worse']})")
+    return lines
+
+
+LEGEND = ("aim: runs reaching the minimal aim [1 3 5]; grasped: the physical verdict; false alarms: "
+          "'phase 3 not reached' although grasped; missed alarms: not grasped and no feedback; phase 4: "
+          "runs through phase 4; moved cm, Q_e, n_uV, n_uP: median (interquartile range) over the runs.")
+
+
+def render_summary(summary: dict[str, Any], fmt: str = "text") -> str:
+    if fmt == "json":
+        return json.dumps(summary, indent=2)
+    table = _table(summary)
+    pairs = paired_lines(summary)
+    if fmt == "markdown":
+        out = ["| " + " | ".join(table[0]) + " |", "|" + "---|" * len(table[0])]
+        out += ["| " + " | ".join(row) + " |" for row in table[1:]]
+        out += ["", LEGEND, ""]
+        out += [f"- {p}" for p in pairs]
+        return "\n".join(out)
+    widths = [max(len(row[i]) for row in table) for i in range(len(table[0]))]
+    out = []
+    for n, row in enumerate(table):
+        out.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip())
+        if n == 0:
+            out.append("  ".join("-" * w for w in widths))
+    out += [LEGEND, *pairs]
+    return "\n".join(out)
+
+
+def write_summary(summary: dict[str, Any], path: str | Path) -> Path:
+    """``.json`` as JSON, ``.md`` as Markdown (``check_summary_path`` has refused anything else)."""
+    p = Path(path)
+    fmt = "json" if p.suffix.lower() == ".json" else "markdown"
+    write_atomic(p, render_summary(summary, fmt) + "\n")
+    return p
+
+
+def check_summary_path(path: str | Path) -> None:
+    from petrigrasp.errors import InputError
+
+    if Path(path).suffix.lower() not in (".md", ".json"):
+        raise InputError(f"--summary {path}: expected a .md or .json file")
