@@ -694,7 +694,10 @@ class ScenarioFile:
             except KeyError:
                 raise ScenarioError(f"--vary {key}: '{key.rpartition('.')[0]}' is not a mapping in "
                                     f"{self.main}") from None
-            origins[key] = _Origin(Path("--vary"), None)
+            head = key
+            while head:  # a problem of the mapping holding it (an overlap of the object) is the --vary's
+                origins[head] = _Origin(Path("--vary"), None)
+                head = head.rpartition(".")[0]
         sc = parse_scenario(tree, origins, self.main, self.files)
         from dataclasses import replace
 

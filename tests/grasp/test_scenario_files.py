@@ -191,7 +191,8 @@ def test_overlap_in_a_sweep_is_refused_before_any_run(capsys: pytest.CaptureFixt
                      "--quiet"])
     err = capsys.readouterr().err
     assert code == 2
-    assert ("grid point object.radius_cm=3.3: object: the object (radius 3.3 cm at (0, 4.75) cm) overlaps "
+    assert ("grid point object.radius_cm=3.3: --vary: object: the object (radius 3.3 cm at (0, 4.75) cm) "
+            "overlaps "
             "the open thumb by 0.30 cm") in err
 
 

@@ -133,10 +133,10 @@ def test_command_errors_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                            ("object.x_cm=0:1", "expected START:STOP:N"),
                                            ("object.x_cm=a:1:3", "must be numbers"),
                                            ("object.x_cm=0:1:0", "positive integer"),
-                                           ("object.z_cm=0:1:3", "unknown key")])
+                                           ("object.z_cm=0:1:3", "not a numeric key")])
 def test_bad_vary(spec: str, message: str) -> None:
     with pytest.raises(SweepSpecError, match=message):
-        parse_vary(spec)
+        parse_vary(spec, known=("object.x_cm", "object.y_cm"))
 
 
 def test_vary_grid() -> None:
@@ -156,8 +156,11 @@ def test_sweep_in_parallel(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     code = _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "object.x_cm=0:0.3:2", "--vary",
                  "object.radius_cm=1.5:1.5:1", "--jobs", "2", "--csv", str(out_csv), "--plot", str(out_png)])
     captured = capsys.readouterr()
-    assert code == 0 and "minimal aim reached" in captured.out
-    assert captured.err == ""  # progress is drawn on a terminal only
+    assert code == 0 and captured.out.startswith("variant ")  # the summary per variant
+    assert [v.split()[:5] for v in captured.out.splitlines()[2:4]] == [
+        ["grasp", "grasp", "(grasp.pn:table_I)", "pass", "2"],
+        ["baseline", "uncoordinated", "(uncoordinated.pn:pass_through)", "observer", "2"]]
+    assert captured.err.startswith("wrote ") and captured.err.count("\n") == 1  # progress: on a terminal only
     with out_csv.open(encoding="utf-8") as f:
         table = list(csv.DictReader(f))
     assert len(table) == 4 and table[0]["object.x_cm"] == "0" and table[0]["coordination"] == "on"
