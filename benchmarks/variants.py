@@ -42,7 +42,8 @@ def one(jobs: int | None) -> tuple[float, float, int]:
     with tempfile.TemporaryDirectory() as tmp:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        subprocess.run(command(tmp, jobs), cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+        subprocess.run(command(tmp, jobs), cwd=ROOT, check=True, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL)
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
