@@ -211,16 +211,16 @@ def sweep_aggregate(runs: int) -> dict:
     run before, has filled every cache): wall and CPU, and the aggregate factor, every run's simulated
     time over the wall time."""
     from petrigrasp.grasp.runner import make_plan
-    from petrigrasp.grasp.scenario import load_scenario
-    from petrigrasp.grasp.sweep import _variant, grid, parse_vary
+    from petrigrasp.grasp.scenario import read_scenario_file
+    from petrigrasp.grasp.sweep import grid, parse_vary
 
     x, radius = SWEEPS[runs]
     argv = ["sweep", "scenarios/scenario-1.yaml", "--vary", x, "--vary", radius, "--coordination", "both",
             "--jobs", "2", "--quiet", "--csv", "{tmp}/sweep.csv"]
-    scenario = load_scenario(ROOT / "scenarios" / "scenario-1.yaml")
+    source = read_scenario_file(ROOT / "scenarios" / "scenario-1.yaml")
     simulated = 0.0
     for point in grid([parse_vary(x), parse_vary(radius)]):
-        plan = make_plan(_variant(scenario, point))
+        plan = make_plan(source.scenario(point))
         simulated += 2 * plan.k_max * plan.t_a_s  # both modes run the whole plan
     timing = command_process(argv, "auto", 1)
     return {"runs": runs, "simulated_s": simulated, **timing, "factor": simulated / timing["wall_s"],

@@ -5,8 +5,10 @@ variant summary."""
 from __future__ import annotations
 
 import argparse
+import json
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -34,28 +36,39 @@ def add_parser(sub: Any) -> None:
     cmp.set_defaults(func=run)
 
 
-class Comparison(list[dict[str, Any]]):
-    """The rows of ``compare`` (a list, as before), with the variants' checks beside them."""
+@dataclass(frozen=True)
+class Comparison:
+    """What ``compare`` ran: the annotated rows (per scenario: every variant, then the baseline) and
+    the variants with their check verdicts (skipped ones apart)."""
 
+    rows: list[dict[str, Any]]
     checks: list[VariantCheck]
     skipped: list[VariantCheck]
 
 
 def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, force: bool = False,
-            time_budget_s: float | None = None, variants: Sequence[VariantSpec] = (),
-            on_checked: Any = None) -> Comparison:
+            time_budget_s: float | None = None, variants: Sequence[VariantSpec] = ()
+            ) -> list[dict[str, Any]]:
+    """The rows of ``run_compare``."""
+    return run_compare(paths, plot_dir, force, time_budget_s, variants).rows
+
+
+def run_compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, force: bool = False,
+                time_budget_s: float | None = None, variants: Sequence[VariantSpec] = (),
+                on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None
+                ) -> Comparison:
     """Run each scenario under every variant (default: its own net) and once without coordination, on
     the same plan; the annotated rows in that order (and plots, when ``plot_dir`` is given). Every
     scenario is validated and every variant checked before the first run; a variant whose net fails its
     checks is skipped unless ``force``."""
-    from petrigrasp.cli.simulate import rows
+    from petrigrasp.grasp.paper import annotate
     from petrigrasp.grasp.runner import RunResult, check_budget, make_plan, run
     from petrigrasp.grasp.scenario import load_scenario
     from petrigrasp.grasp.variants import apply_variant, check_names, check_variant, own_variant
 
     scenarios = [load_scenario(p) for p in paths]
     check_names(variants)
-    planned = []  # (scenario, [its variant scenarios], own flags)
+    planned = []  # (scenario, its variant scenarios)
     checks: dict[tuple[Any, ...], VariantCheck] = {}
     for sc in scenarios:
         specs = list(variants) or ([own_variant(sc)] if sc.coordination is not None else [])
@@ -73,7 +86,7 @@ def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, for
         on_checked(ok, skipped)
     skip_names = {c.spec.name for c in skipped}
     total = sum(len(a) + 1 for _, a in planned)
-    for sc, _ in planned if time_budget_s is not None else ():  # every run's cost before the first
+    for sc, _ in planned if time_budget_s is not None else ():  # every run's cost before the first run
         check_budget(sc, time_budget_s, runs=total)
     if plot_dir is not None:
         from petrigrasp.io.output import check_outputs
@@ -99,13 +112,8 @@ def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, for
             plot_run(r, out / f"{r.scenario.stem}-{r.variant_name}.png")
     dicts = [r.to_dict() for r, _ in results]
     for d, (_, own) in zip(dicts, results, strict=True):
-        d["own_net"] = own
-    from petrigrasp.grasp.paper import annotate
-
-    del rows
-    out_rows = Comparison(annotate(dicts))
-    out_rows.checks, out_rows.skipped = ok, skipped
-    return out_rows
+        d["own_net"] = own  # the paper's Table III is beside the scenario's own net only
+    return Comparison(annotate(dicts), ok, skipped)
 
 
 def _same_net(a: Any, b: Any) -> bool:
@@ -118,7 +126,7 @@ def _same_net(a: Any, b: Any) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
-    from petrigrasp.cli.sweep import _report_checks
+    from petrigrasp.cli.sweep import report_checks
     from petrigrasp.grasp.summary import summarize
     from petrigrasp.grasp.variants import parse_variant
     from petrigrasp.report.simulation import render_compare
@@ -127,13 +135,15 @@ def run(args: argparse.Namespace) -> int:
     specs = [parse_variant(v) for v in args.variant]
     if args.summary:
         check_summary_path(args.summary)
-    result = compare(args.scenarios, args.plot_dir, args.force, args.time_budget, specs,
-                     on_checked=_report_checks)
-    summary = summarize(result, result.checks, result.skipped, point=lambda r: r["scenario"])
-    print(render_compare(list(result), args.format))
-    if args.format == "text":
+    result = run_compare(args.scenarios, args.plot_dir, args.force, args.time_budget, specs,
+                         on_checked=report_checks)
+    summary = summarize(result.rows, result.checks, result.skipped, point=lambda r: r["scenario"])
+    if args.format == "json":
+        print(json.dumps({"rows": result.rows, **summary}, indent=2))
+    else:
+        print(render_compare(result.rows, args.format))
         print()
-        print(render_summary(summary, "text"))
+        print(render_summary(summary, args.format))
     if args.summary:
         write_summary(summary, args.summary)
         print(f"wrote {args.summary}", file=sys.stderr)

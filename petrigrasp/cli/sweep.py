@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     line = ProgressLine(not args.quiet)
     result = run_sweep(source, varies, modes, args.jobs, progress=counter(line, "sweep"),
                        scheduler=args.scheduler, time_budget_s=args.time_budget, variants=specs,
-                       force=args.force, on_checked=_report_checks)
+                       force=args.force, on_checked=report_checks)
     line.clear()
     rows = result.rows
     if diff is not None:
@@ -133,7 +133,7 @@ def _diff_pair(text: str | None) -> tuple[str, str] | None:
     return parts[0], parts[1]
 
 
-def _report_checks(checks: list[Any], skipped: list[Any]) -> None:
+def report_checks(checks: list[Any], skipped: list[Any]) -> None:
     """Every variant whose net fails its checks, on stderr, before the first run."""
     from petrigrasp.report.check import render_check
 
