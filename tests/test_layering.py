@@ -1,4 +1,6 @@
-"""Data flows one way: each layer imports only the layers below it, and every module has a layer.
+"""Data flows one way: each layer imports only the layers below it, and every module has a layer
+(docs/design.md, "Layout", describes the layout once; the import-linter contracts in pyproject.toml
+state the layers and the acyclic siblings, this test the finer per-layer table).
 
 The library (errors, model, dsl, io, analysis) never imports the grasp application or the front end;
 the application (``petrigrasp.grasp``) is the only user of the simulator; the report layer formats
@@ -99,3 +101,29 @@ def test_the_check_finds_a_violation(tmp_path: Path) -> None:
     rel = tmp_path / "net.py"  # as if it were petrigrasp/model/net.py
     rel.write_text("from ..analysis import check\nfrom . import expr\n")
     assert _imports(rel, "petrigrasp.model.net") == {"petrigrasp.analysis", "petrigrasp.model"}
+
+
+def _private_imports(text: str) -> list[tuple[int, str]]:
+    """(line, name) of every first-party import of an underscore name in ``text``, nested ones too."""
+    found = []
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, ast.ImportFrom) and (
+                node.level or (node.module or "").split(".")[0] in ("petrigrasp", "simulator")):
+            found += [(node.lineno, a.name) for a in node.names
+                      if a.name.startswith("_") and not a.name.startswith("__")]
+    return found
+
+
+def test_no_module_imports_another_modules_private_names() -> None:
+    """A name that starts with an underscore is its module's own (httpx's rule): another module that
+    needs it needs it public."""
+    found = [f"{p.relative_to(ROOT)}:{line}: {name}" for p in _sources()
+             for line, name in _private_imports(p.read_text(encoding="utf-8"))]
+    assert found == []
+
+
+def test_the_private_import_scan_sees_function_local_and_relative_imports() -> None:
+    text = ("from petrigrasp.errors import InputError\nimport numpy as np\nfrom numpy import _core\n"
+            "def f():\n    from petrigrasp.analysis.properties import _hidden, tarjan\n"
+            "    from .sampled import _template\n")
+    assert _private_imports(text) == [(5, "_hidden"), (6, "_template")]

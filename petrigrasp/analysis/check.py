@@ -443,30 +443,14 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
 
 
 # -- the sampled path ---------------------------------------------------------------------------------
-def describe_samples(samples: Sequence[object]) -> tuple[str, ...]:
-    """One line per sample of a sampled witness: the true signals (and other values), then what fired."""
-    out = []
-    for s in samples:
-        signals = s.signals  # type: ignore[attr-defined]
-        on = sorted(n for n, v in signals.items() if v is True)
-        other = sorted(f"{n}={v}" for n, v in signals.items() if not isinstance(v, bool))
-        fired = " ".join(s.fired) if s.fired else "nothing fires"  # type: ignore[attr-defined]
-        out.append(f"signals {{{', '.join(on + other)}}}: {fired}")
-    return tuple(out)
-
-
-def sampled_witness(space: SampledSpace, state: int) -> Witness:
-    """A replayable witness to ``state`` of a sampled space (concrete, also under joint symmetry)."""
-    from petrigrasp.analysis.sampled import replay
-    from petrigrasp.model.net import Marking
-
-    samples, concrete = replay(space, state)
-    return Witness(space.net.marking_dict(Marking(concrete)), describe_samples(samples))
-
-
 def _check_sampled(net: Net, options: CheckOptions,
                    extensions: Sequence[CheckExtension]) -> tuple[CheckResult, list[Violation]]:
-    from petrigrasp.analysis.sampled import analyse_sampled, explore_sampled
+    from petrigrasp.analysis.sampled import (
+        analyse_sampled,
+        describe_samples,
+        explore_sampled,
+        sampled_witness,
+    )
     from petrigrasp.model.expr import Scope
 
     required = options.require.union(*(e.implies for e in extensions))

@@ -366,7 +366,7 @@ def scc_labels(space: StateSpace) -> tuple[int, np.ndarray]:
     cached = space.__dict__.get("_scc")
     if cached is None:
         if space.n_edges <= _PY_SCC_EDGES:
-            cached = _tarjan(space.n_states, space.indptr.tolist(), space.dst.tolist())
+            cached = tarjan(space.n_states, space.indptr.tolist(), space.dst.tolist())
         else:
             from scipy.sparse.csgraph import connected_components
 
@@ -376,7 +376,7 @@ def scc_labels(space: StateSpace) -> tuple[int, np.ndarray]:
     return cached
 
 
-def _tarjan(n: int, indptr: list[int], dst: list[int]) -> tuple[int, np.ndarray]:
+def tarjan(n: int, indptr: list[int], dst: list[int]) -> tuple[int, np.ndarray]:
     """Tarjan's strongly connected components, iterative (a stack of (state, next edge) frames)."""
     index, low, label = [-1] * n, [0] * n, [-1] * n
     on_stack = [False] * n

@@ -58,6 +58,7 @@ from petrigrasp.analysis.query_graph import (
     single,
 )
 from petrigrasp.analysis.result import FormulaAnswer, Witness
+from petrigrasp.analysis.symmetry import generators, invariant, template_name
 from petrigrasp.errors import ModelError
 from petrigrasp.model.expr import (
     Aggregate,
@@ -85,7 +86,6 @@ from petrigrasp.model.formula import (
     Until,
     is_predicate,
     is_state_formula,
-    rename,
     walk,
 )
 
@@ -436,55 +436,22 @@ def symmetric(net: Net, queries: Sequence[Query]) -> bool:
 
 def _symmetry_groups(net: Net, queries: Sequence[Query]) -> list[tuple[list[int], bool]]:
     """The queries grouped (one alone, or the instances of one template) with "not symmetric" flags."""
-    from petrigrasp.analysis.sampled import _template
-
     joints = net.joints
     groups: dict[str, list[int]] = {}
     for i, q in enumerate(queries):
-        groups.setdefault(_template(q.name, joints) if len(joints) > 1 else q.name, []).append(i)
+        groups.setdefault(template_name(q.name, joints) if len(joints) > 1 else q.name, []).append(i)
     if len(joints) < 2:
         return [(idx, False) for idx in groups.values()]
-    swap = {joints[0]: joints[1], joints[1]: joints[0]}
-    cycle = {joints[i]: joints[(i + 1) % len(joints)] for i in range(len(joints))}
+    swap, cycle = generators(joints)
     out = []
     for idx in groups.values():
-        lone = [i for i in idx if _invariant(net, [queries[i].formula], (swap, cycle))]
+        lone = [i for i in idx if invariant([queries[i].formula], (swap, cycle))]
         if len(lone) == len(idx):
             out += [([i], False) for i in idx]
         else:
-            out.append((idx, not _invariant(net, [queries[i].formula for i in idx], (swap, cycle))))
+            out.append((idx, not invariant([queries[i].formula for i in idx], (swap, cycle))))
     return out
 
-
-def _invariant(net: Net, formulas: Sequence[Expr], perms: Sequence[dict[str, str]]) -> bool:
-    base = sorted(map(repr, (_renamed(f, {}) for f in formulas)))
-    return all(sorted(map(repr, (_renamed(f, perm) for f in formulas))) == base for perm in perms)
-
-
-def _renamed(e: Expr, perm: dict[str, str]) -> Expr:
-    """``e`` with joints renamed by ``perm`` and commutative operands in a canonical order."""
-    from petrigrasp.analysis.sampled import _rename
-
-    return _canonical(rename(e, lambda n: _rename(n, perm)))
-
-
-def _canonical(e: Expr) -> Expr:
-    """``e`` with the operands of ``and``/``or`` and aggregates, and the names of token sums and
-    ``fireable``, sorted: formulas equal up to their order compare equal."""
-    from dataclasses import fields, replace
-
-    changes: dict[str, object] = {}
-    for f in fields(e):  # type: ignore[arg-type]
-        v = getattr(e, f.name)
-        if isinstance(v, Expr):
-            changes[f.name] = _canonical(v)
-        elif isinstance(v, tuple) and v and all(isinstance(x, Expr) for x in v):
-            ops = [_canonical(x) for x in v]
-            commutes = isinstance(e, BoolOp | Aggregate)
-            changes[f.name] = tuple(sorted(ops, key=repr)) if commutes else tuple(ops)
-        elif isinstance(e, TokenSum | Fireable) and f.name == "names":
-            changes[f.name] = tuple(sorted(v))
-    return replace(e, **changes) if changes else e  # type: ignore[type-var]
 
 def evaluate(space: StateSpace | SampledSpace | Graph, queries: Sequence[Query],
              progress: Callable[[int], None] | None = None) -> tuple[FormulaAnswer, ...]:

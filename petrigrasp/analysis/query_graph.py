@@ -363,8 +363,7 @@ class SampledGraph(Graph):
         return self._nothing_fires
 
     def witness(self, edges: Sequence[int]) -> Witness:
-        from petrigrasp.analysis.check import describe_samples
-        from petrigrasp.analysis.sampled import replay_choices
+        from petrigrasp.analysis.sampled import describe_samples, replay_choices
         from petrigrasp.model.net import Marking
 
         space = self.space

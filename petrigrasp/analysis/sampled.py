@@ -59,16 +59,24 @@ from __future__ import annotations
 
 import itertools
 import operator
-import re
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 from typing import Any
 
+from petrigrasp.analysis.result import Witness
+from petrigrasp.analysis.symmetry import (
+    generators,
+    joint_of,
+    rename_joints,
+    renamed,
+    symmetry_check,
+    template_name,
+)
 from petrigrasp.errors import BudgetExceeded, LivelockError, ModelError
 from petrigrasp.limits import MAX_SIGNAL_VALUES
-from petrigrasp.model.expr import Aggregate, Expr, PlaceRef, Scope, SignalRef, Value
+from petrigrasp.model.expr import Expr, Scope, Value
 from petrigrasp.model.net import Marking, Net
 from petrigrasp.model.semantics import FastTransition, fast_transitions, step_ready
 
@@ -166,91 +174,6 @@ class SampledProperties:
     livelocks: tuple[LivelockFinding, ...]
 
 
-# ---------------------------------------------------------------------------------------------------
-# Symmetry over joints
-# ---------------------------------------------------------------------------------------------------
-_BRACKET = re.compile(r"\[([^\[\]]+)\]")
-
-
-def _joint_of(name: str, joints: tuple[str, ...]) -> str | bool | None:
-    """The joint a name belongs to, None if global, False if it names several joints."""
-    found = {part.strip() for group in _BRACKET.findall(name) for part in group.split(",")
-             if part.strip() in joints}
-    if len(found) > 1:
-        return False
-    return next(iter(found)) if found else None
-
-
-def _rename(name: str, perm: Mapping[str, str]) -> str:
-    def sub(mt: re.Match) -> str:
-        parts = [perm.get(p.strip(), p.strip()) for p in mt.group(1).split(",")]
-        return "[" + ",".join(parts) + "]"
-    return _BRACKET.sub(sub, name)
-
-
-def _rename_expr(e: Expr | None, perm: Mapping[str, str]) -> Expr | None:
-    if e is None:
-        return None
-    return _renamed(e, perm)
-
-
-def _renamed(e: Expr, perm: Mapping[str, str]) -> Expr:
-    """``e`` with every signal and place name renamed by ``perm`` (joint -> joint); the operands of
-    ``all``/``any``/``count`` in a canonical order, since those are symmetric in them."""
-    if isinstance(e, SignalRef | PlaceRef):
-        return replace(e, name=_rename(e.name, perm))
-    if isinstance(e, Aggregate):
-        return replace(e, operands=tuple(sorted((_renamed(o, perm) for o in e.operands), key=repr)))
-    node: Any = e  # every expression node is a frozen dataclass
-    changes: dict[str, object] = {}
-    for f in fields(node):
-        v = getattr(node, f.name)
-        if isinstance(v, Expr):
-            changes[f.name] = _renamed(v, perm)
-        elif isinstance(v, tuple) and v and all(isinstance(x, Expr) for x in v):
-            changes[f.name] = tuple(_renamed(x, perm) for x in v)
-    return replace(node, **changes) if changes else e
-
-
-def _normal(e: Expr | None) -> Expr | None:
-    return _rename_expr(e, {})
-
-
-def _net_signature(net: Net, perm: Mapping[str, str]) -> tuple:
-    pn = [p.name for p in net.places]
-    places = frozenset((_rename(p.name, perm), p.initial, p.capacity) for p in net.places)
-
-    def arcs(a: tuple[tuple[int, int], ...]) -> frozenset:
-        return frozenset((_rename(pn[p], perm), w) for p, w in a)
-
-    trans = frozenset(
-        (_rename(t.name, perm), arcs(t.inputs), arcs(t.outputs), arcs(t.reads), arcs(t.inhibitors),
-         frozenset(_rename(pn[p], perm) for p in t.resets), _rename_expr(t.guard, perm), t.priority)
-        for t in net.transitions)
-    sigs = frozenset((_rename(s.name, perm), s.kind, s.domain, s.initial) for s in net.signals)
-    env = frozenset((_rename(r.signal, perm), _rename_expr(r.rise, perm), _rename_expr(r.fall, perm))
-                    for r in net.environment)
-    return places, trans, sigs, env
-
-
-def symmetry_check(net: Net) -> str | None:
-    """None when joint permutations are symmetries of the sampled semantics (see the module
-    docstring), else the reason they are not."""
-    joints = net.joints
-    if len(joints) < 2:
-        return "fewer than two joints"
-    names = [p.name for p in net.places] + [t.name for t in net.transitions] + [s.name for s in net.signals]
-    if any(_joint_of(n, joints) is False for n in names):
-        return "a name refers to several joints"
-    base = _net_signature(net, {})
-    swap = {joints[0]: joints[1], joints[1]: joints[0]}
-    cycle = {joints[i]: joints[(i + 1) % len(joints)] for i in range(len(joints))}
-    for perm in (swap, cycle):
-        if _net_signature(net, perm) != base:
-            return "the net is not invariant under renaming its joints"
-    return None
-
-
 class _Diamond:
     """Checks, per set of transitions whose guards hold in a sample, that every firing order ends in the
     same marking: equal priorities, and any two are independent (neither changes a place the other
@@ -344,12 +267,12 @@ class _Model:
             jp: dict[str, list[int]] = {j: [] for j in joints}
             self.global_places: list[int] = []
             for i, p in enumerate(net.places):
-                j = _joint_of(p.name, joints)
+                j = joint_of(p.name, joints)
                 (jp[j] if isinstance(j, str) else self.global_places).append(i)
             js: dict[str, list[str]] = {j: [] for j in joints}
             self.global_signals: list[str] = []
             for name in self.chosen:
-                j = _joint_of(name, joints)
+                j = joint_of(name, joints)
                 (js[j] if isinstance(j, str) else self.global_signals).append(name)
             # local slots in template order: joint j's k-th place corresponds to joint i's k-th place
             first = joints[0]
@@ -358,17 +281,17 @@ class _Model:
             index = net.place_index
             for j in joints:
                 perm = {first: j, j: first}
-                self.local_places[j] = [index[_rename(self.pnames[p], perm)] for p in jp[first]]
-                self.local_signals[j] = [_rename(s, perm) for s in js[first]]
+                self.local_places[j] = [index[rename_joints(self.pnames[p], perm)] for p in jp[first]]
+                self.local_signals[j] = [rename_joints(s, perm) for s in js[first]]
             self.remembered_local = [s for s in js[first] if s in self.remembered]
             self.remembered_global = [s for s in self.global_signals if s in self.remembered]
             for name, _ in monitors:  # observer bits travel with their joint like remembered signals
-                j = _joint_of(name, joints)
+                j = joint_of(name, joints)
                 if j == first:
                     self.remembered_local.append(name)
                 elif j is None:
                     self.remembered_global.append(name)
-            self.local_mem = {j: [_rename(x, {first: j, j: first}) for x in self.remembered_local]
+            self.local_mem = {j: [rename_joints(x, {first: j, j: first}) for x in self.remembered_local]
                               for j in joints}
             # the hot path (every successor's key): each joint's slots read by one C call
             self._place_getters = [_getter(self.local_places[j]) for j in joints]
@@ -490,13 +413,11 @@ def explore_sampled(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budg
 
 def _monitor_symmetry(net: Net, monitors: tuple[tuple[str, Expr], ...]) -> str | None:
     joints = net.joints
-    if any(_joint_of(name, joints) is False for name, _ in monitors):
+    if any(joint_of(name, joints) is False for name, _ in monitors):
         return "a monitor refers to several joints"
-    base = frozenset((name, _normal(e)) for name, e in monitors)
-    swap = {joints[0]: joints[1], joints[1]: joints[0]}
-    cycle = {joints[i]: joints[(i + 1) % len(joints)] for i in range(len(joints))}
-    for perm in (swap, cycle):
-        if frozenset((_rename(n, perm), _rename_expr(e, perm)) for n, e in monitors) != base:
+    base = frozenset((name, renamed(e, {})) for name, e in monitors)
+    for perm in generators(joints):
+        if frozenset((rename_joints(n, perm), renamed(e, perm)) for n, e in monitors) != base:
             return "the monitors are not invariant under renaming the joints"
     return None
 
@@ -694,7 +615,7 @@ def replay_choices(space: SampledSpace, choices: Sequence[Mapping[str, Value] | 
             # the concrete state is a joint permutation of the representative: map the choice through it
             _, order = model.canonical(m, {**s0, **mem})
             perm = {model.joints[i]: order[i] for i in range(len(order))}
-            val = {_rename(x, perm): v for x, v in val.items()}
+            val = {rename_joints(x, perm): v for x, v in val.items()}
         full_val = {**fixed, **val}
         res = step(net, Marking(m), full_val)
         samples.append(Sample({x: full_val[x] for x in model.chosen},
@@ -756,7 +677,7 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
     term = [witness_of(a) for _mk, a in sorted(seen_markings.items(), key=lambda kv: kv[1])]
     # orbits of transitions under symmetry: fired on an edge of some representative
     def orbit(i: int) -> str:
-        return _template(names[i], net.joints) if space.symmetric else names[i]
+        return template_name(names[i], net.joints) if space.symmetric else names[i]
     fired_orbits = {orbit(i) for i in fired_any}
     dead = tuple(nm for i, nm in enumerate(names) if orbit(i) not in fired_orbits)
     # liveness: every bottom SCC fires the transition (orbit)
@@ -780,7 +701,7 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
         for o in all_orbits - comp_fired[c]:
             stuck_at.setdefault(o, first_of[c])
     non_live = {nm: witness_of(stuck_at[orbit(i)]) for i, nm in enumerate(names) if orbit(i) in stuck_at}
-    local = space.symmetric and any(_template(nm, net.joints) != nm for nm in names)
+    local = space.symmetric and any(template_name(nm, net.joints) != nm for nm in names)
     live: bool | None = not non_live if not local or non_live else None
     back_home = backward_closure(space, (0,)) if n else set()
     away = next((a for a in range(n) if a not in back_home), None)
@@ -804,18 +725,30 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
         livelocks=tuple(locks))
 
 
-def _template(name: str, joints: tuple[str, ...]) -> str:
-    return _BRACKET.sub(lambda mt: "[" + ",".join("*" if p.strip() in joints else p for p in
-                                                  mt.group(1).split(",")) + "]", name)
-
-
 def _sccs(succ: list[list[int]]) -> list[int]:
-    """Tarjan's algorithm (``properties._tarjan``); component ids in the order components are completed."""
-    from petrigrasp.analysis.properties import _tarjan
+    """Tarjan's algorithm (``properties.tarjan``); component ids in the order components are completed."""
+    from petrigrasp.analysis.properties import tarjan
 
     indptr, dst = [0], []
     for targets in succ:
         dst.extend(targets)
         indptr.append(len(dst))
-    return _tarjan(len(succ), indptr, dst)[1].tolist()
+    return tarjan(len(succ), indptr, dst)[1].tolist()
 
+
+def describe_samples(samples: Sequence[object]) -> tuple[str, ...]:
+    """One line per sample of a sampled witness: the true signals (and other values), then what fired."""
+    out = []
+    for s in samples:
+        signals = s.signals  # type: ignore[attr-defined]
+        on = sorted(n for n, v in signals.items() if v is True)
+        other = sorted(f"{n}={v}" for n, v in signals.items() if not isinstance(v, bool))
+        fired = " ".join(s.fired) if s.fired else "nothing fires"  # type: ignore[attr-defined]
+        out.append(f"signals {{{', '.join(on + other)}}}: {fired}")
+    return tuple(out)
+
+
+def sampled_witness(space: SampledSpace, state: int) -> Witness:
+    """A replayable witness to ``state`` of a sampled space (concrete, also under joint symmetry)."""
+    samples, concrete = replay(space, state)
+    return Witness(space.net.marking_dict(Marking(concrete)), describe_samples(samples))

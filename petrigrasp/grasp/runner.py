@@ -18,7 +18,7 @@ from petrigrasp.grasp.checks import checked
 from petrigrasp.grasp.metrics import Metrics, evaluate
 from petrigrasp.grasp.scenario import NetRef, ObjectCm, Scenario, load_net_ref
 from petrigrasp.grasp.values import ArrayValue
-from petrigrasp.grasp.variants import shown_path
+from petrigrasp.grasp.variants import BASELINE, shown_path
 
 DEFAULT_TIME_BUDGET_S = 120.0  # per run, as check's exploration
 # Lower bounds of what an integration step (per plant kernel) and a controller sample (net, rules,
@@ -28,7 +28,6 @@ DEFAULT_TIME_BUDGET_S = 120.0  # per run, as check's exploration
 MIN_STEP_COST_S = {"numpy": 20e-6, "compiled": 0.1e-6}
 MIN_SAMPLE_COST_S = 100e-6
 MAX_PLAN_S = 600.0  # the longest run, as plan.duration_s
-BASELINE = "baseline"  # the variant name of the uncoordinated run (references unmodified, eqs. 18-19)
 
 
 class SimulationFailed(PetrigraspError):

@@ -21,6 +21,7 @@ from typing import Any
 from petrigrasp.errors import InputError, PetrigraspError, did_you_mean
 from petrigrasp.grasp.scenario import NetRef, Scenario, UnknownRules, load_net_ref
 
+BASELINE = "baseline"  # the variant name of the uncoordinated run (references unmodified, eqs. 18-19)
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.-]*\Z")
 
 
@@ -156,8 +157,6 @@ def check_variant(scenario: Scenario) -> VariantCheck:
 
 def variant_labels(scenario: Scenario, coordination: bool) -> dict[str, Any]:
     """The labels every row of a run carries: scenario (the file's stem), variant, net, net_file, rules."""
-    from petrigrasp.grasp.runner import BASELINE
-
     ref = scenario.coordination if coordination else scenario.baseline
     assert ref is not None
     net, rules = load_net_ref(ref)

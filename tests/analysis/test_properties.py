@@ -138,7 +138,7 @@ def test_python_sccs_are_scipys(read_net, mcc_dir, monkeypatch) -> None:
 
     for name in ("Philosophers-PT-000005", "SharedMemory-PT-000005", "BridgeAndVehicles-PT-V04P05N02"):
         space = explore(read_net(mcc_dir / f"{name}.pnml"))
-        n_ours, ours = properties._tarjan(space.n_states, space.indptr.tolist(), space.dst.tolist())
+        n_ours, ours = properties.tarjan(space.n_states, space.indptr.tolist(), space.dst.tolist())
         n_scipy, theirs = connected_components(space.csr, directed=True, connection="strong")
         assert n_ours == n_scipy
         pairs = np.unique(np.stack([ours, theirs]), axis=1)  # a bijection between the two numberings
