@@ -4,12 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench lint clean bytecode figures variants
+.PHONY: run test test-slow bench lint clean bytecode figures variants
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]' --config-settings editable_mode=compat
+	$(BIN)/python -m pip install --quiet -e '.[dev]' --config-settings editable_mode=compat
 	touch $(STAMP)
 
 # An editable install leaves the package as source, and with PYTHONDONTWRITEBYTECODE set nothing caches
@@ -51,6 +51,11 @@ test: $(STAMP)
 	$(BIN)/mypy
 	$(BIN)/lint-imports --no-cache
 	$(BIN)/python -m pytest -q
+
+# The slow-marked tests (the hostile-input suite's long cases, the contest's formula files whole):
+# out of the default run, in CI's.
+test-slow: $(STAMP)
+	$(BIN)/python -m pytest -q -m slow
 
 bench: bytecode
 	$(BIN)/python benchmarks/statespace.py

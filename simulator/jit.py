@@ -36,9 +36,9 @@ from .errors import ParameterError
 KERNELS = ("compiled", "numpy", "auto")
 ENV = "SIMULATOR_KERNEL"
 # auto's threshold of plant work (joints x samples x RK4 sub-steps x runs), inside the measured
-# break-even: numba's import and first cached load (0.73-0.79 s CPU) over what a unit of work costs the
-# numpy plant more than the compiled one (0.26-0.29 ms CPU, two fingers) is 2,500-3,000 units
-# (simulator/README.md). One two-finger grasp of the bundled plan is 1,496, two of them 2,992
+# break-even of numba's import and first cached load against what a unit of work costs the numpy plant
+# more than the compiled one (simulator/README.md, "Compiled kernel"). One two-finger grasp of the
+# bundled plan is 1,496 units, two of them 2,992
 AUTO_WORK = 2800
 _HERE = Path(__file__).resolve().parent
 # the modules whose kernels the composed ones call (numba's cache keys only on the caller's own file)

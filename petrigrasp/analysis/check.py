@@ -94,7 +94,18 @@ def _bounded(r: CheckResult) -> Violation | None:
         return Violation("bounded", message)
     message += (f"; after {' '.join(w.prefix) or '(nothing)'}, repeating {' '.join(w.repeat)} adds tokens "
                 f"to {', '.join(w.pumped)} each time")
-    return Violation("bounded", message, Witness({}, (*w.prefix, *w.repeat)))
+    sequence = (*w.prefix, *w.repeat)
+    return Violation("bounded", message, Witness(_reached(r.net, sequence), sequence))
+
+
+def _reached(net: Net, sequence: Sequence[str]) -> dict[str, int]:
+    """The marking ``sequence`` (transition names, fireable in order from the initial marking) reaches."""
+    from petrigrasp.model.semantics import fire
+
+    m = net.initial_marking
+    for name in sequence:
+        m = fire(net, m, name)
+    return net.marking_dict(m)
 
 
 def _deadlock_free(r: CheckResult) -> Violation | None:
@@ -168,12 +179,20 @@ def _decide(r: CheckResult, extra: Sequence[Violation] = ()) -> CheckResult:
             violations.append(_property_violation(a))
         elif a.value is None:
             undecided.append(f"property {a.id}")
-    budget = r.budget_message
-    if undecided and budget is None:
-        why = ("transitions of one joint are explored up to joint symmetry" if "live" in undecided
-               and r.sampled is not None and r.sampled.symmetric else "the analysis did not answer it")
-        budget = f"required {', '.join(undecided)} not decided ({why})"
-    return replace(r, violations=(*violations, *extra), budget_message=budget)
+    reasons: dict[str, str] = {}
+    if r.budget_message is None:  # what a budget left open is said by the budget's message
+        for name in undecided:
+            reasons[name] = _why_undecided(r, name)
+    return replace(r, violations=(*violations, *extra), undecided=reasons)
+
+
+def _why_undecided(r: CheckResult, name: str) -> str:
+    if name == "live" and r.sampled is not None and r.sampled.symmetric:
+        return "transitions of one joint are explored up to joint symmetry"
+    if r.bounded is False and r.state_space is None:
+        return ("the net is unbounded, so its reachable markings are infinitely many, and neither its "
+                "structure nor its P-semiflows settle it")
+    return "the analysis did not answer it"
 
 
 def _property_violation(a: FormulaAnswer) -> Violation:
@@ -313,11 +332,36 @@ def _pt_result(net: Net, options: CheckOptions, space: StateSpace, props: Proper
         semiflows=flows, required=options.require)
 
 
-def _never_dead(net: Net) -> Deadlock | None:
-    """No marking is dead when a monotone net has a transition without input and read arcs: it is enabled
-    in every marking. None when that does not settle it."""
-    if net.is_monotone and any(not t.inputs and not t.reads for t in net.transitions):
+def never_dead(net: Net, flows: Semiflows | None = None) -> Deadlock | None:
+    """No reachable marking is dead when a monotone net has, in every reachable marking, an enabled
+    transition: one without input and read arcs; one whose every input and read place holds at least
+    the arc's weight by the P-semiflows' lower bounds (``invariants.semiflow_lower_bounds``); or one of a
+    P-semiflow's places, when the semiflow's token count is positive (so some place of its support is
+    marked) and every place of its support has a transition that needs one token of that place and
+    nothing else. None when that does not settle it."""
+    if not net.is_monotone:
+        return None
+    if any(not t.inputs and not t.reads for t in net.transitions):
         return Deadlock(False, 0, 0)
+    if flows is None or not flows.p:
+        return None
+    from petrigrasp.analysis.invariants import semiflow_lower_bounds
+
+    lower = semiflow_lower_bounds(net, flows.p)
+    names = [p.name for p in net.places]
+    for t in net.transitions:
+        if all(lower[names[p]] >= w for p, w in (*t.inputs, *t.reads)):
+            return Deadlock(False, 0, 0)
+    alone = set()  # places with a transition that needs one token there and nothing else
+    for t in net.transitions:
+        needs = (*t.inputs, *t.reads)
+        if len({p for p, _ in needs}) == 1 and all(w == 1 for _, w in needs):
+            alone.add(names[needs[0][0]])
+    initial = {p.name: p.initial for p in net.places}
+    for y in flows.p:
+        support = [p for p, w in y.items() if w]
+        if sum(w * initial[p] for p, w in y.items()) > 0 and all(p in alone for p in support):
+            return Deadlock(False, 0, 0)
     return None
 
 
@@ -325,7 +369,7 @@ def _pt_base(net: Net, options: CheckOptions, flows: Semiflows) -> CheckResult:
     """The P/T result before any state is known: the semiflows, and the deadlock answer if the net's
     structure gives it."""
     return CheckResult(net, options, 0.0, "pt", semiflows=flows, required=options.require,
-                       deadlock=_never_dead(net))
+                       deadlock=never_dead(net, flows))
 
 
 def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semiflows) -> CheckResult:

@@ -466,3 +466,25 @@ def semiflow_bounds(net: Net, semiflows: Iterable[Mapping[str, int]] | None = No
                 old = bounds[p]
                 bounds[p] = b if old is None else min(old, b)
     return bounds
+
+
+def semiflow_lower_bounds(net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *,
+                          max_rows: int = DEFAULT_MAX_ROWS) -> dict[str, int]:
+    """Structural lower bounds from P-semiflows: for every ``y`` with ``p`` in its support and every other
+    place of the support bounded (``semiflow_bounds``), ``y(p) m(p) = y . m0 - sum_q y(q) m(q)
+    >= y . m0 - sum_q y(q) ub(q)`` in every reachable marking; 0 where no semiflow gives more."""
+    flows = p_semiflows(net, max_rows=max_rows) if semiflows is None else list(semiflows)
+    upper = semiflow_bounds(net, flows)
+    m0 = {p.name: p.initial for p in net.places}
+    lower = {p.name: 0 for p in net.places}
+    for y in flows:
+        total = sum(w * m0[p] for p, w in y.items())
+        for p, w in y.items():
+            others = [(v, upper[q]) for q, v in y.items() if v and q != p]
+            caps = [v * b for v, b in others if b is not None]
+            if not w or len(caps) != len(others):
+                continue
+            rest = total - sum(caps)
+            if rest > 0:
+                lower[p] = max(lower[p], -(-rest // w))  # ceil: m(p) is an integer
+    return lower

@@ -38,8 +38,8 @@ _PY_FRONTIER = 64  # backward searches do levels up to this size in plain Python
 _REVERSE_BLOCK = 1 << 15  # sources per block of the transposition (temporaries: about 60 B an edge)
 _COUNT_EDGES = 1 << 23  # edges per block when the transposition counts each state's predecessors
 _LARGE_GRAPH = 1_000_000  # edges beyond which searches run in scipy's compiled code
-# BFS levels beyond which they do too: narrow levels go in plain Python at about 1 us a state, and past
-# this depth that costs more than importing scipy (0.3 s); a chain of 1,000,001 states: 0.83 s -> 0.37 s
+# BFS levels beyond which they do too: narrow levels go in plain Python, one state at a time, and past
+# this depth that costs more than importing scipy (benchmarks/README.md, the 1,000,001-state chain)
 _DEEP_GRAPH = 300_000
 ALL_PROPERTIES = frozenset({"deadlock", "quasi_live", "live", "one_safe", "stable_marking", "reversible",
                             "home_state", "bounds"})

@@ -209,13 +209,14 @@ class CheckResult:
     properties: tuple[FormulaAnswer, ...] = ()  # the net's ``property`` statements, required
     formulas: tuple[FormulaAnswer, ...] = ()  # the options' formulas, in file order
     violations: tuple[Violation, ...] = ()
-    budget_message: str | None = None
+    budget_message: str | None = None  # a budget ran out before an answer
+    undecided: Mapping[str, str] = field(default_factory=dict)  # required property -> why it has no answer
     space: StateSpace | SampledSpace | None = field(default=None, repr=False)
 
     @property
     def exit_code(self) -> int:
         if self.violations:
             return EXIT_VIOLATED
-        if self.budget_message is not None:
+        if self.budget_message is not None or self.undecided:
             return EXIT_BUDGET
         return EXIT_OK

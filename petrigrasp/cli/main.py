@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 # The analysis and the simulator do integer and small-vector work; OpenBLAS's thread pool only costs
-# start-up CPU (about 0.1 s of a second core on this machine) and competes with sweep workers.
+# start-up CPU and competes with the sweep's worker processes for the cores.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from petrigrasp import __version__
@@ -79,10 +79,11 @@ def main(argv: Sequence[str] | None = None) -> int:
 def run() -> None:
     """The console script: ``main``, then exit without the interpreter's teardown.
 
-    Why: tearing down a process that has imported numpy (freeing modules and arrays one by one) takes
-    about 10 ms here, a tenth of a small net's whole ``check``. Every command has finished its work,
-    closed its files and printed everything when ``main`` returns, so the only thing left to do is to
-    flush the standard streams. ``main`` itself returns normally, for callers in the same process.
+    Why: tearing down a process that has imported numpy frees modules and arrays one by one, a
+    noticeable share of a small net's whole ``check`` (benchmarks/README.md). Every command has
+    finished its work, closed its files and printed everything when ``main`` returns, so the only thing
+    left to do is to flush the standard streams. ``main`` itself returns normally, for callers in the
+    same process.
     """
     import contextlib
 

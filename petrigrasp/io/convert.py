@@ -16,7 +16,7 @@ from petrigrasp.io.formats import format_of, source_name
 from petrigrasp.model.net import Net
 from petrigrasp.sources import read_text
 
-if TYPE_CHECKING:  # pragma: no cover - annotations only (pathlib costs 4 ms of start-up)
+if TYPE_CHECKING:  # pragma: no cover - annotations only: no pathlib import at start-up
     from pathlib import Path
 
     from petrigrasp.dsl.resolve import Joints

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from petrigrasp.errors import InterchangeError
 
-if TYPE_CHECKING:  # pragma: no cover - annotations only (pathlib costs 4 ms of start-up)
+if TYPE_CHECKING:  # pragma: no cover - annotations only: no pathlib import at start-up
     from pathlib import Path
 
 STDIO = "-"

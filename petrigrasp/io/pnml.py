@@ -45,7 +45,7 @@ from petrigrasp.limits import integer
 from petrigrasp.model.net import Net, Place
 from petrigrasp.sources import read_bytes
 
-if TYPE_CHECKING:  # pragma: no cover - pathlib costs 4 ms of start-up that reading never needs
+if TYPE_CHECKING:  # pragma: no cover - annotations only: reading needs no pathlib import at start-up
     from pathlib import Path
 
 PNML_NS = "http://www.pnml.org/version-2009/grammar/pnml"

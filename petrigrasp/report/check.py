@@ -47,10 +47,10 @@ def check_to_dict(r: CheckResult) -> dict[str, Any]:
         "max_tokens_marking": ss.max_tokens_marking}
     d["bounded"] = r.bounded
     d["unbounded_places"] = list(r.unbounded_places)
-    if r.deadlock is not None:
-        dl = r.deadlock
-        d["deadlock"] = {"found": dl.found, "dead_markings": dl.dead_markings, "unexpected": dl.unexpected,
-                         "witness": _w(dl.witness)}
+    dl = r.deadlock
+    d["deadlock"] = None if dl is None else {  # null: not decided (``undecided`` says why when required)
+        "found": dl.found, "dead_markings": dl.dead_markings, "unexpected": dl.unexpected,
+        "witness": _w(dl.witness)}
     if r.sampled is not None:
         d["terminal_markings"] = [_w(w) for w in r.sampled.terminal_markings]
         d["livelocks"] = r.sampled.livelocks
@@ -85,6 +85,7 @@ def check_to_dict(r: CheckResult) -> dict[str, Any]:
     d["violations"] = [{"property": v.requirement, "message": v.message, "witness": _w(v.witness)}
                        for v in r.violations]
     d["budget_exhausted"] = r.budget_message
+    d["undecided"] = dict(r.undecided)
     d["exit_code"] = r.exit_code
     d["elapsed_s"] = round(r.elapsed_s, 4)
     return d
@@ -133,7 +134,9 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
     rows.append(("bounded", _yes(d.get("bounded"))))
     if d.get("unbounded_places"):
         rows.append(("unbounded places", ", ".join(d["unbounded_places"])))
-    if "deadlock" in d:
+    if d.get("deadlock") is None:
+        rows.append(("deadlock", "not decided"))
+    else:
         dl = d["deadlock"]
         text = _yes(dl["found"])
         n_dead, n_bad = dl["dead_markings"], dl["unexpected"]
@@ -169,7 +172,7 @@ def render_text(r: CheckResult) -> str:
     rows = _rows(d)
     width = max(len(k) for k, _ in rows)
     lines += [f"  {k:<{width}}  {v}" for k, v in rows]
-    if d.get("deadlock", {}).get("witness"):
+    if (d.get("deadlock") or {}).get("witness"):
         lines.append(f"  shortest path to a dead marking: {_seq(d['deadlock']['witness']['sequence'], 12)}")
     for w in d.get("terminal_markings", [])[:4]:
         lines.append(f"  terminal marking: {_marking(w['marking'])}")
@@ -195,12 +198,14 @@ def render_text(r: CheckResult) -> str:
             lines += _answer_lines(d[key])
     if d["budget_exhausted"]:
         lines.append(f"BUDGET EXHAUSTED: {d['budget_exhausted']}")
+    for name, why in d["undecided"].items():
+        lines.append(f"NOT DECIDED: required {name}: {why}")
     for v in d["violations"]:
         lines.append(f"VIOLATED {v['property']}: {v['message']}")
         if v["witness"]:
             lines.append(f"  witness: {_seq(v['witness']['sequence'], 12)}")
             lines.append(f"  reaches: {_marking(v['witness']['marking'])}")
-    lines.append(f"{_VERDICT[d['exit_code']]} (required: {_required(d)}; {d['elapsed_s']:.2f} s)")
+    lines.append(f"{_verdict(d)} (required: {_required(d)}; {d['elapsed_s']:.2f} s)")
     return "\n".join(lines)
 
 
@@ -247,6 +252,12 @@ _VERDICT = {0: "OK: every required property holds", 1: "FAILED: a required prope
             3: "INCOMPLETE: the budget ran out before an answer"}
 
 
+def _verdict(d: dict[str, Any]) -> str:
+    if d["exit_code"] == 3 and not d["budget_exhausted"]:
+        return "INCOMPLETE: a required property is not decided"
+    return _VERDICT[d["exit_code"]]
+
+
 def render_markdown(r: CheckResult) -> str:
     d = check_to_dict(r)
     sem = _SAMPLED if d["semantics"] == "sampled" else ""
@@ -255,16 +266,18 @@ def render_markdown(r: CheckResult) -> str:
            f"analysed in {d['elapsed_s']:.2f} s.", "", "| property | result |", "| --- | --- |"]
     out += [f"| {k} | {v} |" for k, v in _rows(d)]
     out.append("")
-    if d["violations"] or d["budget_exhausted"]:
+    if d["violations"] or d["budget_exhausted"] or d["undecided"]:
         out += ["## Findings", ""]
         if d["budget_exhausted"]:
             out.append(f"- **Budget exhausted**: {d['budget_exhausted']}")
+        for name, why in d["undecided"].items():
+            out.append(f"- **{name} not decided**: {why}")
         for v in d["violations"]:
             w = v["witness"]
             tail = (f" Witness: `{_seq(w['sequence'])}`, reaching `{_marking(w['marking'])}`." if w else "")
             out.append(f"- **{v['property']} violated**: {v['message']}.{tail}")
         out.append("")
-    if d.get("deadlock", {}).get("witness"):
+    if (d.get("deadlock") or {}).get("witness"):
         out += [f"Shortest path to a dead marking: `{_seq(d['deadlock']['witness']['sequence'])}`.", ""]
     if d.get("terminal_markings"):
         out += ["## Terminal markings", ""]
@@ -299,7 +312,7 @@ def render_markdown(r: CheckResult) -> str:
     out += ["", "T-semiflows:", ""] + [f"- `{f}`" for f in _flow_lines(d["t_semiflows"])]
     if d.get("semiflow_note"):
         out += ["", f"Note: {d['semiflow_note']}."]
-    verdict = _VERDICT[d["exit_code"]].split(": ", 1)[1]
+    verdict = _verdict(d).split(": ", 1)[1]
     out += ["", f"**Verdict**: {verdict} (required: {_required(d)})."]
     return "\n".join(out)
 
