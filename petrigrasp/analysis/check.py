@@ -42,7 +42,7 @@ from petrigrasp.analysis.result import (
     Witness,
 )
 from petrigrasp.errors import BudgetExceeded
-from petrigrasp.model.net import Net
+from petrigrasp.model.net import Net, quote
 
 if TYPE_CHECKING:  # pragma: no cover - annotations only: a P/T check never imports the sampled path
     from petrigrasp.analysis.coverability import Coverability
@@ -88,12 +88,13 @@ class CheckExtension(Protocol):
 def _bounded(r: CheckResult) -> Violation | None:
     if r.bounded is not False:
         return None
-    message = f"unbounded places: {', '.join(r.unbounded_places)}"
+    message = f"unbounded places: {', '.join(map(quote, r.unbounded_places))}"
     w = r.pumping
     if w is None:
         return Violation("bounded", message)
-    message += (f"; after {' '.join(w.prefix) or '(nothing)'}, repeating {' '.join(w.repeat)} adds tokens "
-                f"to {', '.join(w.pumped)} each time")
+    message += (f"; after {' '.join(map(quote, w.prefix)) or '(nothing)'}, repeating "
+                f"{' '.join(map(quote, w.repeat))} adds tokens to {', '.join(map(quote, w.pumped))} "
+                "each time")
     sequence = (*w.prefix, *w.repeat)
     return Violation("bounded", message, Witness(_reached(r.net, sequence), sequence))
 
@@ -114,23 +115,31 @@ def _deadlock_free(r: CheckResult) -> Violation | None:
         return None
     what = "markings outside the declared final ones" if r.net.final is not None else "markings"
     if r.semantics == "sampled":
-        return Violation("deadlock-free", f"{d.unexpected} terminal {what}: the controller is stuck whatever "
-                         "the environment does", d.witness)
-    return Violation("deadlock-free", f"{d.unexpected} reachable dead {what}", d.witness)
+        stuck = _count(d.unexpected, "terminal", what)
+        return Violation("deadlock-free", f"{stuck}: the controller is stuck whatever the environment does",
+                         d.witness)
+    return Violation("deadlock-free", f"{_count(d.unexpected, 'reachable dead', what)}", d.witness)
+
+
+def _count(n: int, adjective: str, what: str) -> str:
+    """'1 terminal marking', '2 terminal markings outside the declared final ones'."""
+    if n == 1:
+        what = what.replace("markings", "marking", 1)
+    return f"{n} {adjective} {what}"
 
 
 def _live(r: CheckResult) -> Violation | None:
     if r.live is not False:
         return None
     name, w = next(iter(r.non_live.items()))
-    return Violation("live", f"{len(r.non_live)} transitions are not live; '{name}' can never fire again "
-                     "after the witness", w)
+    return Violation("live", f"{len(r.non_live)} transitions are not live; {quote(name)} can never fire "
+                     "again after the witness", w)
 
 
 def _quasi_live(r: CheckResult) -> Violation | None:
     if r.quasi_live is not False:
         return None
-    return Violation("quasi-live", "dead transitions: " + ", ".join(r.dead_transitions))
+    return Violation("quasi-live", "dead transitions: " + ", ".join(map(quote, r.dead_transitions)))
 
 
 def _safe(r: CheckResult) -> Violation | None:
@@ -544,7 +553,10 @@ def _check_sampled(net: Net, options: CheckOptions,
         required=required)
     extra: list[Violation] = []
     for lock in props.livelocks[:1]:
-        extra.append(Violation("livelock", lock.message,
+        values = sorted(n if v is True else f"not {n}" if v is False else f"{n}={v}"
+                        for n, v in lock.signals.items())
+        trigger = f"; it cycles in a sample that reads {', '.join(values)}"
+        extra.append(Violation("livelock", lock.message + trigger,
                                Witness(lock.marking, describe_samples(lock.samples))))
     reports = []
     for e in extensions:

@@ -36,6 +36,8 @@ def add_parser(sub: Any) -> None:
     check.add_argument("--formulas", action="append", default=[], metavar="FILE.xml",
                        help="answer every formula of a Model Checking Contest property file (repeatable)")
     check.add_argument("--quiet", action="store_true", help="no progress messages on stderr")
+    check.add_argument("--verbose", action="store_true",
+                       help="text report: every terminal marking and non-live transition, lines uncut")
     check.set_defaults(func=run)
 
 
@@ -89,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
 
         result = run_check(net, options)
     line.clear()
-    print(render_check(result, args.format))
+    print(render_check(result, args.format, verbose=args.verbose))
     if args.dot:
         import sys
 

@@ -80,7 +80,18 @@ def _run(scen_dir: Path, out: Path, plots: bool) -> int:
     write_atomic(out / "tables.json", json.dumps({"rows": rows}, indent=2) + "\n")
     print(f"\n12 runs in {time.perf_counter() - started:.1f} s; wrote {out}/tables.md, tables.json"
           + (" and the plots" if plots else ""))
+    script = Path(sys.executable).parent / "petrigrasp"
+    if script.exists():
+        activate = f"{_shown(script.parent)}/activate"
+        print(f"the command line: {_shown(script)} ('. {activate}' puts it on the PATH)")
     return EXIT_OK
+
+
+def _shown(path: Path) -> str:
+    try:
+        return str(path.relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
 
 
 if __name__ == "__main__":

@@ -18,7 +18,6 @@ is close to a known one:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 from petrigrasp.dsl import syntax as S
@@ -381,8 +380,9 @@ class _RulesResolver:
         if isinstance(x, S.XNumber):
             if x.unit is None:
                 return Const(x.value), _T("lit")
-            if x.unit == "deg":
-                return Const(math.radians(x.value)), _T("rad")
+            if x.unit in S.SCALED_UNITS:
+                si, factor = S.SCALED_UNITS[x.unit]
+                return Const(x.value * factor), _T(si)
             if x.unit == "samples" and isinstance(x.value, float) and not x.value.is_integer():
                 raise self.error("a number of samples is whole", x.span)
             return Const(int(x.value) if x.unit == "samples" else x.value), _T(x.unit)

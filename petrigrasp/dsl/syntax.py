@@ -5,6 +5,7 @@ These mirror the grammar one to one; ``resolve`` turns them into the model.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from petrigrasp.errors import Span
@@ -155,7 +156,9 @@ class XDeadlock:
 SyntaxExpr = (XNumber | XBool | XRef | XAggregate | XAggregateExpr | XIndex | XCall | XCond | XSize | XUnary
               | XBinary | XBoolOp | XTemporal | XUntil | XDeadlock)
 
-UNITS = ("Nm", "rad", "deg", "s", "samples")
+UNITS = ("Nm", "mNm", "rad", "mrad", "deg", "s", "ms", "samples")
+# units written as a multiple of the SI unit the rules compute in: unit -> (SI unit, factor)
+SCALED_UNITS = {"mNm": ("Nm", 1e-3), "mrad": ("rad", 1e-3), "deg": ("rad", math.pi / 180), "ms": ("s", 1e-3)}
 
 
 # -- declarations -----------------------------------------------------------------------------

@@ -16,6 +16,7 @@ enabled (prioritised nets, as in Tina); all zero means no effect.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -30,6 +31,18 @@ if TYPE_CHECKING:  # pragma: no cover - annotations only: reading a P/T net need
     from petrigrasp.model.expr import Expr, Value
     from petrigrasp.model.formula import Query
 
+
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\[[A-Za-z0-9_, ]+\])?\Z")
+
+
+def quote(name: str) -> str:
+    """A place, transition or signal name as reports and messages print it: as is when it reads as one
+    name (an identifier, a template instance ``grasp[thumb]``), else in double quotes as the net language
+    writes it, so that ``p 1 + 2*2x`` or a transition ``go back`` in a sequence cannot be misread."""
+    if _NAME.match(name):
+        return name
+    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 @dataclass(frozen=True)
 class Place:

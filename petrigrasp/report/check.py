@@ -11,6 +11,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from petrigrasp.analysis.result import CheckResult, FormulaAnswer, Witness
+from petrigrasp.model.net import quote
 
 
 def _w(w: Witness | None) -> dict[str, Any] | None:
@@ -100,23 +101,25 @@ def _seq(seq: Sequence[str] | None, limit: int | None = None) -> str:
         return "-"
     if not seq:
         return "(the initial marking)"
-    sep = " | " if any(" " in x for x in seq) else " "  # samples of a signal net are sentences
-    if limit is not None and len(seq) > limit:
-        return sep.join(seq[:limit]) + f" ... ({len(seq)} steps; all of them with --format json)"
-    return sep.join(seq)
+    sampled = any(x.startswith("signals {") for x in seq)  # samples of a signal net are sentences
+    sep = " | " if sampled else " "
+    items = list(seq) if sampled else [quote(x) for x in seq]
+    if limit is not None and len(items) > limit:
+        return sep.join(items[:limit]) + f" ... ({len(items)} steps; all of them with --format json)"
+    return sep.join(items)
 
 
 def _flow_lines(flows: list[dict[str, int]] | None, limit: int = 8) -> list[str]:
     if flows is None:
         return ["not computed"]
-    out = [" + ".join(f"{c}*{n}" if c != 1 else n for n, c in f.items()) for f in flows[:limit]]
+    out = [" + ".join(f"{c}*{quote(n)}" if c != 1 else quote(n) for n, c in f.items()) for f in flows[:limit]]
     if len(flows) > limit:
         out.append(f"... and {len(flows) - limit} more (see --format json)")
     return out or ["none"]
 
 
 def _marking(m: Mapping[str, int]) -> str:
-    return "{" + ", ".join(f"{p}*{c}" if c != 1 else p for p, c in m.items()) + "}"
+    return "{" + ", ".join(f"{quote(p)}*{c}" if c != 1 else quote(p) for p, c in m.items()) + "}"
 
 
 def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
@@ -133,7 +136,7 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
                  ("max tokens in a marking", str(ss["max_tokens_marking"]))]
     rows.append(("bounded", _yes(d.get("bounded"))))
     if d.get("unbounded_places"):
-        rows.append(("unbounded places", ", ".join(d["unbounded_places"])))
+        rows.append(("unbounded places", ", ".join(map(quote, d["unbounded_places"]))))
     if d.get("deadlock") is None:
         rows.append(("deadlock", "not decided"))
     else:
@@ -150,10 +153,12 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
     for key, label in (("quasi_live", "quasi-live"), ("live", "live (L4)"), ("one_safe", "1-safe"),
                        ("stable_marking", "stable marking"), ("reversible", "reversible"),
                        ("home_state", "home state exists")):
-        if key in d:
+        if key == "live" and d.get("live") is False and terminates(d):
+            rows.append((label, "no (the net terminates in its declared final markings)"))
+        elif key in d:
             rows.append((label, _yes(d[key])))
     if d.get("dead_transitions"):
-        rows.append(("dead transitions", ", ".join(d["dead_transitions"][:10])
+        rows.append(("dead transitions", ", ".join(map(quote, d["dead_transitions"][:10]))
                      + (" ..." if len(d["dead_transitions"]) > 10 else "")))
     if d.get("livelocks"):
         rows.append(("livelocks", str(d["livelocks"])))
@@ -165,22 +170,49 @@ def _extension_rows(r: CheckResult) -> list[tuple[str, list[tuple[str, str, Witn
     return [(ext.title, [(f.label, _yes(f.holds), f.witness) for f in ext.findings]) for ext in r.extensions]
 
 
-def render_text(r: CheckResult) -> str:
+LINE_WIDTH = 200  # no line of the text report is longer; --verbose and --format json give the rest
+
+
+def clip(text: str, width: int = LINE_WIDTH, rest: str = "--verbose or --format json") -> str:
+    """``text`` cut to ``width`` characters, saying where the rest is."""
+    if len(text) <= width:
+        return text
+    tail = f" ... ({rest})"
+    return text[:width - len(tail)] + tail
+
+
+def terminates(d: dict[str, Any]) -> bool:
+    """The net declares final markings and every terminal (dead) marking it reaches is one of them."""
+    dl = d.get("deadlock")
+    return bool(d.get("final") and dl and dl["dead_markings"] and not dl["unexpected"])
+
+
+def render_text(r: CheckResult, verbose: bool = False) -> str:
     d = check_to_dict(r)
+    d["final"] = r.net.final is not None
     lines = [f"net {d['net']}: {d['places']} places, {d['transitions']} transitions, {d['arcs']} arcs"
              + (_SAMPLED if d["semantics"] == "sampled" else "")]
     rows = _rows(d)
     width = max(len(k) for k, _ in rows)
     lines += [f"  {k:<{width}}  {v}" for k, v in rows]
-    if (d.get("deadlock") or {}).get("witness"):
+    witnesses = bool((d.get("deadlock") or {}).get("witness"))
+    if witnesses:
         lines.append(f"  shortest path to a dead marking: {_seq(d['deadlock']['witness']['sequence'], 12)}")
-    for w in d.get("terminal_markings", [])[:4]:
+    terminal = d.get("terminal_markings", [])
+    for w in terminal if verbose else terminal[:4]:
         lines.append(f"  terminal marking: {_marking(w['marking'])}")
     non_live = d.get("non_live", {})
-    for t, w in list(non_live.items())[:3]:
-        lines.append(f"  '{t}' is not live: after {_seq(w['sequence'], 12)} it can never fire again")
-    if len(non_live) > 3:
-        lines.append(f"  ... {len(non_live) - 3} more transitions are not live (see --format json)")
+    if non_live and verbose:
+        for t, w in non_live.items():
+            lines.append(f"  {quote(t)} is not live: after {_seq(w['sequence'], 12)} it can never fire again")
+    elif non_live and terminates(d):
+        lines.append(f"  not live: {len(non_live)} of {d['transitions']} transitions, as in every net that "
+                     "terminates: nothing fires in a final marking (--verbose lists them)")
+    elif non_live:
+        t, w = next(iter(non_live.items()))
+        more = f" (and {len(non_live) - 1} more: --verbose)" if len(non_live) > 1 else ""
+        lines.append(f"  not live: {quote(t)} can never fire again after {_seq(w['sequence'], 6)}{more}")
+        witnesses = True
     lines.append("  P-semiflows: " + "; ".join(_flow_lines(d["p_semiflows"])))
     lines.append("  T-semiflows: " + "; ".join(_flow_lines(d["t_semiflows"])))
     if d.get("semiflow_note"):
@@ -203,10 +235,19 @@ def render_text(r: CheckResult) -> str:
     for v in d["violations"]:
         lines.append(f"VIOLATED {v['property']}: {v['message']}")
         if v["witness"]:
+            witnesses = True
             lines.append(f"  witness: {_seq(v['witness']['sequence'], 12)}")
             lines.append(f"  reaches: {_marking(v['witness']['marking'])}")
+    if d["semantics"] == "sampled" and (witnesses or any(w for _, _, w in
+                                                         (f for _, fs in _extension_rows(r) for f in fs))):
+        lines.append(f"  {WITNESS_NOTATION}")
     lines.append(f"{_verdict(d)} (required: {_required(d)}; {d['elapsed_s']:.2f} s)")
-    return "\n".join(lines)
+    return "\n".join(line if verbose else clip(line) for line in lines)
+
+
+# How a sampled witness reads (README, "Nets with signals"), said once in every report that shows one.
+WITNESS_NOTATION = ("witness notation: one controller sample per 'signals {the signals true in it}: what "
+                    "fired', samples separated by ' | '")
 
 
 def _required(d: dict[str, Any]) -> str:
@@ -330,10 +371,11 @@ def json_text(value: object, level: int = 0) -> str:
     return json.dumps(value)
 
 
-def render_check(r: CheckResult, fmt: str = "text") -> str:
-    """The report in ``fmt``: ``text``, ``markdown`` or ``json``."""
+def render_check(r: CheckResult, fmt: str = "text", verbose: bool = False) -> str:
+    """The report in ``fmt``: ``text`` (``verbose``: every detail, lines uncut), ``markdown`` or
+    ``json``."""
     if fmt == "json":
         return json_text(check_to_dict(r))
     if fmt == "markdown":
         return render_markdown(r)
-    return render_text(r)
+    return render_text(r, verbose)

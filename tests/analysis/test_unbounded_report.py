@@ -68,9 +68,9 @@ def test_an_always_enabled_transition_settles_deadlock(tmp_path: Path, capsys: p
 def test_a_marked_semiflow_of_single_token_transitions_settles_deadlock(
         tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     # a + b = 1 always, and t needs one token of a, s one of b: one of them is always enabled
-    code, out, d = _check(tmp_path, capsys, "net v\n  place a = 1, b, c\n  trans t: a -> b, c\n"
-                          "  trans s: b -> a, c\n  trans z: c ->\nend\n")
-    assert d["bounded"] is False and d["deadlock"]["found"] is False and d["undecided"] == {}
+    code, _, d = _check(tmp_path, capsys, "net v\n  place a = 1, b, c\n  trans t: a -> b, c\n"
+                        "  trans s: b -> a, c\n  trans z: c ->\nend\n")
+    assert code == 1 and d["bounded"] is False and d["deadlock"]["found"] is False and d["undecided"] == {}
 
 
 def test_what_is_not_decided_is_said_so(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:

@@ -86,7 +86,7 @@ def test_the_shipped_grasp_properties_hold(capsys: pytest.CaptureFixture) -> Non
 
 def test_the_readme_counterexample_is_what_check_prints(capsys: pytest.CaptureFixture) -> None:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
-    start = readme.index("$ petrigrasp check tests/data/flawed_early_grip.pn\n")
+    start = readme.index("$ petrigrasp check tests/data/flawed_early_grip.pn")
     shown = readme[start:readme.index("```", start)]
     _, out = _check(capsys, str(DATA / "flawed_early_grip.pn"))
     lines = shown.splitlines()[1:]

@@ -171,3 +171,19 @@ def test_any_rules_text_gives_rules_or_a_dsl_error(body: str) -> None:
     except (DSLSyntaxError, DSLSemanticError) as exc:
         assert exc.span is not None
         exc.format()
+
+
+def test_scaled_units_are_converted_to_the_rules_si_units() -> None:
+    """mNm, mrad, deg and ms are written as the plots and plans show them and computed in Nm, rad, s."""
+    from petrigrasp.dsl import loads_grasp
+
+    grasp = (ROOT / "nets" / "grasp.pn").read_text(encoding="utf-8")
+    text = grasp.replace("param M_hold = 0.02 Nm, M_release = -0.01 Nm",
+                         "param M_hold = 12 mNm, M_release = -10 mNm, a = 5 mrad, b = 1.5 deg, c = 250 ms")
+    _, rules = loads_grasp(text, "g.pn")
+    values = rules.param_values()
+    assert math.isclose(values["M_hold"], 0.012) and math.isclose(values["M_release"], -0.010)
+    assert math.isclose(values["a"], 0.005) and math.isclose(values["b"], math.radians(1.5))
+    assert math.isclose(values["c"], 0.25)
+    units = {p.name: p.unit for p in rules.params}
+    assert (units["M_hold"], units["a"], units["b"], units["c"]) == ("Nm", "rad", "rad", "s")

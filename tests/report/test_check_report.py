@@ -46,7 +46,7 @@ def test_json_of_a_coordination_net_has_its_findings_and_witnesses() -> None:
 
 
 def test_reachability_dot_escapes_names(tmp_path: Path) -> None:
-    net = loads('net n place a = 1, b trans t: a -> b end')
+    net = loads("net n place a = 1, b trans t: a -> b end")
     result = run_check(type(net)(name='my "quoted" net\\', places=net.places, transitions=net.transitions))
     dot = state_space_dot(result)
     assert dot is not None and 'digraph "my \\"quoted\\" net\\\\ reachability"' in dot
@@ -117,5 +117,64 @@ def test_json_reports_hold_the_same_data_with_flat_lists_on_one_line() -> None:
         assert json.loads(text) == json.loads(json.dumps(data))
         for line in text.splitlines():  # a list of names or counts never spreads over lines
             assert not re.fullmatch(r'\s*("[^"]*"|-?\d+),?', line), line
-    nested = {"a": [[1, 2], {"b": []}], "c": {}, "d": [], "e": "x\"y"}
+    nested = {"a": [[1, 2], {"b": []}], "c": {}, "d": [], "e": 'x"y'}
     assert json.loads(json_text(nested)) == nested
+
+
+# -- what a reader sees: terminating nets, long lines, names, witnesses --------------------------------
+def test_a_terminating_net_says_so_once_and_keeps_its_lines_short() -> None:
+    net, rules = load_grasp(NETS / "grasp.pn", joints=15)
+    result = check_coordination(net, rules)
+    text = render_check(result, "text")
+    assert max(len(line) for line in text.splitlines()) <= 200
+    n = len(net.transitions)
+    assert "live (L4)                no (the net terminates in its declared final markings)" in text
+    assert f"not live: {n} of {n} transitions, as in every net that terminates" in text
+    assert "is not live: after" not in text
+    verbose = render_check(result, "text", verbose=True)
+    assert sum("is not live: after" in line for line in verbose.splitlines()) == n
+    assert max(len(line) for line in verbose.splitlines()) > 200  # uncut: every name of every marking
+
+
+def test_non_liveness_of_a_net_that_does_not_terminate_is_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    # 'once' fires only from the initial marking; 'a <-> b' cycles forever: not live, no final marking
+    f = tmp_path / "n.pn"
+    f.write_text(
+        "net n\n  place s = 1, a, b\n  trans once: s -> a\n  trans go: a -> b\n  trans back: b -> a\nend\n",
+        encoding="utf-8",
+    )
+    assert main(["check", str(f), "--require", "bounded"]) == 0
+    out = capsys.readouterr().out
+    lines = [line for line in out.splitlines() if "not live" in line]
+    assert lines == ["  not live: once can never fire again after once"]
+    assert main(["check", str(f), "--require", "bounded", "--verbose"]) == 0
+    assert "  once is not live: after once it can never fire again" in capsys.readouterr().out
+
+
+def test_names_that_are_not_identifiers_are_quoted(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    f = tmp_path / "q.pn"
+    f.write_text(
+        'net q\n  place "p 1" = 1, "2x"\n  trans "go back": "p 1" -> "p 1", "2x"\nend\n', encoding="utf-8"
+    )
+    assert main(["check", str(f)]) == 1  # unbounded
+    out = capsys.readouterr().out
+    assert 'unbounded places  "2x"' in out and 'P-semiflows: "p 1"' in out
+    assert 'repeating "go back" adds tokens to "2x"' in out and 'witness: "go back"' in out
+    assert 'reaches: {"p 1", "2x"}' in out
+
+
+def test_a_sampled_witness_comes_with_its_notation_and_a_livelock_with_its_signals(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    f = tmp_path / "loop.pn"
+    f.write_text(
+        "net loop\n  signal C: bool\n  signal D: bool\n  place a = 1, b\n  trans go: a -> b when C\n"
+        "  trans back: b -> a when C\nend\n",
+        encoding="utf-8",
+    )
+    assert main(["check", str(f)]) == 1
+    out = capsys.readouterr().out
+    assert "the cycle go -> back repeats from {a}; it cycles in a sample that reads C" in out
+    assert out.count("witness notation: one controller sample per 'signals {") == 1
