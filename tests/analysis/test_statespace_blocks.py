@@ -10,8 +10,8 @@ from collections import Counter
 import numpy as np
 import pytest
 
-import petrigrasp.analysis.statespace as statespace
-from petrigrasp.analysis.statespace import explore
+from petrigrasp.analysis.statespace import explore, explorer, memory
+from petrigrasp.errors import BudgetExceeded
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.net import Net
 from tests.analysis.explorer_reference import explore_reference
@@ -48,19 +48,19 @@ NETS = {
 @pytest.mark.parametrize("name", list(NETS))
 def test_blocked_levels_give_the_unblocked_graph(monkeypatch, name: str) -> None:
     net = NETS[name]()
-    monkeypatch.setattr(statespace, "_SCALAR_WORK", 0)  # every level on the array path
+    monkeypatch.setattr(explorer, "_SCALAR_WORK", 0)  # every level on the array path
     whole = explore(net)
-    assert int(np.diff(whole.level_offsets).max()) < statespace._BLOCK_STATES  # one block per level
+    assert int(np.diff(whole.level_offsets).max()) < explorer._BLOCK_STATES  # one block per level
     calls: Counter = Counter()
-    relayout = statespace._Explorer._relayout
+    relayout = explorer._Explorer._relayout
 
     def counted(self, overflow):
-        calls["blocked relayout" if self.hi - self.lo > statespace._BLOCK_STATES else "relayout"] += 1
+        calls["blocked relayout" if self.hi - self.lo > explorer._BLOCK_STATES else "relayout"] += 1
         return relayout(self, overflow)
 
-    monkeypatch.setattr(statespace._Explorer, "_relayout", counted)
+    monkeypatch.setattr(explorer._Explorer, "_relayout", counted)
     for size in (1, 2, 7):
-        monkeypatch.setattr(statespace, "_BLOCK_STATES", size)
+        monkeypatch.setattr(explorer, "_BLOCK_STATES", size)
         blocked = explore(net)
         for field in FIELDS:
             assert np.array_equal(getattr(blocked, field), getattr(whole, field)), (size, field)
@@ -73,8 +73,8 @@ def test_blocked_levels_against_the_reference(monkeypatch) -> None:
     net = _walkers(30)
     ref = explore_reference(net, 100_000)
     assert ref is not None
-    monkeypatch.setattr(statespace, "_SCALAR_WORK", 0)
-    monkeypatch.setattr(statespace, "_BLOCK_STATES", 3)
+    monkeypatch.setattr(explorer, "_SCALAR_WORK", 0)
+    monkeypatch.setattr(explorer, "_BLOCK_STATES", 3)
     space = explore(net)
     assert {tuple(int(c) for c in r) for r in space.markings} == ref.states
     assert space.n_edges == len(ref.edges)
@@ -85,16 +85,16 @@ def test_budget_is_exact_on_blocked_levels(monkeypatch) -> None:
     """``max_states`` counts the distinct new states of the whole level, not of one block: a budget that
     ends at a level of several blocks passes exactly, one state less stops there."""
     net = _walkers(30)
-    monkeypatch.setattr(statespace, "_SCALAR_WORK", 0)
+    monkeypatch.setattr(explorer, "_SCALAR_WORK", 0)
     offsets = explore(net).level_offsets
     d = int(np.argmax(np.diff(offsets)))  # the widest level: its frontier (level d - 1) is wide too
     assert offsets[d] - offsets[d - 1] > 4
     n = int(offsets[d + 1])  # the states up to and including level d
-    monkeypatch.setattr(statespace, "_BLOCK_STATES", 2)
-    with pytest.raises(statespace.BudgetExceeded, match=f"more than {n - 1} states \\(found {n} by BFS "
-                                                        f"depth {d},"):
+    monkeypatch.setattr(explorer, "_BLOCK_STATES", 2)
+    with pytest.raises(BudgetExceeded, match=f"more than {n - 1} states \\(found {n} by BFS "
+                                              f"depth {d},"):
         explore(net, max_states=n - 1)
-    with pytest.raises(statespace.BudgetExceeded, match=f"found {int(offsets[d + 2])} by BFS depth {d + 1},"):
+    with pytest.raises(BudgetExceeded, match=f"found {int(offsets[d + 2])} by BFS depth {d + 1},"):
         explore(net, max_states=n)
 
 
@@ -102,8 +102,8 @@ def test_budget_is_exact_on_blocked_levels(monkeypatch) -> None:
 def test_mapped_buffers_grow_keep_their_rows_and_trim(monkeypatch, width: int | None) -> None:
     """Buffers above ``_MMAP_ABOVE`` bytes are maps grown by ``mremap``; a view still held while one
     grows makes it copy into a new map instead. The rows written are what comes out, either way."""
-    monkeypatch.setattr(statespace, "_MMAP_ABOVE", 1 << 12)
-    buf = statespace._Buffer(np.int32, width, cap=16)
+    monkeypatch.setattr(memory, "_MMAP_ABOVE", 1 << 12)
+    buf = memory.Buffer(np.int32, width, cap=16)
     shape = (lambda k: (k,)) if width is None else (lambda k: (k, width))
     expected = np.arange(50_000 * (width or 1), dtype=np.int32).reshape(shape(50_000))
     held = None
@@ -115,7 +115,7 @@ def test_mapped_buffers_grow_keep_their_rows_and_trim(monkeypatch, width: int | 
     assert held is not None and np.array_equal(held, expected[:10])
     out = buf.final()
     assert out.shape == expected.shape and np.array_equal(out, expected)
-    empty = statespace._Buffer(np.int64, width)
+    empty = memory.Buffer(np.int64, width)
     assert empty.final().shape == shape(0)
 
 
@@ -123,7 +123,7 @@ def test_explore_through_mapped_buffers(monkeypatch) -> None:
     """The same graph when every buffer of the exploration is a map from its first growth on."""
     net = NETS["SharedMemory"]()
     plain = explore(net)
-    monkeypatch.setattr(statespace, "_MMAP_ABOVE", 1 << 10)
+    monkeypatch.setattr(memory, "_MMAP_ABOVE", 1 << 10)
     mapped = explore(net)
     for field in FIELDS:
         assert np.array_equal(getattr(mapped, field), getattr(plain, field)), field

@@ -7,9 +7,12 @@ reversibility and home-state answers; witnesses replay with ``fire_sequence`` an
 
 from __future__ import annotations
 
+import importlib
+import pkgutil
 from collections import Counter
 from collections.abc import Iterator
 from contextlib import contextmanager
+from types import ModuleType
 
 import numpy as np
 import pytest
@@ -90,16 +93,16 @@ FIELDS = ("markings", "dst", "transition", "indptr", "parent", "parent_transitio
 
 @contextmanager
 def level_paths(mode: str) -> Iterator[None]:
-    import petrigrasp.analysis.statespace as statespace
+    from petrigrasp.analysis.statespace import explorer  # the module whose settings these are
 
-    saved = {name: getattr(statespace, name) for name in MODES[mode]}
+    saved = {name: getattr(explorer, name) for name in MODES[mode]}
     for name, value in MODES[mode].items():
-        setattr(statespace, name, value)
+        setattr(explorer, name, value)
     try:
         yield
     finally:
         for name, value in saved.items():
-            setattr(statespace, name, value)
+            setattr(explorer, name, value)
 
 
 def explore_each_way(net: Net, **kwargs) -> dict[str, StateSpace]:
@@ -238,9 +241,9 @@ def test_time_budget() -> None:
 def test_a_transition_that_only_adds_tokens_stops_the_exploration(monkeypatch, work: int) -> None:
     """Once ``gen`` (effect +1 on p, nothing taken) is enabled in a monotone net, it fires forever: the
     exploration stops there with the way to it (three firings of ``step`` feed q up to gen's need)."""
-    import petrigrasp.analysis.statespace as statespace
+    from petrigrasp.analysis.statespace import explorer
 
-    monkeypatch.setattr(statespace, "_SCALAR_WORK", work)
+    monkeypatch.setattr(explorer, "_SCALAR_WORK", work)
     net = Net.build("late", [("a", 3), "q", "p"], [
         {"name": "step", "inputs": {"a": 1}, "outputs": {"q": 1}},
         {"name": "gen", "reads": {"q": 3}, "outputs": {"p": 1}},
@@ -320,31 +323,43 @@ def test_bound_hints_on_multiword_keys() -> None:
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(nets())
 def test_large_level_code_paths_against_reference(net: Net) -> None:
-    """Levels above ``_SMALL_LEVEL`` elements test arcs and decode keys one place at a time; the small
-    nets here would never reach that code, so the threshold is dropped to 0 for them."""
-    import petrigrasp.analysis.statespace as statespace
-
-    saved = statespace._SMALL_LEVEL
-    statespace._SMALL_LEVEL = 0
+    """Levels above ``SMALL_LEVEL`` elements test arcs and decode keys one place at a time; the small
+    nets here would never reach that code, so the threshold is dropped to 0 for them, in every module
+    that reads it (``keys`` owns it; ``arcs`` imports it by name)."""
+    readers = _modules_reading("SMALL_LEVEL")
+    assert {"keys", "arcs"} <= {m.__name__.rsplit(".", 1)[1] for m in readers}
+    saved = [m.SMALL_LEVEL for m in readers]
+    for m in readers:
+        m.SMALL_LEVEL = 0
     try:
         _check(net)
     finally:
-        statespace._SMALL_LEVEL = saved
+        for m, value in zip(readers, saved, strict=True):
+            m.SMALL_LEVEL = value
+
+
+def _modules_reading(name: str) -> list[ModuleType]:
+    """The modules of the state-space package that hold ``name`` (a constant one owns, others import)."""
+    import petrigrasp.analysis.statespace as statespace
+
+    modules = [importlib.import_module(f"{statespace.__name__}.{info.name}")
+               for info in pkgutil.iter_modules(statespace.__path__)]
+    return [m for m in modules if hasattr(m, name)]
 
 
 def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypatch) -> None:
     """What the hint is for (``explore``'s docstring): BridgeAndVehicles' places grow past their initial
     digits eleven times without it (twelve layouts); with its P-semiflow bounds the first is the last."""
-    import petrigrasp.analysis.statespace as statespace
     from petrigrasp.analysis.invariants import p_semiflows, semiflow_bounds
+    from petrigrasp.analysis.statespace import keys
     from petrigrasp.io.pnml import read_pnml
 
     path = MCC / "BridgeAndVehicles-PT-V04P05N02.pnml"
     net = read_pnml(path)
     by_name = semiflow_bounds(net, p_semiflows(net))
     layouts: list[object] = []
-    make = statespace._Layout.make
-    monkeypatch.setattr(statespace._Layout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
+    make = keys.Layout.make
+    monkeypatch.setattr(keys.Layout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
     plain = explore(net)
     assert len(layouts) == 12
     layouts.clear()
@@ -385,12 +400,12 @@ def test_chains_against_reference(net: Net) -> None:
 def test_each_path_runs(monkeypatch) -> None:
     """The pinning above is not vacuous: on a chain the default settings merge levels, and the forced
     modes take the path they name (the array path only when it is forced)."""
-    import petrigrasp.analysis.statespace as statespace
+    from petrigrasp.analysis.statespace import explorer
 
     calls: Counter = Counter()
     for name in ("_array_level", "_scalar_levels", "_ray_levels"):
-        method = getattr(statespace._Explorer, name)
-        monkeypatch.setattr(statespace._Explorer, name,
+        method = getattr(explorer._Explorer, name)
+        monkeypatch.setattr(explorer._Explorer, name,
                             lambda self, *a, _m=method, _n=name: calls.update([_n]) or _m(self, *a))
     net = Net.build("chain", [("a", 5000), "b"], [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}])
     space = explore(net, bounds=[5000, 5000])
