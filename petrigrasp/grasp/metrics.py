@@ -12,6 +12,11 @@ u[k] = (u_P, u_V) from them and held it for one t_a. So
   the summed duty);
 - eq. 22: n_uP = sum_{k=1}^{k_max-1} |sign(u_P[k+1]) - sign(u_P[k])|: a pump start or stop counts 1, a
   reversal 2;
+- normalised forms that do not grow with the number of samples, so runs at different t_a compare:
+  ``valve_open_s`` = n_uV t_a (the summed time valves stood open, s), ``Q_e_rms`` = sqrt(sum over
+  joints and k of dphi^2 + dM^2 / (samples x joints)) = Q_e / sqrt(samples x joints) (the per-sample,
+  per-joint RMS of eq. 20's deviations, same units), ``pump_reversals_per_s`` = n_uP / (samples t_a)
+  (eq. 22's direction changes per simulated second);
 - dx, dy: the largest excursion of the object centre from its initial position over the run, per axis,
   in cm (the "undesired movement of the object during the grasp").
 
@@ -68,6 +73,9 @@ class Metrics:
     Q_e: float  # eq. 20
     Q_phi: float  # the angle part of Q_e: sqrt(sum dphi^2)
     Q_M: float  # the torque part: sqrt(sum dM^2), weighted by K_R
+    Q_e_rms: float  # Q_e / sqrt(samples x joints): the RMS deviation per joint and sample
+    valve_open_s: float  # n_uV t_a: the summed valve-open time, s
+    pump_reversals_per_s: float  # n_uP / (samples t_a)
     K_R_rad_per_Nm: float
     samples: int
     held_s: float  # longest time all participating fingers touched with >= min_force_N summed
@@ -198,6 +206,8 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
     """Tables III/IV's criteria and the physical verdict for one run (see the module doc)."""
     s = series(trace, coordination)
     q, q_phi, q_M = q_e(s.phi_w, s.phi, s.M_w, s.M, K_R_rad_per_Nm)
+    n_p, n_v = n_uP(s.pump), n_uV(s.valve)
+    simulated_s = len(trace) * trace.t_a_s
     dx, dy = excursion_cm(s.object_xy_m)
     phases = trace.phases_reached()
     feedback = next((e.message for e in trace.events if e.kind == "phase3_not_reached"), None)
@@ -212,6 +222,8 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
                and moved <= outcome.max_move_cm)
     return Metrics(
         phases=phases, complete=complete, phase3_not_reached=trace.failed,
-        feedback=feedback, n_uP=n_uP(s.pump), n_uV=n_uV(s.valve), dx_cm=dx, dy_cm=dy, Q_e=q, Q_phi=q_phi,
-        Q_M=q_M, K_R_rad_per_Nm=float(K_R_rad_per_Nm), samples=len(trace), held_s=held_s,
+        feedback=feedback, n_uP=n_p, n_uV=n_v, dx_cm=dx, dy_cm=dy, Q_e=q, Q_phi=q_phi,
+        Q_M=q_M, Q_e_rms=q / math.sqrt(max(s.phi.size, 1)), valve_open_s=n_v * trace.t_a_s,
+        pump_reversals_per_s=n_p / simulated_s if simulated_s > 0 else 0.0,
+        K_R_rad_per_Nm=float(K_R_rad_per_Nm), samples=len(trace), held_s=held_s,
         released=released, moved_cm=moved, grasped=grasped, false_alarm=trace.failed and grasped)

@@ -46,7 +46,7 @@ class RunResult(ArrayValue):
     wall_s: float = field(compare=False)  # wall-clock time of the closed loop: not part of the value
     plan: Any  # simulator.Plan
     fingers: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # the gripper's fingers -> joints
-    variant: str = ""  # the coordination variant's name ("" : the net's name; "baseline" without coordination)
+    variant: str = ""  # the coordination variant's name ("": the net's; "baseline" without coordination)
     net_file: str = ""  # the .pn file of ``net``
 
     @property
@@ -72,6 +72,8 @@ class RunResult(ArrayValue):
             "feedback": m.feedback,
             "n_uP": m.n_uP, "n_uV": m.n_uV, "dx_cm": round(m.dx_cm, 6), "dy_cm": round(m.dy_cm, 6),
             "Q_e": round(m.Q_e, 6), "Q_phi": round(m.Q_phi, 6), "Q_M": round(m.Q_M, 6),
+            "Q_e_rms": round(m.Q_e_rms, 8), "valve_open_s": round(m.valve_open_s, 6),
+            "pump_reversals_per_s": round(m.pump_reversals_per_s, 6),
             "K_R_rad_per_Nm": m.K_R_rad_per_Nm, "false_alarm": m.false_alarm,
             "grasped": m.grasped, "held_s": round(m.held_s, 6), "released": m.released,
             "moved_cm": round(m.moved_cm, 6), "outcome": asdict(s.outcome), "samples": m.samples,

@@ -58,6 +58,9 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
               f"  dx / dy             {row['dx_cm']:.3f} / {row['dy_cm']:.3f} cm",
               f"  Q_e (eq. 20)        {row['Q_e']:.3f}  (angles {row['Q_phi']:.3f}, "
               f"torques {row['Q_M']:.3f}; K_R = {row['K_R_rad_per_Nm']:g} rad/Nm)",
+              f"  per time            valves open {row['valve_open_s']:.3f} s (n_uV t_a), pump "
+              f"{row['pump_reversals_per_s']:.3f} changes/s (n_uP / simulated s), Q_e RMS "
+              f"{row['Q_e_rms']:.5f} (per joint and sample)",
               f"  physical verdict    {verdict_text(row)}",
               f"  held / moved        all fingers holding together {row['held_s']:.2f} s; "
               f"{'released' if row['released'] else 'still touching'} at the end; object moved "
