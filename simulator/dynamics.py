@@ -250,15 +250,26 @@ class Plant:
         r, nv, dist, delta = finger_contacts(P, e, self.inv_L2, self.r_eff, complex(x[i], x[i + 1]))
         return P, r, nv, dist, delta
 
-    def contact_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """True contact torque per joint (>0: the finger presses the object), contact per joint, F_n per link.
+    def contact_state(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """True contact torque per joint (>0: the finger presses the object), contact per joint, F_n per link
+        and the friction force F_t per link (on the object, along the contact tangent i*n; |F_t| <= mu F_n).
 
         A joint is in contact when its own link or a link downstream of it touches the object.
         """
         return self.sample_boundary(x, reset_springs=False)
 
+    def support_force(self, x: np.ndarray) -> tuple[float, float]:
+        """The support's in-plane friction force on the object (N), from its spring and the current
+        stick/slip capacity; (0, 0) without object or support."""
+        if self.obj is None or self.support_normal <= 0.0:
+            return 0.0, 0.0
+        i, j = self.i_obj, self.i_ss
+        fx, fy, *_ = support_friction(float(x[i + 2]), float(x[i + 3]), float(x[j]), float(x[j + 1]),
+                                      self.cap_sup, self.support_law)
+        return fx, fy
+
     def sample_boundary(self, x: np.ndarray, reset_springs: bool = True
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """At a sample boundary: optionally (in place) relax the friction springs of links not in contact to
         zero and limit every spring to what static friction can hold (both only remove stored energy);
         then return ``contact_state``. One geometry evaluation serves both."""
@@ -267,7 +278,7 @@ class Plant:
         n = self.n
         zeros = np.zeros(n)
         if self.obj is None:
-            return zeros, np.zeros(n, dtype=bool), zeros
+            return zeros, np.zeros(n, dtype=bool), zeros, zeros
         i = self.i_obj
         P, r, nv, dist, delta = self._geometry(x)
         touching = delta > 0.0
@@ -289,13 +300,14 @@ class Plant:
             if norm > s_sup:
                 x[j:j + 2] *= s_sup / norm
         if not any_touch:
-            return zeros, touching, zeros
+            return zeros, touching, zeros, zeros
         vq = self.kin.point_velocity(r, x[n:2 * n], P)
-        F, Fn, *_ = contact_forces(nv, dist, delta, complex(x[i + 2], x[i + 3]) - vq,
+        F, Fn, f, *_ = contact_forces(nv, dist, delta, complex(x[i + 2], x[i + 3]) - vq,
                                    x[self.i_sf:self.i_sf + n], self.mu_f, self.k_F, self.d_F, self.law)
         torque = self.kin.generalized_torque(F, r, P)
         joint_contact = touching if not self.kin.serial else (self.kin.chain_T @ touching.astype(float)) > 0.0
-        return torque, joint_contact, Fn
+        cap = self.mu_f * Fn
+        return torque, joint_contact, Fn, np.minimum(np.maximum(f, -cap), cap)
 
     def energy(self, x: np.ndarray) -> float:
         """Stored + kinetic energy, J (for the passivity tests). Friction springs count while in contact."""

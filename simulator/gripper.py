@@ -29,6 +29,7 @@ from .kernel import (
     B_MODE,
     B_TRUE,
     F_FORCE,
+    F_FRICTION,
     F_M_EST,
     F_M_REF,
     F_OMEGA,
@@ -78,6 +79,11 @@ class Sample:
     phi_ref_rad: np.ndarray  # the references this sample was computed for
     torque_ref_Nm: np.ndarray
     volume_pumped_m3: float  # cumulative fluid volume delivered by the pump
+    # the contacts' friction, per link in joint order (link j moves with joint j), and the support's
+    friction_force_N: np.ndarray  # tangential force of link j on the object; |F_t| <= mu F_n
+    slipping: np.ndarray  # link j's contact slips (mu_d) rather than sticks (mu_s); False without contact
+    support_force_N: np.ndarray  # (2,) the support's in-plane friction force on the object
+    support_slipping: bool  # the support contact slips (mu_d)
 
 
 @dataclass(frozen=True)
@@ -100,6 +106,10 @@ class Trace:
     mode: np.ndarray
     phi_ref_rad: np.ndarray
     torque_ref_Nm: np.ndarray
+    friction_force_N: np.ndarray
+    slipping: np.ndarray
+    support_force_N: np.ndarray
+    support_slipping: np.ndarray
 
     @classmethod
     def from_samples(cls, joints: tuple[str, ...], samples: list[Sample]) -> Trace:
@@ -109,7 +119,8 @@ class Trace:
         return cls(joints, st("t_s"), st("phi_rad"), st("torque_Nm"), st("torque_est_Nm"), st("contact"),
                    st("contact_true"), st("contact_force_N"), st("valve"), st("pump"), st("pressure_Pa"),
                    st("pressure_vb_Pa"), st("object_xy_m"), st("mode"), st("phi_ref_rad"),
-                   st("torque_ref_Nm"))
+                   st("torque_ref_Nm"), st("friction_force_N"), st("slipping"), st("support_force_N"),
+                   st("support_slipping"))
 
     def first_contact(self, detected: bool = True) -> dict[str, int | None]:
         """Per joint, the first sample k with contact (detected or true), or None."""
@@ -237,6 +248,15 @@ class Gripper:
         x = self.x
         return float(x[2 * n:3 * n].sum()), float(x[self.plant.i_VB]), float(x[self.plant.i_VP])
 
+    def effective_object(self) -> ObjectSpec | None:
+        """The object as it runs: every default resolved (normal damping and finger friction from the
+        gripper file's ``contact`` section where the spec leaves them None)."""
+        p = self.plant
+        if self.object is None:
+            return None
+        return replace(self.object, normal_damping_N_s_per_m=p.d_F, mu_static=p.law.mu_static,
+                       mu_dynamic=p.law.mu_dynamic)
+
     def finger_polylines(self, phi_rad: np.ndarray | None = None) -> list[np.ndarray]:
         return self.plant.kin.polylines(self.x[:self.plant.n] if phi_rad is None else phi_rad)
 
@@ -295,6 +315,7 @@ class Gripper:
             pressure_vb_Pa=float(p_VB),
             object_xy_m=_ro(x[i:i + 2].copy()), mode=_ro(self._mode_names[bo[B_MODE].view(np.uint8)]),
             phi_ref_rad=fo[F_PHI_REF], torque_ref_Nm=fo[F_M_REF], volume_pumped_m3=float(x[self.plant.i_VP]),
+            friction_force_N=fo[F_FRICTION], **self._support(x),
         )
         self._last = s
         return self._last
@@ -305,7 +326,8 @@ class Gripper:
         x = self.x
         phi = x[:n].copy()
         p_A, p_VB = self.plant.pressures(x)
-        torque, contact_true, force = self.plant.contact_state(x) if contact_state is None else contact_state
+        torque, contact_true, force, friction = (self.plant.contact_state(x) if contact_state is None
+                                                 else contact_state)
         if self.k == 0:
             contact, M_est = np.zeros(n, dtype=bool), np.zeros(n)
         elif self.contact_sensing == "ideal":
@@ -325,8 +347,16 @@ class Gripper:
             pressure_vb_Pa=float(p_VB), object_xy_m=_ro(x[i:i + 2].copy()),
             mode=_ro(self._mode_names[np.asarray(torque_mode, dtype=int)]),
             phi_ref_rad=_ro(np.array(phi_ref, dtype=float)), torque_ref_Nm=_ro(np.array(M_ref, dtype=float)),
-            volume_pumped_m3=float(x[self.plant.i_VP]),
+            volume_pumped_m3=float(x[self.plant.i_VP]), friction_force_N=_ro(np.array(friction, dtype=float)),
+            **self._support(x),
         )
+
+    def _support(self, x: np.ndarray) -> dict[str, Any]:
+        """The friction state fields of a Sample the plant holds outside the state vector."""
+        p = self.plant
+        slipping = p.slip_f.copy() if p.obj is not None else np.zeros(p.n, dtype=bool)
+        return {"slipping": _ro(slipping), "support_force_N": _ro(np.array(p.support_force(x))),
+                "support_slipping": bool(p.slip_sup)}
 
 
 def load_gripper(path_or_dict: str | Path | Mapping[str, Any] | GripperParams, obj: ObjectSpec | None = None,

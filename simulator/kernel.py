@@ -54,8 +54,8 @@ N_PS = 26
  W_FN, W_F, W_VT) = range(19)
 N_W = 19
 # rows of gripper_step's outputs: floats fo, booleans bo
-F_PHI, F_OMEGA, F_TORQUE, F_M_EST, F_VALVE, F_P_A, F_PHI_REF, F_M_REF, F_FORCE = range(9)
-N_FO = 9
+F_PHI, F_OMEGA, F_TORQUE, F_M_EST, F_VALVE, F_P_A, F_PHI_REF, F_M_REF, F_FORCE, F_FRICTION = range(10)
+N_FO = 10
 B_CONTACT, B_TRUE, B_MODE = range(3)
 N_BO = 3
 # gripper_step's constants
@@ -249,8 +249,10 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
 
 @njit
 def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray,
-             mu_f: np.ndarray, torque: np.ndarray, joint_contact: np.ndarray, Fn: np.ndarray) -> None:
-    """Plant.sample_boundary(x, reset_springs=True) into torque, joint_contact and Fn (zero on entry)."""
+             mu_f: np.ndarray, torque: np.ndarray, joint_contact: np.ndarray, Fn: np.ndarray, Ft: np.ndarray
+             ) -> None:
+    """Plant.sample_boundary(x, reset_springs=True) into torque, joint_contact, Fn and Ft (zero on
+    entry)."""
     if ps[HAS_OBJ] == 0.0:
         return
     n = pj.shape[1]
@@ -282,11 +284,13 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
     point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[S], links, serial, w[W_VX],
                           w[W_VY])
     for lk in range(n):
-        Fx, Fy, fn, _f, _vt, _ds = contact_force_kernel(
+        Fx, Fy, fn, f, _vt, _ds = contact_force_kernel(
             w[W_NX, lk], w[W_NY, lk], w[W_DIST, lk], delta[lk], x[i_obj + 2] - w[W_VX, lk],
             x[i_obj + 3] - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[K_F], ps[D_F], ps[K_T], ps[C_T])
         w[W_FX, lk], w[W_FY, lk] = Fx, Fy
         Fn[lk] = fn
+        cap = mu_f[lk] * fn
+        Ft[lk] = min(max(f, -cap), cap)
     generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[S], links, serial,
                               torque)
     for j in range(n):  # a joint is in contact when its link or one downstream of it touches
@@ -322,7 +326,7 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
     if not advance(x, u_P, g_V, int(cfg[CFG_N_SUB]), cfg[CFG_H], pj, ps, links, slip_f, mu_f, st[0:2],
                    cfg[CFG_OMEGA_MAX], cfg[CFG_SPEED_MAX]):
         return 2, u_P, 0.0
-    boundary(x, pj, ps, links, slip_f, mu_f, fo[F_TORQUE], bo[B_TRUE], fo[F_FORCE])
+    boundary(x, pj, ps, links, slip_f, mu_f, fo[F_TORQUE], bo[B_TRUE], fo[F_FORCE], fo[F_FRICTION])
     p_A = fo[F_P_A]
     for j in range(n):
         p_A[j] = (x[2 * n + j] - pj[V0, j] - pj[D, j] * x[j]) / pj[C_A, j]  # actuator_pressure, eq. 16
@@ -362,9 +366,9 @@ def _entry_points(digest: str):
                                            omega_max, speed_max)
 
     @njit
-    def sample_boundary(x, pj, ps, links, slip_f, mu_f, torque, joint_contact, Fn):
+    def sample_boundary(x, pj, ps, links, slip_f, mu_f, torque, joint_contact, Fn, Ft):
         if len(digest) > 0:
-            boundary(x, pj, ps, links, slip_f, mu_f, torque, joint_contact, Fn)
+            boundary(x, pj, ps, links, slip_f, mu_f, torque, joint_contact, Fn, Ft)
 
     @njit
     def sample(x, phi_ref, M_ref, M_est, contact, pj, ps, links, slip_f, mu_f, st, c, cfg, det_contact, count,
@@ -414,13 +418,13 @@ class CompiledPlant:
         self._store_support()
         return x, ok
 
-    def sample_boundary(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def sample_boundary(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Plant.sample_boundary(x) (reset_springs=True), compiled."""
         n = self.plant.n
-        torque, joint_contact, Fn = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n)
+        torque, joint_contact, Fn, Ft = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n), np.zeros(n)
         slip_f, mu_f = self._friction_state()
-        sample_boundary(x, self.pj, self.ps, self.links, slip_f, mu_f, torque, joint_contact, Fn)
-        return torque, joint_contact, Fn
+        sample_boundary(x, self.pj, self.ps, self.links, slip_f, mu_f, torque, joint_contact, Fn, Ft)
+        return torque, joint_contact, Fn, Ft
 
 
 class CompiledSampler:

@@ -48,6 +48,7 @@ class RunResult(ArrayValue):
     fingers: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # the gripper's fingers -> joints
     variant: str = ""  # the coordination variant's name ("": the net's; "baseline" without coordination)
     net_file: str = ""  # the .pn file of ``net``
+    object_run: Mapping[str, float] = field(default_factory=dict)  # the object's effective parameters
 
     @property
     def variant_name(self) -> str:
@@ -79,7 +80,8 @@ class RunResult(ArrayValue):
             "moved_cm": round(m.moved_cm, 6), "outcome": asdict(s.outcome), "samples": m.samples,
             "t_a_s": self.trace.t_a_s, "simulated_s": round(self.simulated_s, 6),
             "duration_s": round(self.wall_s, 4),
-            "object": {"radius_cm": s.object.radius_cm, "x_cm": s.object.x_cm, "y_cm": s.object.y_cm},
+            "object": dict(self.object_run) or {"radius_cm": s.object.radius_cm, "x_cm": s.object.x_cm,
+                                                "y_cm": s.object.y_cm},
         }
 
 
@@ -216,7 +218,17 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
     wall = time.perf_counter() - started
     metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers)
     return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan,
-                     gripper.fingers, scenario.variant if coordination else "", str(ref.path))
+                     gripper.fingers, scenario.variant if coordination else "", str(ref.path),
+                     object_parameters(gripper.effective_object()))
+
+
+def object_parameters(obj: Any) -> dict[str, float]:
+    """The JSON ``object``: every parameter of the object that ran (defaults resolved), Table II units
+    for its size and place."""
+    return {"radius_cm": round(obj.radius_m * 100.0, 9), "x_cm": round(obj.x_m * 100.0, 9),
+            "y_cm": round(obj.y_m * 100.0, 9), "mass_kg": obj.mass_kg, "k_F_N_per_m": obj.k_F_N_per_m,
+            "normal_damping_N_s_per_m": obj.normal_damping_N_s_per_m, "mu_static": obj.mu_static,
+            "mu_dynamic": obj.mu_dynamic}
 
 
 def run_both(scenario: Scenario, k_max: int | None = None, force: bool = False,

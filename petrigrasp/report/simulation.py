@@ -14,6 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from petrigrasp.grasp.metrics import series
 from petrigrasp.io.output import write_atomic
 
@@ -142,17 +144,29 @@ def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:
 # -- the trace CSV -----------------------------------------------------------------------------------
 def write_trace_csv(result: Any, path: str | Path) -> Path:
     """One row per sample k: time, per joint the references, modified references, angle, torque, the
-    estimate, contact (detected and true), phase and valve; the pump command; the object position."""
+    estimate, contact (detected and true), phase, valve and the physics of its actuator and link (the
+    chamber pressure p_A, the link's normal force F_n and friction force F_t on the object, its
+    contact's friction state: none, stick or slip); the pump command, the valve-block pressure p_VB, the
+    object position and the support's friction force and state. The physics columns are the plant
+    sample y[k]'s, as the angles; the pump and valve the commands held from k (as the metrics count)."""
     tr = result.trace
     s = series(tr, result.coordination)
     joints = tr.joints
     part = list(tr.participating)
+    y = [r.plant for r in tr.records]
+
+    def stack(name: str, dtype: Any = float) -> np.ndarray:
+        return np.array([np.asarray(getattr(p, name)) for p in y], dtype=dtype)
+
+    p_A, p_VB = stack("pressure_Pa") / 1e5, stack("pressure_vb_Pa") / 1e5
+    F_n, F_t, slip = stack("contact_force_N"), stack("friction_force_N"), stack("slipping", bool)
+    F_sup, sup_slip = stack("support_force_N"), stack("support_slipping", bool)
     head = ["k", "t_s"]
     per = ("phi_r_deg", "M_r_Nm", "phi_s_deg", "M_s_Nm", "phi_deg", "M_Nm", "M_est_Nm", "contact",
-           "contact_true", "phase", "valve")
+           "contact_true", "phase", "valve", "p_A_bar", "F_n_N", "F_t_N", "friction")
     for j in joints:
         head += [f"{j}.{c}" for c in per]
-    head += ["pump", "object_x_cm", "object_y_cm"]
+    head += ["pump", "p_VB_bar", "object_x_cm", "object_y_cm", "support_Fx_N", "support_Fy_N", "support"]
     buf = io.StringIO(newline="")
     w = csv.writer(buf)
     w.writerow(head)
@@ -160,12 +174,15 @@ def write_trace_csv(result: Any, path: str | Path) -> Path:
         row: list[Any] = [int(tr.k[i]), f"{s.t_s[i]:.6g}"]
         for c, j in enumerate(joints):
             phase = int(s.phases[i, part.index(j)]) if j in part else ""
+            state = "none" if F_n[i, c] <= 0.0 else "slip" if slip[i, c] else "stick"
             row += [f"{math.degrees(s.phi_r[i, c]):.6g}", f"{s.M_r[i, c]:.6g}",
                     f"{math.degrees(s.phi_s[i, c]):.6g}", f"{s.M_s[i, c]:.6g}",
                     f"{math.degrees(s.phi[i, c]):.6g}", f"{s.M[i, c]:.6g}", f"{s.M_est[i, c]:.6g}",
-                    int(s.contact[i, c]), int(s.contact_true[i, c]), phase, f"{s.valve[i, c]:.6g}"]
-        x, y = s.object_xy_m[i] * 100
-        row += [f"{s.pump[i]:.6g}", f"{x:.6g}", f"{y:.6g}"]
+                    int(s.contact[i, c]), int(s.contact_true[i, c]), phase, f"{s.valve[i, c]:.6g}",
+                    f"{p_A[i, c]:.9g}", f"{F_n[i, c]:.9g}", f"{F_t[i, c]:.9g}", state]
+        x, yc = s.object_xy_m[i] * 100
+        row += [f"{s.pump[i]:.6g}", f"{p_VB[i]:.9g}", f"{x:.6g}", f"{yc:.6g}", f"{F_sup[i, 0]:.9g}",
+                f"{F_sup[i, 1]:.9g}", "slip" if sup_slip[i] else "stick"]
         w.writerow(row)
     write_atomic(path, buf.getvalue())
     return Path(path)

@@ -77,7 +77,7 @@ def test_one_sample_from_states_along_a_run(gripper, obj, k_end) -> None:
         assert np.array_equal(after[1], after_ref[1]) and after[3] == after_ref[3], k
         slips += bool(after[0].any() or after[2])
         _set_friction(plant, before)
-        # the sample boundary too: springs relaxed in place, contact torque, contact and normal force
+        # the sample boundary too: springs relaxed in place, contact torque, contact, normal, friction force
         xa, xb = x0.copy(), x0.copy()
         plant.compiled, compiled = None, plant.compiled
         want = plant.sample_boundary(xa)
@@ -88,6 +88,7 @@ def test_one_sample_from_states_along_a_run(gripper, obj, k_end) -> None:
         np.testing.assert_allclose(have[0], want[0], rtol=1e-12, atol=1e-15)
         assert np.array_equal(have[1], want[1])
         np.testing.assert_allclose(have[2], want[2], rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(have[3], want[3], rtol=1e-12, atol=1e-15)  # friction force per link
         _set_friction(plant, before)
     assert len(refs) == k_end // 5
     assert _rel(np.array(gots), np.array(refs), plant.n) < 1e-12
