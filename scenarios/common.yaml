@@ -52,3 +52,7 @@ outcome:                            # the physical verdict beside the phase logi
   min_force_N: 0.8
   min_hold_s: 1.0                   # half the planned grasp (0.5 s torque ramp + 1.5 s hold)
   max_move_cm: 1.0                  # the paper's successful grasps move the object up to 0.87 cm (Tables III/IV)
+
+validity:                           # what the model represents (docs/scenarios.md, "Validity")
+  max_penetration_fraction: 0.3     # a penalty contact beyond 0.3 radii is no longer a small deformation
+  max_saturation_s: 0.1             # a torque reference beyond the actuators' stall capacity for longer

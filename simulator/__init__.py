@@ -17,6 +17,7 @@ from .gripper import Gripper, Sample, Trace, load_gripper
 from .overlap import Overlap, start_overlaps
 from .params import BUNDLED, GripperParams, load_params
 from .plan import Plan, plan_grasp
+from .validity import RunGeometry, run_geometry, torque_capacity_Nm
 
 __all__ = [
     "BUNDLED",
@@ -26,11 +27,14 @@ __all__ = [
     "Overlap",
     "ParameterError",
     "Plan",
+    "RunGeometry",
     "Sample",
     "SimulationError",
     "Trace",
     "load_gripper",
     "load_params",
     "plan_grasp",
+    "run_geometry",
     "start_overlaps",
+    "torque_capacity_Nm",
 ]

@@ -41,6 +41,7 @@ from .kernel import (
     CompiledSampler,
 )
 from .params import GripperParams, check_number, load_params
+from .validity import RunGeometry, run_geometry, torque_capacity_Nm
 
 _new = object.__new__
 DEFAULT_SAMPLES = 374  # one grasp of the bundled plan: 3.74 s at t_a = 10 ms (plan.py)
@@ -256,6 +257,16 @@ class Gripper:
             return None
         return replace(self.object, normal_damping_N_s_per_m=p.d_F, mu_static=p.law.mu_static,
                        mu_dynamic=p.law.mu_dynamic)
+
+    def run_geometry(self, phi_rad: np.ndarray, object_xy_m: np.ndarray) -> RunGeometry:
+        """What a run's angles [k, joint] and object centres [k, 2] do to the geometry (validity.py)."""
+        if self.object is None:
+            raise SimulationError("run_geometry: the gripper has no object")
+        return run_geometry(self.params, self.object, phi_rad, object_xy_m)
+
+    def torque_capacity_Nm(self, phi_rad: np.ndarray) -> np.ndarray:
+        """The largest contact torque per joint at angle phi (validity.torque_capacity_Nm)."""
+        return torque_capacity_Nm(self.params, phi_rad)
 
     def finger_polylines(self, phi_rad: np.ndarray | None = None) -> list[np.ndarray]:
         return self.plant.kin.polylines(self.x[:self.plant.n] if phi_rad is None else phi_rad)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -19,6 +20,8 @@ def add_parser(sub: Any) -> None:
     sim.add_argument("--plot", metavar="FILE.png", default=None, help="write Fig. 3 of the run, every joint")
     sim.add_argument("--trace", metavar="FILE.csv", default=None, help="write the trace, one row per sample")
     sim.add_argument("--force", action="store_true", help="run a coordination net that fails its checks")
+    sim.add_argument("--strict", action="store_true",
+                     help="exit 2 when the run leaves what the model represents (valid: false)")
     A.time_budget(sim)
     sim.set_defaults(func=run)
 
@@ -50,4 +53,8 @@ def run(args: argparse.Namespace) -> int:
         from petrigrasp.report.plots import plot_run
 
         plot_run(result, args.plot)
+    v = result.validity
+    if args.strict and v is not None and not v.valid:
+        print(f"petrigrasp: {args.scenario}: invalid run (--strict): {v.invalid_reason}", file=sys.stderr)
+        return 2
     return 0

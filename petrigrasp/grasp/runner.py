@@ -15,8 +15,9 @@ from typing import Any
 from petrigrasp.errors import BudgetExceeded, InputError, PetrigraspError
 from petrigrasp.grasp import Coordinator, Trace, closed_loop
 from petrigrasp.grasp.checks import checked
-from petrigrasp.grasp.metrics import Metrics, evaluate
+from petrigrasp.grasp.metrics import Metrics, evaluate, series
 from petrigrasp.grasp.scenario import NetRef, ObjectCm, Scenario, load_net_ref
+from petrigrasp.grasp.validity import Validity, assess
 from petrigrasp.grasp.values import ArrayValue
 
 DEFAULT_TIME_BUDGET_S = 120.0  # per run, as check's exploration
@@ -49,6 +50,7 @@ class RunResult(ArrayValue):
     variant: str = ""  # the coordination variant's name ("": the net's; "baseline" without coordination)
     net_file: str = ""  # the .pn file of ``net``
     object_run: Mapping[str, float] = field(default_factory=dict)  # the object's effective parameters
+    validity: Validity | None = None  # whether the run stays within what the model represents
 
     @property
     def variant_name(self) -> str:
@@ -80,9 +82,20 @@ class RunResult(ArrayValue):
             "moved_cm": round(m.moved_cm, 6), "outcome": asdict(s.outcome), "samples": m.samples,
             "t_a_s": self.trace.t_a_s, "simulated_s": round(self.simulated_s, 6),
             "duration_s": round(self.wall_s, 4),
+            **self._validity(),
             "object": dict(self.object_run) or {"radius_cm": s.object.radius_cm, "x_cm": s.object.x_cm,
                                                 "y_cm": s.object.y_cm},
         }
+
+
+    def _validity(self) -> dict[str, Any]:
+        v = self.validity
+        if v is None:
+            return {}
+        return {"valid": v.valid, "invalid_reason": v.invalid_reason,
+                "saturated": [x.to_dict() for x in v.saturated],
+                "max_penetration_fraction": round(v.max_penetration_fraction, 6),
+                "validity": asdict(self.scenario.validity)}
 
 
 def _object_spec(obj: ObjectCm) -> Any:
@@ -217,9 +230,20 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
                                f"({'with' if coordination else 'without'} coordination): {exc}") from None
     wall = time.perf_counter() - started
     metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers)
+    validity = check_validity(trace, coordination, gripper, scenario)
     return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan,
                      gripper.fingers, scenario.variant if coordination else "", str(ref.path),
-                     object_parameters(gripper.effective_object()))
+                     object_parameters(gripper.effective_object()), validity)
+
+
+def check_validity(trace: Trace, coordination: bool, gripper: Any, scenario: Scenario) -> Validity:
+    """The run's validity (grasp.validity) from the plant samples it recorded."""
+    s = series(trace, coordination)
+    n = len(trace)
+    geometry = gripper.run_geometry(s.phi, s.object_xy_m[:n])
+    capacity = gripper.torque_capacity_Nm(s.phi)
+    return assess(s, geometry, capacity, gripper.object.radius_m, trace.joints, trace.t_a_s,
+                  scenario.validity)
 
 
 def object_parameters(obj: Any) -> dict[str, float]:

@@ -24,6 +24,7 @@ from typing import Any
 
 from petrigrasp.errors import InputError, PetrigraspError, did_you_mean
 from petrigrasp.grasp.metrics import Outcome
+from petrigrasp.grasp.validity import ValidityLimits
 from petrigrasp.grasp.yamlfile import LineDict, check_file, read_yaml
 
 
@@ -45,6 +46,7 @@ _PLAN_TIMING_KEYS = {"start_s", "close_speed_deg_per_s", "over_close_deg", "torq
                      "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s",
                      "contact_preload_Nm"}
 _OUTCOME_KEYS = {f.name for f in fields(Outcome)}  # the thresholds of the physical verdict
+_VALIDITY_KEYS = {f.name for f in fields(ValidityLimits)}  # the limits of a valid run
 
 
 # -- the frozen result -------------------------------------------------------------------------------
@@ -101,6 +103,7 @@ class Scenario:
     files: tuple[Path, ...] = field(default=(), compare=False)  # this file and every file it includes
     outcome: Outcome = field(default_factory=Outcome)
     variant: str = ""  # the name ``--variant`` gave ``coordination`` ("": the scenario's own net)
+    validity: ValidityLimits = field(default_factory=ValidityLimits)
 
     @property
     def stem(self) -> str:
@@ -528,7 +531,7 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
                    files: tuple[Path, ...] = ()) -> Scenario:
     v = _V(origins, main)
     top = {"name", "description", "paper_scenario", "gripper", "plan", "object", "coordination", "baseline",
-           "metrics", "outcome"}
+           "metrics", "outcome", "validity"}
     d = v.keys(data, "", top, {"gripper", "plan", "object", "baseline", "metrics"})
     name = v.text(d["name"], "name") if "name" in d else main.stem
     description = d.get("description")
@@ -560,7 +563,8 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
     metrics = v.keys(d["metrics"], "metrics", {"K_R_rad_per_Nm"}, {"K_R_rad_per_Nm"})
     k_r = v.number(metrics["K_R_rad_per_Nm"], "metrics.K_R_rad_per_Nm", positive=True)
     return Scenario(name, main, description, paper, gripper, sensing, t_a, planned, obj, duration, timing,
-                    coordination, baseline, k_r, files, _outcome(v, d.get("outcome")))
+                    coordination, baseline, k_r, files, _outcome(v, d.get("outcome")),
+                    validity=_validity(v, d.get("validity")))
 
 
 def _outcome(v: _V, data: Any) -> Outcome:
@@ -568,6 +572,13 @@ def _outcome(v: _V, data: Any) -> Outcome:
         return Outcome()
     d = v.keys(data, "outcome", _OUTCOME_KEYS)
     return Outcome(**{k: v.number(val, f"outcome.{k}", positive=True) for k, val in d.items()})
+
+
+def _validity(v: _V, data: Any) -> ValidityLimits:
+    if data is None:
+        return ValidityLimits()
+    d = v.keys(data, "validity", _VALIDITY_KEYS)
+    return ValidityLimits(**{k: v.number(val, f"validity.{k}", positive=True) for k, val in d.items()})
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -40,6 +40,21 @@ def verdict_text(row: dict[str, Any]) -> str:
     return "not grasped (" + ", ".join(why) + ")"
 
 
+def validity_lines(row: dict[str, Any]) -> list[str]:
+    """The run's validity: within what the model represents, or why not (grasp.validity)."""
+    if "valid" not in row:
+        return []
+    lim = row["validity"]
+    frac, lim_frac = row["max_penetration_fraction"], lim["max_penetration_fraction"]
+    head = (f"  validity            {'valid' if row['valid'] else 'INVALID'} (deepest penetration "
+            f"{frac:.2f} of the radius, limit {lim_frac:g}; "
+            f"torque beyond the actuators at most {lim['max_saturation_s']:g} s)")
+    lines = [head]
+    if not row["valid"]:
+        lines += [f"    {why}" for why in row["invalid_reason"].split("; ")]
+    return lines
+
+
 def outcome_rule(o: dict[str, Any]) -> str:
     return (f"all fingers touching with >= {o['min_force_N']:g} N summed for >= {o['min_hold_s']:g} s, "
             f"released at the end, object moved <= {o['max_move_cm']:g} cm")
@@ -68,6 +83,7 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
               f"{'released' if row['released'] else 'still touching'} at the end; object moved "
               f"{row['moved_cm']:.3f} cm",
               f"  verdict rule        {outcome_rule(row['outcome'])}",
+              *validity_lines(row),
               f"  simulated           {row['simulated_s']:.2f} s ({row['samples']} samples of "
               f"{row['t_a_s']:g} s)",
               f"  duration_s          {row['duration_s']:.3f} (wall clock)"]
@@ -81,7 +97,7 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
 
 # -- compare -----------------------------------------------------------------------------------------
 _COLUMNS = ("scenario", "LC", "phases", "aim", "n_uP", "n_uV", "dx cm", "dy cm", "Q_e", "grasped", "held s",
-            "moved cm")
+            "moved cm", "valid")
 
 
 def _cells(r: dict[str, Any]) -> list[str]:
@@ -100,14 +116,16 @@ def _cells(r: dict[str, Any]) -> list[str]:
             pair(phases_text(r["phases"]), phases_text(p["phases"]) if p else "", "phases"),
             pair(aim, ("yes" if p.get("complete") else "no") if p else "", "complete"),
             num("n_uP", "d"), num("n_uV", "g"), num("dx_cm", ".3f"), num("dy_cm", ".3f"), num("Q_e", ".2f"),
-            "yes" if r["grasped"] else "no", f"{r['held_s']:.2f}", f"{r['moved_cm']:.3f}"]
+            "yes" if r["grasped"] else "no", f"{r['held_s']:.2f}", f"{r['moved_cm']:.3f}",
+            ("yes" if r["valid"] else "no") if "valid" in r else ""]
 
 
 LEGEND = ("ours (paper). '*': phases or minimal aim differ from the paper; '!': the change that "
           "coordination brings to this criterion goes the other way than in the paper (or is below 0.5 % on "
           "one side only). 'grasped': our physical verdict from the simulation's true contact forces, "
           "beside the phase logic; 'held s': the longest time all fingers held the object together; "
-          "'moved cm': the largest distance of the object's centre from its start. "
+          "'moved cm': the largest distance of the object's centre from its start; 'valid': the run stays "
+          "within what the model represents (docs/scenarios.md, 'Validity'). "
           "Why ours differs where it does: docs/scenarios.md ('Where ours differs, and why').")
 
 
@@ -124,7 +142,10 @@ def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:
                 "superior level" + (" (FALSE ALARM: the object was grasped)" if r["false_alarm"] else "")
                 for r in rows if r["phase3_not_reached"]]
     rules = sorted({outcome_rule(r["outcome"]) for r in rows})
-    feedback = [f"grasped = {x}" for x in rules] + feedback
+    invalid = [f"scenario {r.get('paper_scenario') or r['scenario']} "
+               f"(LC {'on' if r['coordination'] else 'off'}): INVALID: {r['invalid_reason']}"
+               for r in rows if r.get("valid") is False]
+    feedback = [f"grasped = {x}" for x in rules] + feedback + invalid
     if fmt == "markdown":
         out = [f"**{head}**", "", "| " + " | ".join(table[0]) + " |", "|" + "---|" * len(table[0])]
         out += ["| " + " | ".join(c.replace("*", r"\*") for c in row) + " |" for row in table[1:]]
@@ -190,7 +211,8 @@ def write_trace_csv(result: Any, path: str | Path) -> Path:
 
 # -- the sweep CSV -----------------------------------------------------------------------------------
 SWEEP_COLUMNS = ("coordination", "phases", "complete", "phase3_not_reached", "false_alarm", "grasped",
-                 "held_s", "released", "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "error")
+                 "held_s", "released", "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "valid",
+                 "invalid_reason", "saturated", "error")
 
 
 def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: str | Path) -> Path:
@@ -206,6 +228,8 @@ def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: s
                 v = "on" if v else "off"
             elif c == "phases" and v is not None:
                 v = " ".join(str(x) for x in v)
+            elif c == "saturated" and v is not None:  # joint:shortfall_Nm:duration_s, ';' between joints
+                v = ";".join(f"{x['joint']}:{x['shortfall_Nm']:.6g}:{x['duration_s']:.6g}" for x in v)
             elif isinstance(v, float):
                 v = f"{v:.6g}"
             vals.append("" if v is None else v)
