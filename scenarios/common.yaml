@@ -52,6 +52,10 @@ outcome:                            # the physical verdict beside the phase logi
   min_force_N: 0.8
   min_hold_s: 1.0                   # half the planned grasp (0.5 s torque ramp + 1.5 s hold)
   max_move_cm: 1.0                  # the paper's successful grasps move the object up to 0.87 cm (Tables III/IV)
+  load_margin: 1.0                  # and mu_s x the summed normal force carries the object's own m g (x 1)
+  lift_probe: true                  # grasped also needs the lift probe: support removed, gravity along +y
+  lift_s: 0.5                       # the probe's length
+  lift_max_slip_mm: 3.0             # above the contacts' elastic give at capacity (mu_s F_n / k_t ~ 1-2 mm)
 
 validity:                           # what the model represents (docs/scenarios.md, "Validity")
   max_penetration_fraction: 0.3     # a penalty contact beyond 0.3 radii is no longer a small deformation

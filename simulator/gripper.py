@@ -258,6 +258,28 @@ class Gripper:
         return replace(self.object, normal_damping_N_s_per_m=p.d_F, mu_static=p.law.mu_static,
                        mu_dynamic=p.law.mu_dynamic)
 
+    def change_world(self, support_enabled: bool, gravity_in_plane_m_per_s2: tuple[float, float]) -> None:
+        """From the next sample on, the object stands on the support or not, and gravity in the hand's
+        plane is the one given (a branch of a run: the lift probe takes the support away and turns
+        gravity into the plane). The state is kept; the support's spring relaxes at the next boundary."""
+        p = self.plant
+        if p.obj is None:
+            raise SimulationError("change_world: the gripper has no object")
+        g_x = check_number(gravity_in_plane_m_per_s2[0], "gravity_in_plane_m_per_s2[0]")
+        g_y = check_number(gravity_in_plane_m_per_s2[1], "gravity_in_plane_m_per_s2[1]")
+        g_n = self.params.world.gravity_normal_m_per_s2
+        p.support_normal = p.obj.mass_kg * g_n if support_enabled else 0.0
+        p.g_x, p.g_y = g_x, g_y
+        p.slip_sup = False
+        p.cap_sup = p.support_law.mu_static * p.support_normal
+        if p.compiled is not None:  # the packed parameters hold the world: pack them again
+            p.compile()
+            if self._sampler is not None:
+                assert p.compiled is not None
+                self._sampler = CompiledSampler(p.compiled, self.integrator, self.controller, self.detector,
+                                                self.contact_sensing == "ideal", RUNAWAY_OMEGA_RAD_S,
+                                                RUNAWAY_SPEED_M_S)
+
     def run_geometry(self, phi_rad: np.ndarray, object_xy_m: np.ndarray) -> RunGeometry:
         """What a run's angles [k, joint] and object centres [k, 2] do to the geometry (validity.py)."""
         if self.object is None:

@@ -23,15 +23,17 @@ u[k] = (u_P, u_V) from them and held it for one t_a. So
 Phases reached and the paper's feedback come from the net (coordinating or observing); "complete" is the
 paper's minimal aim, phases 1, 3 and 5 reached. Beside the phase logic, the physical verdict from the
 simulation's true contact forces (``Outcome`` holds its stated thresholds): the object counts as
-**grasped** when every participating finger touched it and their normal forces summed to at least
-``min_force_N``, for at least ``min_hold_s`` without a break; no finger touched it at the end
-(released); and its centre never moved more than ``max_move_cm`` from where it stood. The summed force
-is what friction can carry (mu_s times it): the default threshold is the force at which the fingers'
-friction carries the default object's weight. Fingertips grazing the object with a few mNm are not
-holding it. A **false alarm** is the feedback "phase 3 not reached" from a run whose object was grasped:
-the superior level is told of a failure that did not happen. (The phases alone cannot tell: a grasp
-whose object is squeezed out of the fingertips after phase 3 still ends in phase 5, phases [1 3 5], and
-its feedback is true.)
+**grasped** when every participating finger touched it, their normal forces summed to at least
+``min_force_N`` and their friction mu_s sum F_n to at least ``load_margin`` times the object's own
+weight m g, for at least ``min_hold_s`` without a break; no finger touched it at the end (released);
+its centre never moved more than ``max_move_cm`` from where it stood; and (``lift_probe``, default on)
+the lift probe held: a branch of the run from the middle of the hold, with the support taken away and
+gravity turned into the hand's plane, away from the palm, moves the object less than
+``lift_max_slip_mm`` in ``lift_s`` (``runner.lift_probe``). Fingertips grazing the object with a few
+mNm are not holding it. A **false alarm** is the feedback "phase 3 not reached" from a run whose
+object was grasped: the superior level is told of a failure that did not happen. (The phases alone
+cannot tell: a grasp whose object is squeezed out of the fingertips after phase 3 still ends in phase 5,
+phases [1 3 5], and its feedback is true.)
 
 This module reads the trace's plant samples through attributes only; it never imports the simulator.
 """
@@ -40,7 +42,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -58,6 +60,10 @@ class Outcome:
     min_force_N: float = 0.8  # all fingers touching, their normal forces summing to at least this ...
     min_hold_s: float = 1.0  # ... for at least this long
     max_move_cm: float = 1.0  # the object's centre stays within this distance of its start
+    load_margin: float = 1.0  # ... and their friction mu_s sum F_n at least this many times m g
+    lift_probe: bool = True  # "grasped" also needs the lift probe (the support removed) to hold
+    lift_s: float = 0.5  # how long the probe lasts
+    lift_max_slip_mm: float = 3.0  # how far the object may move in the hand during it
 
 
 @dataclass(frozen=True)
@@ -81,13 +87,35 @@ class Metrics:
     held_s: float  # longest time all participating fingers touched with >= min_force_N summed
     released: bool  # no finger touches the object at the end
     moved_cm: float  # the largest distance of the object's centre from its start
-    grasped: bool  # the physical verdict: held >= min_hold_s, released, moved <= max_move_cm
+    grasped: bool  # the physical verdict: held >= min_hold_s, released, moved <= max_move_cm (and the lift)
     false_alarm: bool  # "phase 3 not reached" reported although the object was grasped
+    hold_window: tuple[int, int] | None = None  # (first row, rows) of the longest hold; None: none
+    lift: Lift | None = None  # the lift probe's result (None: not run)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["phases"] = list(self.phases)
         return d
+
+    def with_lift(self, lift: Lift) -> Metrics:
+        """The verdict with the lift probe's result: grasped only if the probe held too."""
+        grasped = self.grasped and lift.held
+        return replace(self, lift=lift, grasped=grasped, false_alarm=self.phase3_not_reached and grasped)
+
+
+@dataclass(frozen=True)
+class Lift:
+    """The lift probe: the support removed and gravity turned into the hand's plane, from the middle of
+    the hold (``runner.lift_probe``)."""
+
+    held: bool  # the object stayed within lift_max_slip_mm of where it was held
+    slip_mm: float | None  # the largest distance it moved from there (None: nothing was held to lift)
+    direction: str  # the in-plane direction of gravity during the probe
+    t_s: float | None = None  # the snapshot the probe branched from
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"held": self.held, "slip_mm": None if self.slip_mm is None else round(self.slip_mm, 6),
+                "direction": self.direction, "t_s": self.t_s}
 
 
 # -- the equations, on plain arrays ------------------------------------------------------------------
@@ -129,10 +157,17 @@ def distance_cm(xy_m: np.ndarray) -> float:
 
 def longest_run(mask: np.ndarray) -> int:
     """The longest run of consecutive True values."""
-    best = cur = 0
-    for v in np.asarray(mask, dtype=bool):
+    return longest_stretch(mask)[1]
+
+
+def longest_stretch(mask: np.ndarray) -> tuple[int, int]:
+    """(first index, length) of the longest run of consecutive True values (the first of equal ones)."""
+    best = (0, 0)
+    cur = 0
+    for i, v in enumerate(np.asarray(mask, dtype=bool).tolist()):
         cur = cur + 1 if v else 0
-        best = max(best, cur)
+        if cur > best[1]:
+            best = (i - cur + 1, cur)
     return best
 
 
@@ -202,8 +237,10 @@ def finger_forces(trace: Trace, force: np.ndarray, fingers: Mapping[str, Sequenc
 
 
 def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: Outcome = Outcome(),
-             fingers: Mapping[str, Sequence[str]] | None = None) -> Metrics:
-    """Tables III/IV's criteria and the physical verdict for one run (see the module doc)."""
+             fingers: Mapping[str, Sequence[str]] | None = None, load: tuple[float, float] | None = None
+             ) -> Metrics:
+    """Tables III/IV's criteria and the physical verdict for one run (see the module doc); ``load`` is
+    the object's (weight m g in N, finger friction mu_s), for the hold's load criterion."""
     s = series(trace, coordination)
     q, q_phi, q_M = q_e(s.phi_w, s.phi, s.M_w, s.M, K_R_rad_per_Nm)
     n_p, n_v = n_uP(s.pump), n_uV(s.valve)
@@ -213,7 +250,10 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
     feedback = next((e.message for e in trace.events if e.kind == "phase3_not_reached"), None)
     F = finger_forces(trace, s.force, fingers)
     pressing = (F > 0.0).all(axis=1) & (F.sum(axis=1) >= outcome.min_force_N)
-    held = longest_run(pressing)
+    if load is not None:  # friction can carry the object's weight, with the stated margin
+        weight_N, mu_s = load
+        pressing &= mu_s * F.sum(axis=1) >= outcome.load_margin * weight_N
+    start, held = longest_stretch(pressing)
     held_s = held * trace.t_a_s
     released = not bool(np.asarray(trace.final_plant.contact_true, dtype=bool).any())
     moved = distance_cm(s.object_xy_m)
@@ -226,4 +266,5 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
         Q_M=q_M, Q_e_rms=q / math.sqrt(max(s.phi.size, 1)), valve_open_s=n_v * trace.t_a_s,
         pump_reversals_per_s=n_p / simulated_s if simulated_s > 0 else 0.0,
         K_R_rad_per_Nm=float(K_R_rad_per_Nm), samples=len(trace), held_s=held_s,
-        released=released, moved_cm=moved, grasped=grasped, false_alarm=trace.failed and grasped)
+        released=released, moved_cm=moved, grasped=grasped, false_alarm=trace.failed and grasped,
+        hold_window=(start, held) if held else None)

@@ -7,15 +7,18 @@ This module and ``scenario`` are where the simulator meets the coordination laye
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+import numpy as np
+
 from petrigrasp.errors import BudgetExceeded, InputError, PetrigraspError
 from petrigrasp.grasp import Coordinator, Trace, closed_loop
 from petrigrasp.grasp.checks import checked
-from petrigrasp.grasp.metrics import Metrics, evaluate, series
+from petrigrasp.grasp.metrics import Lift, Metrics, evaluate, series
 from petrigrasp.grasp.scenario import NetRef, ObjectCm, Scenario, load_net_ref
 from petrigrasp.grasp.validity import Validity, assess
 from petrigrasp.grasp.values import ArrayValue
@@ -79,6 +82,7 @@ class RunResult(ArrayValue):
             "pump_reversals_per_s": round(m.pump_reversals_per_s, 6),
             "K_R_rad_per_Nm": m.K_R_rad_per_Nm, "false_alarm": m.false_alarm,
             "grasped": m.grasped, "held_s": round(m.held_s, 6), "released": m.released,
+            "lift": m.lift.to_dict() if m.lift is not None else None,
             "moved_cm": round(m.moved_cm, 6), "outcome": asdict(s.outcome), "samples": m.samples,
             "t_a_s": self.trace.t_a_s, "simulated_s": round(self.simulated_s, 6),
             "duration_s": round(self.wall_s, 4),
@@ -229,11 +233,60 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
         raise SimulationFailed(f"{scenario.source or scenario.name} "
                                f"({'with' if coordination else 'without'} coordination): {exc}") from None
     wall = time.perf_counter() - started
-    metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers)
+    obj = gripper.effective_object()
+    weight = obj.mass_kg * gripper.params.world.gravity_normal_m_per_s2
+    metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers,
+                       load=(weight, obj.mu_static))
+    if scenario.outcome.lift_probe:
+        metrics = metrics.with_lift(lift_probe(scenario, trace, metrics, gripper.kernel))
     validity = check_validity(trace, coordination, gripper, scenario)
     return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan,
                      gripper.fingers, scenario.variant if coordination else "", str(ref.path),
                      object_parameters(gripper.effective_object()), validity)
+
+
+LIFT_DIRECTION = "+y"  # away from the palm, out through the fingertips: the palm cannot carry it
+LIFT_RAMP_S = 0.1  # gravity comes in over this time, as in a lift, not as a step that rings the contacts
+
+
+def lift_probe(scenario: Scenario, trace: Trace, metrics: Metrics, kernel: str) -> Lift:
+    """The lift probe: a branch of the run from the middle of its longest hold (the main run is not
+    touched). A second gripper replays the references the plant received up to that sample (the same
+    kernel, so the same state), then the support is taken away and gravity, ramped in over
+    ``LIFT_RAMP_S``, pulls the object along +y in the hand's plane for ``outcome.lift_s`` with the
+    references held as they were at the snapshot (the controller keeps regulating). Held when the
+    object's centre stays within ``outcome.lift_max_slip_mm`` of where it was."""
+    from simulator import SimulationError, load_gripper
+
+    o = scenario.outcome
+    if metrics.hold_window is None:
+        return Lift(False, None, LIFT_DIRECTION)
+    start, length = metrics.hold_window
+    snap = start + length // 2  # row of the trace: records[snap].plant is the state there
+    t_a = trace.t_a_s
+    probe_samples = max(1, round(o.lift_s / t_a))
+    g = load_gripper(scenario.gripper, obj=_object_spec(scenario.object),
+                     contact_sensing=scenario.contact_sensing, sample_time_s=scenario.sample_time_s,
+                     kernel=kernel)
+    plants = [r.plant for r in trace.records]
+    last = g.reset()
+    for p in plants[1:snap + 1]:  # sample i carries the references it was computed for
+        last = g.step(p.phi_ref_rad, p.torque_ref_Nm)
+    held_at = plants[max(snap, 1)]  # the references held at the snapshot
+    g_world = g.params.world.gravity_normal_m_per_s2
+    xy0 = np.asarray(last.object_xy_m)
+    ramp = max(1, round(LIFT_RAMP_S / t_a))
+    slip = 0.0
+    try:
+        for k in range(probe_samples):
+            if k < ramp:
+                g.change_world(False, (0.0, g_world * (k + 1) / ramp))
+            s = g.step(held_at.phi_ref_rad, held_at.torque_ref_Nm)
+            slip = max(slip, float(np.hypot(*(np.asarray(s.object_xy_m) - xy0))))
+    except SimulationError:
+        slip = math.inf
+    slip_mm = slip * 1e3
+    return Lift(slip_mm <= o.lift_max_slip_mm, slip_mm, LIFT_DIRECTION, round(float(last.t_s), 9))
 
 
 def check_validity(trace: Trace, coordination: bool, gripper: Any, scenario: Scenario) -> Validity:

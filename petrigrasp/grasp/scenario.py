@@ -571,7 +571,15 @@ def _outcome(v: _V, data: Any) -> Outcome:
     if data is None:
         return Outcome()
     d = v.keys(data, "outcome", _OUTCOME_KEYS)
-    return Outcome(**{k: v.number(val, f"outcome.{k}", positive=True) for k, val in d.items()})
+    out: dict[str, Any] = {}
+    for k, val in d.items():
+        if k == "lift_probe":
+            if not isinstance(val, bool):
+                raise v.fail("outcome.lift_probe", f"expected true or false, got {_describe(val)}")
+            out[k] = val
+        else:
+            out[k] = v.number(val, f"outcome.{k}", positive=True)
+    return Outcome(**out)
 
 
 def _validity(v: _V, data: Any) -> ValidityLimits:

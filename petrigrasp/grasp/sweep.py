@@ -22,7 +22,7 @@ SWEEP_KEYS = ("object.radius_cm", "object.x_cm", "object.y_cm", "object.mass_kg"
               "object.mu_static", "object.mu_dynamic")
 ROW_KEYS = ("phases", "complete", "phase3_not_reached", "false_alarm", "grasped", "held_s", "released",
             "moved_cm", "outcome", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "duration_s", "valid",
-            "invalid_reason", "saturated")
+            "invalid_reason", "saturated", "lift")
 
 
 class SweepSpecError(InputError):

@@ -37,7 +37,20 @@ def verdict_text(row: dict[str, Any]) -> str:
         why.append("not released")
     if row["moved_cm"] > o["max_move_cm"]:
         why.append(f"moved {row['moved_cm']:.2f} cm > {o['max_move_cm']:g} cm")
+    lift = row.get("lift")
+    if lift is not None and not lift["held"] and lift["slip_mm"] is not None:
+        why.append(f"lift probe: slid {lift['slip_mm']:.1f} mm > {o['lift_max_slip_mm']:g} mm")
     return "not grasped (" + ", ".join(why) + ")"
+
+
+def lift_lines(row: dict[str, Any]) -> list[str]:
+    lift = row.get("lift")
+    if lift is None:
+        return []
+    if lift["slip_mm"] is None:
+        return ["  lift probe          not run (nothing held)"]
+    return [f"  lift probe          {'held' if lift['held'] else 'NOT held'}: from t = {lift['t_s']:.2f} s, "
+            f"support removed, gravity along {lift['direction']}: the object moved {lift['slip_mm']:.2f} mm"]
 
 
 def validity_lines(row: dict[str, Any]) -> list[str]:
@@ -56,8 +69,11 @@ def validity_lines(row: dict[str, Any]) -> list[str]:
 
 
 def outcome_rule(o: dict[str, Any]) -> str:
-    return (f"all fingers touching with >= {o['min_force_N']:g} N summed for >= {o['min_hold_s']:g} s, "
-            f"released at the end, object moved <= {o['max_move_cm']:g} cm")
+    lift = (f", and held {o['lift_s']:g} s with the support removed and gravity along +y within "
+            f"{o['lift_max_slip_mm']:g} mm" if o.get("lift_probe") else "")
+    return (f"all fingers touching with >= {o['min_force_N']:g} N summed and mu_s x that >= "
+            f"{o['load_margin']:g} m g for >= {o['min_hold_s']:g} s, released at the end, object moved <= "
+            f"{o['max_move_cm']:g} cm{lift}")
 
 
 def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
@@ -82,6 +98,7 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
               f"  held / moved        all fingers holding together {row['held_s']:.2f} s; "
               f"{'released' if row['released'] else 'still touching'} at the end; object moved "
               f"{row['moved_cm']:.3f} cm",
+              *lift_lines(row),
               f"  verdict rule        {outcome_rule(row['outcome'])}",
               *validity_lines(row),
               f"  simulated           {row['simulated_s']:.2f} s ({row['samples']} samples of "
@@ -212,7 +229,7 @@ def write_trace_csv(result: Any, path: str | Path) -> Path:
 # -- the sweep CSV -----------------------------------------------------------------------------------
 SWEEP_COLUMNS = ("coordination", "phases", "complete", "phase3_not_reached", "false_alarm", "grasped",
                  "held_s", "released", "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "valid",
-                 "invalid_reason", "saturated", "error")
+                 "invalid_reason", "saturated", "lift_held", "lift_slip_mm", "error")
 
 
 def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: str | Path) -> Path:
@@ -222,8 +239,9 @@ def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: s
     w.writerow([*keys, *SWEEP_COLUMNS])
     for r in rows:
         vals = []
+        lift = r.get("lift") or {}
         for c in SWEEP_COLUMNS:
-            v = r.get(c)
+            v = lift.get(c[5:]) if c.startswith("lift_") else r.get(c)
             if c == "coordination":
                 v = "on" if v else "off"
             elif c == "phases" and v is not None:

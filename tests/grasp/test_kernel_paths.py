@@ -33,11 +33,19 @@ def _agree(monkeypatch, scenario, coordination: bool, k_max: int | None = None) 
     b = _run(monkeypatch, scenario, coordination, "numpy", k_max)
     da, db = a.to_dict(), b.to_dict()
     assert {k: da[k] for k in KEYS} == {k: db[k] for k in KEYS}, (scenario.name, coordination)
+    assert da["valid"] == db["valid"] and da["invalid_reason"] == db["invalid_reason"]
+    la, lb = da["lift"], db["lift"]  # the lift probe: a branch on the same kernel, the world repacked
+    assert (la is None) == (lb is None)
+    if la is not None:
+        assert la["held"] == lb["held"] and la["t_s"] == lb["t_s"]
+        assert (la["slip_mm"] is None) == (lb["slip_mm"] is None)
+        if la["slip_mm"] is not None:
+            assert la["slip_mm"] == pytest.approx(lb["slip_mm"], rel=1e-6, abs=1e-9)
     assert a.trace.phases.tolist() == b.trace.phases.tolist()
     for name in ("contact", "mode", "valve", "contact_true"):
         assert np.array_equal(a.trace.plant_series(name), b.trace.plant_series(name)), name
     for name in ("phi_rad", "torque_Nm", "torque_est_Nm", "contact_force_N", "pressure_Pa", "object_xy_m",
-                 "pump"):
+                 "pump", "friction_force_N", "support_force_N"):
         va, vb = a.trace.plant_series(name), b.trace.plant_series(name)
         scale = float(np.ptp(vb)) or 1.0
         assert float(np.max(np.abs(va - vb))) <= REL * scale, (scenario.name, coordination, name)
