@@ -16,7 +16,7 @@ plan:
     # sample with M_r > 0 for any preload). Table I's phase 3 restarts the plan at M_r[k_PC]: from 0 it
     # would unload a finger waiting at M_hold below the detection's off-threshold (4 mNm), the contact
     # estimate would drop although the finger still touches, and the net would report "phase 3 not
-    # reached" for a grasp that goes on to succeed (48 of 92 successful grasps of the sweep in
+    # reached" for a grasp that goes on to succeed (52 of 92 successful grasps of the sweep in
     # docs/scenarios.md; a finger unloaded that far can also slide off for two samples). A planned
     # contact torque below what the detection can see is not a contact the plan can ask for.
     contact_preload_Nm: 0.01

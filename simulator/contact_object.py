@@ -12,9 +12,21 @@ slipping (mu = mu_d): it breaks away when the spring force exceeds mu_s F_n and 
 sliding speed falls below ``stick_velocity_m_per_s`` (updated every integration step). A sticking contact
 holds any load up to mu_s F_n with no creep, a sliding one carries mu_d F_n, so a load between the two
 gives stick-slip. While saturated and still loading, s stops growing (plastic slip), so the spring
-cannot store more energy than the friction limit allows. The support (the surface the cylinder stands on,
-gravity normal to the plane) uses the same law in 2-D with F_n = m g. The object only translates; spin
-about its axis is not modelled (the support friction torque is taken to prevent it).
+cannot store more energy than the friction limit allows.
+
+The support (the surface the cylinder stands on, gravity normal to the plane, F_n = m g) is a Coulomb
+contact in its rigid limit (``support_friction``): sticking, the object stays exactly where it is (the
+friction supplies whatever holds it, up to mu_s F_n); beyond that it breaks away, and slipping, mu_d F_n
+opposes its velocity until an integration step reverses the velocity: there it stops and sticks
+again (the stop is applied after the step, so the discontinuity of the force at zero speed never enters
+a step). A real contact yields elastically before it slides (a
+presliding displacement of micrometres: Armstrong-Helouvry, Dupont and Canudas de Wit, Automatica 30(7)
+1994, section 2), i.e. a bristle of stiffness k_b = mu_s F_n / x_b with x_b ~ 1 um, 245,000 N/m for the
+50 g object; its mode sqrt(k_b / m) ~ 2,200 rad/s is far faster than anything the hand does, so the law
+takes its quasi-static limit (the micrometre of deflection is not resolved in the position) instead of
+integrating the stiff term with ever smaller steps. No spring stores energy, so a released object
+stays where it slid and does not ring. The object only translates; spin about its axis is not modelled
+(the support friction torque is taken to prevent it).
 """
 
 from __future__ import annotations
@@ -121,19 +133,29 @@ def update_slip(slipping: np.ndarray, Fn: np.ndarray, f: np.ndarray, vt: np.ndar
     return (slipping | breakaway) & ~restick & (Fn > 0.0)
 
 
-def support_friction(vx: float, vy: float, sx: float, sy: float, cap: float, law: FrictionLaw
-                     ) -> tuple[float, float, float, float, float]:
-    """In-plane friction force of the support on the object, ds/dt of its 2-D friction spring, and the
-    magnitude of the trial force (for the stick/slip update). ``cap`` = mu F_n (mu_s or mu_d)."""
-    fx = law.stiffness_N_per_m * sx + law.damping_N_s_per_m * vx
-    fy = law.stiffness_N_per_m * sy + law.damping_N_s_per_m * vy
-    fn = math.hypot(fx, fy)
-    if fn <= cap:
-        return -fx, -fy, vx, vy, fn
-    k = cap / fn
-    if fx * vx + fy * vy > 0.0:  # saturated and loading: plastic slip
-        return -fx * k, -fy * k, 0.0, 0.0, fn
-    return -fx * k, -fy * k, vx, vy, fn
+def slip_direction(vx: float, vy: float, push_xy: tuple[float, float]) -> tuple[float, float]:
+    """The unit direction a slipping support slides in: the velocity's, or at rest the push's."""
+    speed = math.hypot(vx, vy)
+    if speed > 0.0:
+        return vx / speed, vy / speed
+    push = math.hypot(*push_xy)
+    return (push_xy[0] / push, push_xy[1] / push) if push > 0.0 else (0.0, 0.0)
+
+
+def support_friction(fx: float, fy: float, ux: float, uy: float, slipping: bool, normal: float,
+                     mu_s: float, mu_d: float) -> tuple[float, float, float]:
+    """The support's friction on the object given (fx, fy), every other in-plane force on it (fingers,
+    palm, in-plane weight), and the sliding direction (ux, uy) fixed at the integration step's start:
+    (F_x, F_y, |f|). Sticking (the object at rest) it supplies what keeps the object in place, up to
+    mu_s F_n; slipping, mu_d F_n against the sliding direction (a constant force over the step, so the
+    step never integrates across the force's jump at zero speed). |f| is the push, for the stick/slip
+    update."""
+    push = math.hypot(fx, fy)
+    if slipping:
+        return -mu_d * normal * ux, -mu_d * normal * uy, push
+    cap = mu_s * normal
+    k = 1.0 if push <= cap else cap / push
+    return -fx * k, -fy * k, push
 
 
 def palm_force(oy: float, voy: float, radius: float, palm_y: float, k_F: float, d_F: float) -> float:
@@ -196,18 +218,25 @@ def update_slip_kernel(slipping: bool, Fn: float, f: float, vt: float, mu_static
 
 
 @njit
-def support_friction_kernel(vx: float, vy: float, sx: float, sy: float, cap: float, stiffness: float,
-                            damping: float) -> tuple[float, float, float, float, float]:
-    """``support_friction`` compiled, the law's stiffness and damping unpacked."""
-    fx = stiffness * sx + damping * vx
-    fy = stiffness * sy + damping * vy
-    fn = math.hypot(fx, fy)
-    if fn <= cap:
-        return -fx, -fy, vx, vy, fn
-    k = cap / fn
-    if fx * vx + fy * vy > 0.0:
-        return -fx * k, -fy * k, 0.0, 0.0, fn
-    return -fx * k, -fy * k, vx, vy, fn
+def slip_direction_kernel(vx: float, vy: float, px: float, py: float) -> tuple[float, float]:
+    """``slip_direction`` compiled."""
+    speed = math.hypot(vx, vy)
+    if speed > 0.0:
+        return vx / speed, vy / speed
+    push = math.hypot(px, py)
+    return (px / push, py / push) if push > 0.0 else (0.0, 0.0)
+
+
+@njit
+def support_friction_kernel(fx: float, fy: float, ux: float, uy: float, slipping: bool, normal: float,
+                            mu_s: float, mu_d: float) -> tuple[float, float, float]:
+    """``support_friction`` compiled."""
+    push = math.hypot(fx, fy)
+    if slipping:
+        return -mu_d * normal * ux, -mu_d * normal * uy, push
+    cap = mu_s * normal
+    k = 1.0 if push <= cap else cap / push
+    return -fx * k, -fy * k, push
 
 
 @njit

@@ -7,7 +7,7 @@ State vector x (n joints, one link per joint):
     V_P                   volume delivered by the pump so far (bookkeeping only, dV_P/dt = V_P-dot)
     ox, oy, vx, vy        object position and velocity in the plane (WKS)
     s_f[n]                tangential friction-spring elongation of each finger link contact
-    s_sx, s_sy            2-D friction-spring elongation of the support contact
+    l_x, l_y              the distance the support contact has slipped along x and along y (path length)
 Inputs held constant over a sample (eq. 17): u_P and the valve conductances u_V K_v.
 """
 
@@ -26,6 +26,7 @@ from .contact_object import (
     contact_forces,
     finger_contacts,
     palm_force,
+    slip_direction,
     support_friction,
     update_slip,
 )
@@ -55,7 +56,7 @@ class Layout:
         out = [f"phi_rad[{j}]" for j in joints] + [f"omega_rad_per_s[{j}]" for j in joints]
         out += [f"V_A_m3[{j}]" for j in joints] + ["V_VB_m3", "V_pumped_m3"]
         out += ["object_x_m", "object_y_m", "object_vx_m_per_s", "object_vy_m_per_s"]
-        out += [f"friction_spring_m[{j}]" for j in joints] + ["support_spring_x_m", "support_spring_y_m"]
+        out += [f"friction_spring_m[{j}]" for j in joints] + ["support_slip_x_m", "support_slip_y_m"]
         assert len(out) == 4 * n + 8
         return out
 
@@ -106,9 +107,9 @@ class Plant:
             if self.law.mu_dynamic > self.law.mu_static:
                 raise ParameterError(f"object: finger friction mu_dynamic {self.law.mu_dynamic} exceeds "
                                      f"mu_static {self.law.mu_static}")
+            self.m = obj.mass_kg
             self.inv_m = 1.0 / obj.mass_kg
-            self.support_law = FrictionLaw(sp.mu_static, sp.mu_dynamic, c.stick_velocity_m_per_s,
-                                           sp.stiffness_N_per_m, sp.damping_N_s_per_m)
+            self.support_law = FrictionLaw(sp.mu_static, sp.mu_dynamic, c.stick_velocity_m_per_s, 0.0, 0.0)
             self.support_normal = obj.mass_kg * params.world.gravity_normal_m_per_s2 if sp.enabled else 0.0
             self.g_x, self.g_y = params.world.gravity_in_plane_m_per_s2
         i = 3 * n
@@ -129,24 +130,27 @@ class Plant:
         """All contacts sticking (discrete friction state; see contact_object)."""
         self.slip_f = np.zeros(self.n, dtype=bool)
         self.slip_sup = False
+        self.F_sup = (0.0, 0.0)  # the support's friction force at the last integration step's start
+        self.slip_dir = (0.0, 0.0)  # the direction the support slides in over the current step
         if self.obj is not None:
             self.mu_f = np.full(self.n, self.law.mu_static)
-            self.cap_sup = self.support_law.mu_static * self.support_normal
 
     def update_slip(self, aux: tuple | None) -> bool:
-        """Stick/slip update from the auxiliary output of ``derivative``; True if anything changed."""
+        """Stick/slip update of the finger contacts from the auxiliary output of ``derivative``; True if
+        anything changed; the support breaks away here and sticks again in ``support_stop``."""
         if aux is None:
             return False
-        Fn, f, vt, fn_sup, speed = aux
-        sl = self.support_law
-        if self.slip_sup:
-            new_sup = speed >= sl.stick_velocity_m_per_s
-        else:
-            new_sup = fn_sup > sl.mu_static * self.support_normal
-        changed = new_sup != self.slip_sup
-        if changed:
-            self.slip_sup = bool(new_sup)
-            self.cap_sup = (sl.mu_dynamic if new_sup else sl.mu_static) * self.support_normal
+        Fn, f, vt, push, speed, F_sup, v_xy, push_xy = aux
+        self.F_sup = F_sup
+        changed = False
+        if self.support_normal > 0.0 and not self.slip_sup and (
+                push > self.support_law.mu_static * self.support_normal or speed > 0.0):
+            self.slip_sup = changed = True  # breaks away, or it moves: a moving object slips
+        if self.slip_sup:  # the direction for this step: friction is constant over it
+            self.slip_dir = slip_direction(v_xy[0], v_xy[1], push_xy)
+            cap = self.support_law.mu_dynamic * self.support_normal
+            self.F_sup = (-cap * self.slip_dir[0], -cap * self.slip_dir[1])
+            changed = True
         if Fn is None and not self.slip_f.any():  # no finger contact, nothing slipping: nothing to do
             return changed
         if Fn is None:
@@ -216,23 +220,26 @@ class Plant:
                 fx = fy = 0.0
                 Fn = f = vt = None
                 out[self.i_sf:self.i_sf + n] = 0.0
-            fn_sup = 0.0
-            if self.support_normal > 0.0:
-                j = self.i_ss
-                ssx, ssy = x[j:j + 2].tolist()
-                sfx, sfy, dsx, dsy, fn_sup = support_friction(vx, vy, ssx, ssy, self.cap_sup,
-                                                              self.support_law)
-                fx += sfx
-                fy += sfy
-                out[j] = dsx
-                out[j + 1] = dsy
-            else:
-                out[self.i_ss:self.i_ss + 2] = 0.0
+            out[self.i_ss:self.i_ss + 2] = 0.0  # the slip distance grows in support_stop
             if self.palm_enabled:
                 fy += palm_force(oy, vy, self.obj.radius_m, self.palm_y, self.k_F, self.d_F)
-            out[i:i + 4] = (vx, vy, fx * self.inv_m + self.g_x, fy * self.inv_m + self.g_y)
+            push = 0.0
+            sfx = sfy = 0.0
+            ax, ay = fx * self.inv_m + self.g_x, fy * self.inv_m + self.g_y
+            if self.support_normal > 0.0:
+                sl = self.support_law
+                ux, uy = self.slip_dir
+                sfx, sfy, push = support_friction(fx + self.g_x * self.m, fy + self.g_y * self.m, ux, uy,
+                                                  self.slip_sup, self.support_normal, sl.mu_static,
+                                                  sl.mu_dynamic)
+                if not self.slip_sup and push <= sl.mu_static * self.support_normal:
+                    ax = ay = 0.0  # held in place: the constraint force does no work
+                else:
+                    ax, ay = (fx + sfx) * self.inv_m + self.g_x, (fy + sfy) * self.inv_m + self.g_y
+            out[i:i + 4] = (vx, vy, ax, ay)
             if want_aux:
-                aux = (Fn, f, vt, fn_sup, math.hypot(vx, vy))
+                aux = (Fn, f, vt, push, math.hypot(vx, vy), (sfx, sfy), (vx, vy),
+                       (fx + self.g_x * self.m, fy + self.g_y * self.m))
         else:
             out[self.i_obj:] = 0.0
         out[:n] = om
@@ -258,15 +265,33 @@ class Plant:
         """
         return self.sample_boundary(x, reset_springs=False)
 
-    def support_force(self, x: np.ndarray) -> tuple[float, float]:
-        """The support's in-plane friction force on the object (N), from its spring and the current
-        stick/slip capacity; (0, 0) without object or support."""
+    def support_stop(self, x: np.ndarray, obj0: tuple[float, float, float, float], push: float, h: float
+                     ) -> None:
+        """After an integration step that took the object from ``obj0`` (x, y, vx, vy) to ``x``, with
+        ``push`` the in-plane force on it at the step's last stage, h the step: where static friction
+        holds the push, a slipping support whose friction reversed the velocity along the sliding
+        direction stops the object where it came to rest (the velocity taken linear over the step), one
+        slowed below the stick velocity stops where it is, and it sticks again (in place); the slip
+        distance l_x, l_y grows by the step's displacement."""
         if self.obj is None or self.support_normal <= 0.0:
-            return 0.0, 0.0
+            return
         i, j = self.i_obj, self.i_ss
-        fx, fy, *_ = support_friction(float(x[i + 2]), float(x[i + 3]), float(x[j]), float(x[j + 1]),
-                                      self.cap_sup, self.support_law)
-        return fx, fy
+        sl = self.support_law
+        vx, vy = x[i + 2], x[i + 3]
+        if self.slip_sup and push <= sl.mu_static * self.support_normal:
+            s0 = obj0[2] * self.slip_dir[0] + obj0[3] * self.slip_dir[1]
+            s1 = vx * self.slip_dir[0] + vy * self.slip_dir[1]
+            if s0 > 0.0 and s1 < 0.0:  # reversed within the step: it stopped at tau, the velocity ~linear
+                tau = h * s0 / (s0 - s1)
+                x[i] = obj0[0] + 0.5 * obj0[2] * tau
+                x[i + 1] = obj0[1] + 0.5 * obj0[3] * tau
+                x[i + 2] = x[i + 3] = 0.0
+                self.slip_sup = False
+            elif math.hypot(vx, vy) < sl.stick_velocity_m_per_s:
+                x[i + 2] = x[i + 3] = 0.0
+                self.slip_sup = False
+        x[j] += abs(x[i] - obj0[0])
+        x[j + 1] += abs(x[i + 1] - obj0[1])
 
     def sample_boundary(self, x: np.ndarray, reset_springs: bool = True
                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -293,12 +318,6 @@ class Plant:
             if self.slip_f.any():
                 self.slip_f &= touching
                 self.mu_f = np.where(self.slip_f, self.law.mu_dynamic, self.law.mu_static)
-            j = self.i_ss
-            s_sup = self.support_law.mu_static * self.support_normal / self.support_law.stiffness_N_per_m
-            sx, sy = x[j:j + 2].tolist()
-            norm = math.hypot(sx, sy)
-            if norm > s_sup:
-                x[j:j + 2] *= s_sup / norm
         if not any_touch:
             return zeros, touching, zeros, zeros
         vq = self.kin.point_velocity(r, x[n:2 * n], P)
@@ -327,9 +346,6 @@ class Plant:
             sf = x[self.i_sf:self.i_sf + n]
             e += 0.5 * self.k_F * float(np.sum(np.where(touching, delta * delta, 0.0)))
             e += 0.5 * self.law.stiffness_N_per_m * float(np.sum(np.where(touching, sf * sf, 0.0)))
-            j = self.i_ss
-            if self.support_normal > 0.0:
-                e += 0.5 * self.support_law.stiffness_N_per_m * float(x[j] ** 2 + x[j + 1] ** 2)
             if self.params.palm.enabled:
                 dp = self.obj.radius_m - (oy - self.params.palm.y_m)
                 if dp > 0.0:

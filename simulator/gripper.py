@@ -83,7 +83,8 @@ class Sample:
     # the contacts' friction, per link in joint order (link j moves with joint j), and the support's
     friction_force_N: np.ndarray  # tangential force of link j on the object; |F_t| <= mu F_n
     slipping: np.ndarray  # link j's contact slips (mu_d) rather than sticks (mu_s); False without contact
-    support_force_N: np.ndarray  # (2,) the support's in-plane friction force on the object
+    support_force_N: np.ndarray  # (2,) the support's mean friction force on the object over the last step
+    support_slip_m: np.ndarray  # (2,) the distance the support contact has slipped along x and along y
     support_slipping: bool  # the support contact slips (mu_d)
 
 
@@ -111,6 +112,7 @@ class Trace:
     slipping: np.ndarray
     support_force_N: np.ndarray
     support_slipping: np.ndarray
+    support_slip_m: np.ndarray
 
     @classmethod
     def from_samples(cls, joints: tuple[str, ...], samples: list[Sample]) -> Trace:
@@ -121,7 +123,7 @@ class Trace:
                    st("contact_true"), st("contact_force_N"), st("valve"), st("pump"), st("pressure_Pa"),
                    st("pressure_vb_Pa"), st("object_xy_m"), st("mode"), st("phi_ref_rad"),
                    st("torque_ref_Nm"), st("friction_force_N"), st("slipping"), st("support_force_N"),
-                   st("support_slipping"))
+                   st("support_slipping"), st("support_slip_m"))
 
     def first_contact(self, detected: bool = True) -> dict[str, int | None]:
         """Per joint, the first sample k with contact (detected or true), or None."""
@@ -261,7 +263,7 @@ class Gripper:
     def change_world(self, support_enabled: bool, gravity_in_plane_m_per_s2: tuple[float, float]) -> None:
         """From the next sample on, the object stands on the support or not, and gravity in the hand's
         plane is the one given (a branch of a run: the lift probe takes the support away and turns
-        gravity into the plane). The state is kept; the support's spring relaxes at the next boundary."""
+        gravity into the plane). The state is kept."""
         p = self.plant
         if p.obj is None:
             raise SimulationError("change_world: the gripper has no object")
@@ -270,8 +272,7 @@ class Gripper:
         g_n = self.params.world.gravity_normal_m_per_s2
         p.support_normal = p.obj.mass_kg * g_n if support_enabled else 0.0
         p.g_x, p.g_y = g_x, g_y
-        p.slip_sup = False
-        p.cap_sup = p.support_law.mu_static * p.support_normal
+        p.slip_sup, p.F_sup = False, (0.0, 0.0)
         if p.compiled is not None:  # the packed parameters hold the world: pack them again
             p.compile()
             if self._sampler is not None:
@@ -388,8 +389,9 @@ class Gripper:
         """The friction state fields of a Sample the plant holds outside the state vector."""
         p = self.plant
         slipping = p.slip_f.copy() if p.obj is not None else np.zeros(p.n, dtype=bool)
-        return {"slipping": _ro(slipping), "support_force_N": _ro(np.array(p.support_force(x))),
-                "support_slipping": bool(p.slip_sup)}
+        return {"slipping": _ro(slipping), "support_force_N": _ro(np.array(p.F_sup, dtype=float)),
+                "support_slipping": bool(p.slip_sup),
+                "support_slip_m": _ro(x[p.i_ss:p.i_ss + 2].copy())}
 
 
 def load_gripper(path_or_dict: str | Path | Mapping[str, Any] | GripperParams, obj: ObjectSpec | None = None,

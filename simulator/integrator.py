@@ -47,9 +47,9 @@ def stiffness_rate(plant: Plant) -> float:
         rates.append(float(np.max((plant.b + plant.d_F * tip ** 2) / J)))
         rates.append(float(np.max(np.sqrt((k_hyd + plant.k_F * tip ** 2) / J))))
         nf = len(p.fingers)
-        sl = plant.support_law
-        rates.append((nf * (plant.d_F + d_t) + sl.damping_N_s_per_m + plant.d_F) * plant.inv_m)
-        rates.append(math.sqrt((nf * (plant.k_F + k_t) + sl.stiffness_N_per_m + plant.k_F) * plant.inv_m))
+        # the support is a Coulomb contact in its rigid limit (no spring): no rate of its own
+        rates.append((nf * (plant.d_F + d_t) + plant.d_F) * plant.inv_m)
+        rates.append(math.sqrt((nf * (plant.k_F + k_t) + plant.k_F) * plant.inv_m))
     else:
         rates.append(float(np.max(np.sqrt(k_hyd / J))))
     return max(rates)
@@ -93,15 +93,19 @@ class Integrator:
         lo, hi = self.plant.lo, self.plant.hi
         x = x.copy()
         plant = self.plant
+        i = plant.i_obj
         for _ in range(self.n_sub):
             st = resting_on_stops(x[:n], lo, hi)
+            obj0 = tuple(x[i:i + 4].tolist())
             k1, aux = f(x, u_P, g_V, st, True)
             if plant.update_slip(aux):  # stick/slip changed at this step's start: use the new friction
                 k1 = f(x, u_P, g_V, st)[0]
             k2 = f(x + h2 * k1, u_P, g_V, st)[0]
             k3 = f(x + h2 * k2, u_P, g_V, st)[0]
-            k4 = f(x + h * k3, u_P, g_V, st)[0]
+            k4, aux4 = f(x + h * k3, u_P, g_V, st, True)
             x += h6 * (k1 + 2.0 * (k2 + k3) + k4)
+            # a slipping support whose friction reversed or stopped the object sticks again
+            plant.support_stop(x, obj0, aux4[3] if aux4 is not None else 0.0, h)
             project_limits(x[:n], x[n:2 * n], lo, hi)
         return x
 
@@ -114,14 +118,23 @@ class Integrator:
         # absolute tolerances by kind: rad, rad/s, m^3, m, m/s
         atol = np.full(x.size, 1e-9)
         atol[2 * n:3 * n + 2] = 1e-15
-        st = resting_on_stops(x[:n], self.plant.lo, self.plant.hi)
-        self.plant.update_slip(f(x, u_P, g_V, st, True)[1])  # stick/slip held over the sample here
-        sol = solve_ivp(lambda _t, y: f(y, u_P, g_V, st)[0], (t0, t0 + self.t_a), x, method="Radau",
-                        rtol=1e-8, atol=np.minimum(atol, 1e-9 * scale))
-        if not sol.success:
-            raise SimulationError(f"t = {t0:.6g} s: solve_ivp failed: {sol.message}")
-        y = sol.y[:, -1].copy()
-        project_limits(y[:n], y[n:2 * n], self.plant.lo, self.plant.hi)
+        # the friction's discrete state moves at the RK4 steps' boundaries, as in _advance_rk4, so the two
+        # methods integrate one model and differ by their integration error only
+        y = x.copy()
+        i = self.plant.i_obj
+        for m in range(self.n_sub):
+            st = resting_on_stops(y[:n], self.plant.lo, self.plant.hi)
+            obj0 = tuple(y[i:i + 4].tolist())
+            self.plant.update_slip(f(y, u_P, g_V, st, True)[1])
+            t = t0 + m * self.h
+            sol = solve_ivp(lambda _t, z, st=st: f(z, u_P, g_V, st)[0], (t, t + self.h), y,
+                            method="Radau", rtol=1e-8, atol=np.minimum(atol, 1e-9 * scale))
+            if not sol.success:
+                raise SimulationError(f"t = {t:.6g} s: solve_ivp failed: {sol.message}")
+            y = sol.y[:, -1].copy()
+            aux = f(y, u_P, g_V, st, True)[1]
+            self.plant.support_stop(y, obj0, aux[3] if aux is not None else 0.0, self.h)
+            project_limits(y[:n], y[n:2 * n], self.plant.lo, self.plant.hi)
         return y
 
     def check_finite(self, x: np.ndarray, t: float) -> None:

@@ -8,7 +8,7 @@ It is the numpy path's arithmetic, reordered only where numpy's vector calls gro
 (tests/simulator/test_kernel.py and tests/grasp/test_kernel_paths.py bound the difference). The
 parameters are packed once per plant into ``PJ`` (a row per per-joint quantity), ``PS`` (the scalars) and
 ``links`` (kinematics.chain_bounds). The state stays its owners': the Plant's friction state (``slip_f``,
-``mu_f``, ``slip_sup``, ``cap_sup``), the Controller's integral and direction and the ContactDetector's
+``mu_f``, ``slip_sup``, ``F_sup``), the Controller's integral and direction and the ContactDetector's
 arrays are read and written back around each call, so both paths share one state and one reset.
 """
 
@@ -24,6 +24,7 @@ from .contact_object import (
     contact_force_kernel,
     finger_contacts_kernel,
     palm_force_kernel,
+    slip_direction_kernel,
     support_friction_kernel,
     update_slip_kernel,
 )
@@ -47,7 +48,7 @@ if TYPE_CHECKING:
 N_PJ = 20
 # entries of PS (scalars)
 (VB0, INV_CVB, C_VB, Q_MAX, P_MAX, P_MIN, HAS_OBJ, K_F, D_F, MU_S, MU_D, V_STICK, K_T, C_T, INV_M, G_X, G_Y,
- SUP_N, SUP_MU_S, SUP_MU_D, SUP_K, SUP_C, PALM_ON, PALM_Y, RADIUS, SERIAL) = range(26)
+ SUP_N, SUP_MU_S, SUP_MU_D, MASS, RESERVED, PALM_ON, PALM_Y, RADIUS, SERIAL) = range(26)
 N_PS = 26
 # rows of the per-joint workspace
 (W_PX, W_PY, W_EX, W_EY, W_RX, W_RY, W_NX, W_NY, W_DIST, W_DELTA, W_VX, W_VY, W_FX, W_FY, W_TAU, W_GT,
@@ -88,18 +89,19 @@ def pack(plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         ps[K_T], ps[C_T], ps[INV_M], ps[G_X], ps[G_Y] = (law.stiffness_N_per_m, law.damping_N_s_per_m,
                                                          plant.inv_m, plant.g_x, plant.g_y)
         ps[SUP_N], ps[SUP_MU_S], ps[SUP_MU_D] = plant.support_normal, sl.mu_static, sl.mu_dynamic
-        ps[SUP_K], ps[SUP_C] = sl.stiffness_N_per_m, sl.damping_N_s_per_m
+        ps[MASS] = plant.obj.mass_kg
         ps[PALM_ON], ps[PALM_Y], ps[RADIUS] = plant.palm_enabled, plant.palm_y, plant.obj.radius_m
     return pj, ps, chain_bounds(np.asarray(p.chain))
 
 
 @njit
 def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray, pj: np.ndarray,
-        ps: np.ndarray, links: np.ndarray, mu_f: np.ndarray, cap_sup: float, out: np.ndarray,
-        w: np.ndarray, aux: np.ndarray) -> bool:
-    """x' = f(x, u) into ``out`` (Plant.derivative with the stop masks); fills the friction rows of ``w``
-    and aux = (F_n of the support's trial force, object speed) for the stick/slip update. Returns whether
-    any link touches the object."""
+        ps: np.ndarray, links: np.ndarray, mu_f: np.ndarray, sup: np.ndarray, out: np.ndarray, w: np.ndarray,
+        aux: np.ndarray) -> bool:
+    """x' = f(x, u) into ``out`` (Plant.derivative with the stop masks; sup = [slipping, friction x, y,
+    slip direction x, y]); fills the friction rows of ``w`` and aux = (the push on the support, object
+    speed, the support's friction x, y, object velocity x, y, push x, y) for the stick/slip update.
+    Returns whether any link touches the object."""
     n = pj.shape[1]
     i_vb = 3 * n
     i_obj = i_vb + 2
@@ -150,24 +152,36 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
             for lk in range(n):
                 out[i_sf + lk] = 0.0
                 w[W_FN, lk] = w[W_F, lk] = w[W_VT, lk] = 0.0
-        fn_sup = 0.0
-        if ps[SUP_N] > 0.0:
-            sfx, sfy, dsx, dsy, fn_sup = support_friction_kernel(vx, vy, x[i_ss], x[i_ss + 1], cap_sup,
-                                                                 ps[SUP_K], ps[SUP_C])
-            fx += sfx
-            fy += sfy
-            out[i_ss] = dsx
-            out[i_ss + 1] = dsy
-        else:
-            out[i_ss] = out[i_ss + 1] = 0.0
+        out[i_ss] = out[i_ss + 1] = 0.0  # the slip distance grows in advance, after the step
         if ps[PALM_ON] != 0.0:
             fy += palm_force_kernel(oy, vy, ps[RADIUS], ps[PALM_Y], ps[K_F], ps[D_F])
+        push = 0.0
+        sfx = sfy = 0.0
+        ax = fx * ps[INV_M] + ps[G_X]
+        ay = fy * ps[INV_M] + ps[G_Y]
+        pfx = fx + ps[G_X] * ps[MASS]
+        pfy = fy + ps[G_Y] * ps[MASS]
+        slip_sup = sup[0] != 0.0
+        if ps[SUP_N] > 0.0:
+            sfx, sfy, push = support_friction_kernel(pfx, pfy, sup[3], sup[4], slip_sup, ps[SUP_N],
+                                                     ps[SUP_MU_S], ps[SUP_MU_D])
+            if not slip_sup and push <= ps[SUP_MU_S] * ps[SUP_N]:
+                ax = ay = 0.0  # held in place
+            else:
+                ax = (fx + sfx) * ps[INV_M] + ps[G_X]
+                ay = (fy + sfy) * ps[INV_M] + ps[G_Y]
         out[i_obj] = vx
         out[i_obj + 1] = vy
-        out[i_obj + 2] = fx * ps[INV_M] + ps[G_X]
-        out[i_obj + 3] = fy * ps[INV_M] + ps[G_Y]
-        aux[0] = fn_sup
+        out[i_obj + 2] = ax
+        out[i_obj + 3] = ay
+        aux[0] = push
         aux[1] = math.hypot(vx, vy)
+        aux[2] = sfx
+        aux[3] = sfy
+        aux[4] = vx
+        aux[5] = vy
+        aux[6] = pfx
+        aux[7] = pfy
     else:
         for i in range(i_obj, x.size):
             out[i] = 0.0
@@ -182,15 +196,20 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
 @njit
 def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, slip_f: np.ndarray,
                 mu_f: np.ndarray, sup: np.ndarray) -> bool:
-    """Plant.update_slip: stick/slip of the support (sup = [slipping, mu F_n]) and of each finger contact
-    from the last ``rhs``; True if anything changed."""
-    fn_sup, speed = aux[0], aux[1]
-    slipping = sup[0] != 0.0
-    new_sup = speed >= ps[V_STICK] if slipping else fn_sup > ps[SUP_MU_S] * ps[SUP_N]
-    changed = new_sup != slipping
-    if changed:
-        sup[0] = 1.0 if new_sup else 0.0
-        sup[1] = (ps[SUP_MU_D] if new_sup else ps[SUP_MU_S]) * ps[SUP_N]
+    """Plant.update_slip: the support's break-away and slip direction (sup as in ``advance``) and the
+    stick/slip of each finger contact from the last ``rhs``; True if anything changed."""
+    changed = False
+    sup[1] = aux[2]
+    sup[2] = aux[3]
+    if ps[SUP_N] > 0.0 and sup[0] == 0.0 and (aux[0] > ps[SUP_MU_S] * ps[SUP_N] or aux[1] > 0.0):
+        sup[0] = 1.0
+        changed = True
+    if sup[0] != 0.0:  # the direction for this step: friction is constant over it
+        sup[3], sup[4] = slip_direction_kernel(aux[4], aux[5], aux[6], aux[7])
+        cap = ps[SUP_MU_D] * ps[SUP_N]
+        sup[1] = -cap * sup[3]
+        sup[2] = -cap * sup[4]
+        changed = True
     for lk in range(slip_f.size):
         if touching:
             new = update_slip_kernel(slip_f[lk], w[W_FN, lk], w[W_F, lk], w[W_VT, lk], ps[MU_S], ps[V_STICK])
@@ -207,7 +226,8 @@ def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, 
 def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj: np.ndarray,
             ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray, mu_f: np.ndarray, sup: np.ndarray,
             omega_max: float, speed_max: float) -> bool:
-    """n_sub classical RK4 steps of size h in place (Integrator._advance_rk4); True if the state is
+    """n_sub classical RK4 steps of size h in place (Integrator._advance_rk4), each followed by the
+    support's stop (sup = [slipping, friction force x, y, slip direction x, y]); True if the state is
     finite and within the runaway bounds (|omega| <= omega_max, object speeds <= speed_max)."""
     n = pj.shape[1]
     size = x.size
@@ -217,25 +237,48 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
     k1, k2, k3, k4, xt = k[0], k[1], k[2], k[3], k[4]
     at_lo = np.empty(n, dtype=np.bool_)
     at_hi = np.empty(n, dtype=np.bool_)
-    aux = np.zeros(2)
     h2 = 0.5 * h
     h6 = h / 6.0
+    i_obj = 3 * n + 2
+    i_ss = 4 * n + 6
+    aux = np.zeros(8)
+    support = ps[HAS_OBJ] != 0.0 and ps[SUP_N] > 0.0
     for _ in range(n_sub):
         resting_on_stops_kernel(x[:n], lo, hi, at_lo, at_hi)
-        touching = rhs(x, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup[1], k1, w, aux)
+        ox0, oy0, vx0, vy0 = x[i_obj], x[i_obj + 1], x[i_obj + 2], x[i_obj + 3]
+        touching = rhs(x, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k1, w, aux)
         if update_slip(touching, w, aux, ps, slip_f, mu_f, sup):  # the new friction from this step on
-            rhs(x, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup[1], k1, w, aux)
+            rhs(x, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k1, w, aux)
+        slip_sup = sup[0] != 0.0
         for i in range(size):
             xt[i] = x[i] + h2 * k1[i]
-        rhs(xt, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup[1], k2, w, aux)
+        rhs(xt, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k2, w, aux)
         for i in range(size):
             xt[i] = x[i] + h2 * k2[i]
-        rhs(xt, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup[1], k3, w, aux)
+        rhs(xt, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k3, w, aux)
         for i in range(size):
             xt[i] = x[i] + h * k3[i]
-        rhs(xt, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup[1], k4, w, aux)
+        rhs(xt, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k4, w, aux)
         for i in range(size):
             x[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
+        if support:  # Plant.support_stop
+            vx1, vy1 = x[i_obj + 2], x[i_obj + 3]
+            if slip_sup and aux[0] <= ps[SUP_MU_S] * ps[SUP_N]:
+                s0 = vx0 * sup[3] + vy0 * sup[4]
+                s1 = vx1 * sup[3] + vy1 * sup[4]
+                if s0 > 0.0 and s1 < 0.0:
+                    tau = h * s0 / (s0 - s1)
+                    x[i_obj] = ox0 + 0.5 * vx0 * tau
+                    x[i_obj + 1] = oy0 + 0.5 * vy0 * tau
+                    x[i_obj + 2] = 0.0
+                    x[i_obj + 3] = 0.0
+                    sup[0] = 0.0
+                elif math.hypot(vx1, vy1) < ps[V_STICK]:
+                    x[i_obj + 2] = 0.0
+                    x[i_obj + 3] = 0.0
+                    sup[0] = 0.0
+            x[i_ss] += abs(x[i_obj] - ox0)
+            x[i_ss + 1] += abs(x[i_obj + 1] - oy0)
         project_limits_kernel(x[:n], x[n:2 * n], lo, hi)
     for i in range(size):
         if not math.isfinite(x[i]):
@@ -259,7 +302,6 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
     serial = ps[SERIAL] != 0.0
     i_obj = 3 * n + 2
     i_sf = 3 * n + 6
-    i_ss = 4 * n + 6
     w = np.empty((N_W, n))
     frames_kernel(x[:n], pj[S], pj[L], pj[BX], pj[BY], links, serial, w[W_PX], w[W_PY], w[W_EX], w[W_EY])
     deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[INV_L2], pj[R_EFF], x[i_obj],
@@ -274,11 +316,6 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
             if slip_f[lk]:
                 slip_f[lk] = False
                 mu_f[lk] = ps[MU_S]
-    s_sup = ps[SUP_MU_S] * ps[SUP_N] / ps[SUP_K]
-    norm = math.hypot(x[i_ss], x[i_ss + 1])
-    if norm > s_sup:
-        x[i_ss] *= s_sup / norm
-        x[i_ss + 1] *= s_sup / norm
     if deepest <= 0.0:
         return
     point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[S], links, serial, w[W_VX],
@@ -306,10 +343,11 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
                  count: np.ndarray, phi_prev: np.ndarray, w_prev: np.ndarray, G_prev: np.ndarray,
                  finger: np.ndarray, fo: np.ndarray, bo: np.ndarray) -> tuple[int, float, float]:
     """Gripper.step compiled: controller (eq. 17), one sample of the plant, the sample boundary, the
-    measurement and contact detection. In place: x; st = [support slipping, support mu F_n, controller
-    integral, pump direction]; the detector state (det_contact, count, phi_prev, w_prev, G_prev); M_est
-    and contact (the controller's inputs, then the new measurement: with per-finger detection each joint
-    reports its finger's contact, ``finger`` the finger index per joint). cfg holds the constants (CFG_*).
+    measurement and contact detection. In place: x; st = [support slipping, support friction force x, y,
+    slip direction x, y, controller integral, pump direction]; the detector state (det_contact, count,
+    phi_prev, w_prev, G_prev); M_est and contact (the controller's inputs, then the new measurement:
+    with per-finger detection each joint reports its finger's contact, ``finger`` the finger index per
+    joint). cfg holds the constants (CFG_*).
     Fills the rows F_* of fo and B_* of bo (zero on entry) and returns (status, u_P, p_VB): status 0, or
     1 for a non-finite reference (nothing changed), 2 for a state that failed the finite/runaway check."""
     n = pj.shape[1]
@@ -318,12 +356,12 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
             return 1, 0.0, 0.0
     u_V = fo[F_VALVE]
     demand = np.empty(n)
-    u_P = command_kernel(x[:n], M_est, contact, phi_ref, M_ref, pj[LO], pj[HI], c, st[2:4], u_V, bo[B_MODE],
+    u_P = command_kernel(x[:n], M_est, contact, phi_ref, M_ref, pj[LO], pj[HI], c, st[5:7], u_V, bo[B_MODE],
                          demand)
     g_V = np.empty(n)
     for j in range(n):
         g_V[j] = u_V[j] * pj[KV, j]
-    if not advance(x, u_P, g_V, int(cfg[CFG_N_SUB]), cfg[CFG_H], pj, ps, links, slip_f, mu_f, st[0:2],
+    if not advance(x, u_P, g_V, int(cfg[CFG_N_SUB]), cfg[CFG_H], pj, ps, links, slip_f, mu_f, st[0:5],
                    cfg[CFG_OMEGA_MAX], cfg[CFG_SPEED_MAX]):
         return 2, u_P, 0.0
     boundary(x, pj, ps, links, slip_f, mu_f, fo[F_TORQUE], bo[B_TRUE], fo[F_FORCE], fo[F_FRICTION])
@@ -391,7 +429,7 @@ class CompiledPlant:
         self.plant = plant
         self.pj, self.ps, self.links = pack(plant)
         n = plant.n
-        self._sup = np.zeros(2)
+        self._sup = np.zeros(5)
         self._no_object = (np.zeros(n, dtype=bool), np.zeros(n))  # never written without an object
 
     def _friction_state(self) -> tuple[np.ndarray, np.ndarray]:
@@ -399,14 +437,16 @@ class CompiledPlant:
         if p.obj is None:
             return self._no_object
         self._sup[0] = 1.0 if p.slip_sup else 0.0
-        self._sup[1] = p.cap_sup
+        self._sup[1], self._sup[2] = p.F_sup
+        self._sup[3], self._sup[4] = p.slip_dir
         return p.slip_f, p.mu_f
 
     def _store_support(self) -> None:
         p = self.plant
         if p.obj is not None:
             p.slip_sup = bool(self._sup[0] != 0.0)
-            p.cap_sup = float(self._sup[1])
+            p.F_sup = (float(self._sup[1]), float(self._sup[2]))
+            p.slip_dir = (float(self._sup[3]), float(self._sup[4]))
 
     def advance(self, x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, omega_max: float,
                 speed_max: float) -> tuple[np.ndarray, bool]:
@@ -445,7 +485,7 @@ class CompiledSampler:
         cfg[CFG_N_SUB], cfg[CFG_H] = integrator.n_sub, integrator.h
         cfg[CFG_OMEGA_MAX], cfg[CFG_SPEED_MAX] = omega_max, speed_max
         self.cfg = cfg
-        self.st = np.zeros(4)
+        self.st = np.zeros(7)
         self.n = compiled.plant.n
         self.finger = np.array(detector.finger, dtype=np.int64)  # writable: one compiled signature
 
@@ -462,12 +502,14 @@ class CompiledSampler:
             slip_f, mu_f = cp._no_object
         else:
             slip_f, mu_f = plant.slip_f, plant.mu_f
-            st[0], st[1] = plant.slip_sup, plant.cap_sup
-        st[2], st[3] = ctl.integral, ctl.direction
+            st[0], st[1], st[2] = plant.slip_sup, plant.F_sup[0], plant.F_sup[1]
+            st[3], st[4] = plant.slip_dir
+        st[5], st[6] = ctl.integral, ctl.direction
         status, u_P, p_VB = sample(x, phi_ref, M_ref, M_est, contact, cp.pj, cp.ps, cp.links, slip_f, mu_f,
                                    st, self.c, self.cfg, det.contact, det.count, det.phi_prev, det.w_prev,
                                    det.G_prev, self.finger, fo, bo)
         if plant.obj is not None:
-            plant.slip_sup, plant.cap_sup = bool(st[0] != 0.0), float(st[1])
-        ctl.integral, ctl.direction = float(st[2]), int(st[3])
+            plant.slip_sup, plant.F_sup = bool(st[0] != 0.0), (float(st[1]), float(st[2]))
+            plant.slip_dir = (float(st[3]), float(st[4]))
+        ctl.integral, ctl.direction = float(st[5]), int(st[6])
         return status, x, u_P, p_VB, fo, bo

@@ -95,8 +95,6 @@ class SupportParams:
     enabled: bool
     mu_static: float
     mu_dynamic: float
-    stiffness_N_per_m: float
-    damping_N_s_per_m: float
 
 
 @dataclass(frozen=True)
@@ -502,8 +500,6 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
         enabled=r.boolean("enabled", True),
         mu_static=r.num("mu_static", nonneg=True),
         mu_dynamic=r.num("mu_dynamic", nonneg=True),
-        stiffness_N_per_m=r.num("stiffness_N_per_m", positive=True),
-        damping_N_s_per_m=r.num("damping_N_s_per_m", nonneg=True),
     )
     if support.mu_dynamic > support.mu_static:
         raise ParameterError(f"support.mu_dynamic: {support.mu_dynamic} exceeds "

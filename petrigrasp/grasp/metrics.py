@@ -17,8 +17,11 @@ u[k] = (u_P, u_V) from them and held it for one t_a. So
   joints and k of dphi^2 + dM^2 / (samples x joints)) = Q_e / sqrt(samples x joints) (the per-sample,
   per-joint RMS of eq. 20's deviations, same units), ``pump_reversals_per_s`` = n_uP / (samples t_a)
   (eq. 22's direction changes per simulated second);
-- dx, dy: the largest excursion of the object centre from its initial position over the run, per axis,
-  in cm (the "undesired movement of the object during the grasp").
+- dx, dy: the net displacement of the object centre from its initial position to the end of the run,
+  per axis, in cm (the "undesired movement of the object during the grasp": where the grasp left it);
+  beside them slip_x, slip_y: the distance the object slid on its support along each axis (path
+  length), which an object that is pushed one way and back shows although its net displacement is
+  small;
 
 Phases reached and the paper's feedback come from the net (coordinating or observing); "complete" is the
 paper's minimal aim, phases 1, 3 and 5 reached. Beside the phase logic, the physical verdict from the
@@ -74,8 +77,10 @@ class Metrics:
     feedback: str | None
     n_uP: int  # eq. 22
     n_uV: float  # eq. 21
-    dx_cm: float
+    dx_cm: float  # |net displacement| along x
     dy_cm: float
+    slip_x_cm: float  # the distance slid on the support along x (path length)
+    slip_y_cm: float
     Q_e: float  # eq. 20
     Q_phi: float  # the angle part of Q_e: sqrt(sum dphi^2)
     Q_M: float  # the torque part: sqrt(sum dM^2), weighted by K_R
@@ -146,6 +151,15 @@ def excursion_cm(xy_m: np.ndarray) -> tuple[float, float]:
     if xy.shape[0] == 0:
         return 0.0, 0.0
     d = np.abs(xy - xy[0]).max(axis=0) * 100.0
+    return float(d[0]), float(d[1])
+
+
+def net_displacement_cm(xy_m: np.ndarray) -> tuple[float, float]:
+    """|x_end - x0| and |y_end - y0| of a (samples x 2) position series in metres, in cm."""
+    xy = np.asarray(xy_m, dtype=float).reshape(-1, 2)
+    if xy.shape[0] == 0:
+        return 0.0, 0.0
+    d = np.abs(xy[-1] - xy[0]) * 100.0
     return float(d[0]), float(d[1])
 
 
@@ -245,7 +259,8 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
     q, q_phi, q_M = q_e(s.phi_w, s.phi, s.M_w, s.M, K_R_rad_per_Nm)
     n_p, n_v = n_uP(s.pump), n_uV(s.valve)
     simulated_s = len(trace) * trace.t_a_s
-    dx, dy = excursion_cm(s.object_xy_m)
+    dx, dy = net_displacement_cm(s.object_xy_m)
+    slip = np.asarray(getattr(trace.final_plant, "support_slip_m", (0.0, 0.0)), dtype=float) * 100.0
     phases = trace.phases_reached()
     feedback = next((e.message for e in trace.events if e.kind == "phase3_not_reached"), None)
     F = finger_forces(trace, s.force, fingers)
@@ -262,7 +277,8 @@ def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: O
                and moved <= outcome.max_move_cm)
     return Metrics(
         phases=phases, complete=complete, phase3_not_reached=trace.failed,
-        feedback=feedback, n_uP=n_p, n_uV=n_v, dx_cm=dx, dy_cm=dy, Q_e=q, Q_phi=q_phi,
+        feedback=feedback, n_uP=n_p, n_uV=n_v, dx_cm=dx, dy_cm=dy,
+        slip_x_cm=float(slip[0]), slip_y_cm=float(slip[1]), Q_e=q, Q_phi=q_phi,
         Q_M=q_M, Q_e_rms=q / math.sqrt(max(s.phi.size, 1)), valve_open_s=n_v * trace.t_a_s,
         pump_reversals_per_s=n_p / simulated_s if simulated_s > 0 else 0.0,
         K_R_rad_per_Nm=float(K_R_rad_per_Nm), samples=len(trace), held_s=held_s,

@@ -77,6 +77,7 @@ class RunResult(ArrayValue):
             "phases": list(m.phases), "complete": m.complete, "phase3_not_reached": m.phase3_not_reached,
             "feedback": m.feedback,
             "n_uP": m.n_uP, "n_uV": m.n_uV, "dx_cm": round(m.dx_cm, 6), "dy_cm": round(m.dy_cm, 6),
+            "slip_x_cm": round(m.slip_x_cm, 6), "slip_y_cm": round(m.slip_y_cm, 6),
             "Q_e": round(m.Q_e, 6), "Q_phi": round(m.Q_phi, 6), "Q_M": round(m.Q_M, 6),
             "Q_e_rms": round(m.Q_e_rms, 8), "valve_open_s": round(m.valve_open_s, 6),
             "pump_reversals_per_s": round(m.pump_reversals_per_s, 6),

@@ -21,8 +21,8 @@ MAX_SWEEP_RUNS = 100_000
 SWEEP_KEYS = ("object.radius_cm", "object.x_cm", "object.y_cm", "object.mass_kg", "object.k_F_N_per_m",
               "object.mu_static", "object.mu_dynamic")
 ROW_KEYS = ("phases", "complete", "phase3_not_reached", "false_alarm", "grasped", "held_s", "released",
-            "moved_cm", "outcome", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "duration_s", "valid",
-            "invalid_reason", "saturated", "lift")
+            "moved_cm", "outcome", "n_uP", "n_uV", "dx_cm", "dy_cm", "slip_x_cm", "slip_y_cm", "Q_e",
+            "duration_s", "valid", "invalid_reason", "saturated", "lift")
 
 
 class SweepSpecError(InputError):

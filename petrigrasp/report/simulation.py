@@ -88,7 +88,8 @@ def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
         lines.append(f"  feedback            phase 3 not reached ({row['feedback']}){alarm}")
     lines += [f"  n_uP (eq. 22)       {row['n_uP']}",
               f"  n_uV (eq. 21)       {row['n_uV']:g}",
-              f"  dx / dy             {row['dx_cm']:.3f} / {row['dy_cm']:.3f} cm",
+              f"  dx / dy             {row['dx_cm']:.3f} / {row['dy_cm']:.3f} cm (net; slid on the support "
+              f"{row['slip_x_cm']:.3f} / {row['slip_y_cm']:.3f} cm)",
               f"  Q_e (eq. 20)        {row['Q_e']:.3f}  (angles {row['Q_phi']:.3f}, "
               f"torques {row['Q_M']:.3f}; K_R = {row['K_R_rad_per_Nm']:g} rad/Nm)",
               f"  per time            valves open {row['valve_open_s']:.3f} s (n_uV t_a), pump "
@@ -228,7 +229,8 @@ def write_trace_csv(result: Any, path: str | Path) -> Path:
 
 # -- the sweep CSV -----------------------------------------------------------------------------------
 SWEEP_COLUMNS = ("coordination", "phases", "complete", "phase3_not_reached", "false_alarm", "grasped",
-                 "held_s", "released", "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "valid",
+                 "held_s", "released", "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "slip_x_cm", "slip_y_cm",
+                 "Q_e", "valid",
                  "invalid_reason", "saturated", "lift_held", "lift_slip_mm", "error")
 
 

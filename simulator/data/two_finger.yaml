@@ -55,12 +55,11 @@ contact:                                  # finger-object contact (the object's 
   tangential_stiffness_N_per_m: 500.0     # ESTIMATE: shear compliance of pad and object (pre-sliding)
   tangential_damping_N_s_per_m: 1.0       # ESTIMATE
 
-support:                                  # the surface the cylinder stands on (gravity normal to the plane)
+support:                                  # the surface the cylinder stands on (gravity normal to the plane);
+                                          # a Coulomb contact in its rigid limit (simulator/contact_object.py)
   enabled: true
   mu_static: 0.5                          # ESTIMATE
   mu_dynamic: 0.35                        # ESTIMATE
-  stiffness_N_per_m: 1000.0               # ESTIMATE: pre-sliding stiffness of the support contact
-  damping_N_s_per_m: 3.0                  # ESTIMATE: damping ratio ~0.2
 
 palm:
   enabled: true

@@ -16,6 +16,7 @@ from petrigrasp.grasp.metrics import (
     longest_run,
     n_uP,
     n_uV,
+    net_displacement_cm,
     q_e,
 )
 from petrigrasp.grasp.trace import SampleRecord, Trace
@@ -44,6 +45,13 @@ def test_q_e_of_a_two_sample_trace() -> None:
     q, q_phi, q_M = q_e(phi_ref, phi, M_ref, M, 10.0)
     assert q == pytest.approx(math.sqrt(0.01 + 0.04 + 0.01))
     assert q_phi == pytest.approx(math.sqrt(0.05)) and q_M == pytest.approx(0.1)
+
+
+def test_net_displacement_is_where_the_object_ended() -> None:
+    # out 2 mm along x and back to 0.5 mm; 1 mm down along y and left there
+    xy = np.array([[0.0, 0.05], [0.002, 0.049], [0.0005, 0.049]])
+    assert net_displacement_cm(xy) == pytest.approx((0.05, 0.1))
+    assert excursion_cm(xy) == pytest.approx((0.2, 0.1))
 
 
 def test_excursion_and_runs() -> None:

@@ -26,19 +26,20 @@ needs_numba = pytest.mark.skipif(not jit.load(), reason="numba does not import")
 
 def _rel(got: np.ndarray, ref: np.ndarray, n: int) -> float:
     """Largest difference relative to the run's magnitude of each block of the state (angles, rates,
-    volumes, block volume, pumped volume, object position, object velocity, springs); rows are samples."""
+    volumes, block volume, pumped volume, object position, object velocity, springs and slip distances);
+    rows are samples."""
     edges = [0, n, 2 * n, 3 * n, 3 * n + 1, 3 * n + 2, 3 * n + 4, 3 * n + 6, 4 * n + 8]
     return max(float(np.max(np.abs(got[:, i:j] - ref[:, i:j])))
                / max(float(np.max(np.abs(ref[:, i:j]))), 1e-300) for i, j in itertools.pairwise(edges))
 
 
 def _friction(plant) -> tuple:
-    return plant.slip_f.copy(), plant.mu_f.copy(), plant.slip_sup, plant.cap_sup
+    return plant.slip_f.copy(), plant.mu_f.copy(), plant.slip_sup, plant.F_sup
 
 
 def _set_friction(plant, state: tuple) -> None:
     plant.slip_f, plant.mu_f = state[0].copy(), state[1].copy()
-    plant.slip_sup, plant.cap_sup = state[2], state[3]
+    plant.slip_sup, plant.F_sup = state[2], state[3]
 
 
 @needs_numba
@@ -74,8 +75,10 @@ def test_one_sample_from_states_along_a_run(gripper, obj, k_end) -> None:
         refs.append(ref)
         after = _friction(plant)
         assert np.array_equal(after[0], after_ref[0]) and after[2] == after_ref[2], k
-        assert np.array_equal(after[1], after_ref[1]) and after[3] == after_ref[3], k
-        slips += bool(after[0].any() or after[2])
+        assert np.array_equal(after[1], after_ref[1]), k
+        np.testing.assert_allclose(after[3], after_ref[3], rtol=1e-12, atol=1e-13)  # support friction
+        i_ss = plant.i_ss  # the support's slip distance grows only while it slips (within the sample)
+        slips += bool(after[0].any() or after[2] or (got[i_ss:i_ss + 2] > x0[i_ss:i_ss + 2]).any())
         _set_friction(plant, before)
         # the sample boundary too: springs relaxed in place, contact torque, contact, normal, friction force
         xa, xb = x0.copy(), x0.copy()

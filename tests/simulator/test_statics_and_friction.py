@@ -24,8 +24,7 @@ def test_object_squeezed_to_the_penetration_that_balances_the_torque(params_dict
     finger axis is at distance d sin(alpha - phi) from the centre, so delta = r + w - d sin(alpha - phi),
     the normal force k_F delta acts at the foot of the perpendicular, lever l = d cos(alpha - phi), and
     (dV - D phi) / C * D - M_0 - k_el phi = k_F delta l. Solved here by bisection."""
-    params_dict["support"]["stiffness_N_per_m"] = 1.0e7  # a 1 t object on a stiff support: fixed in place
-    p = load_params(params_dict)
+    p = load_params(params_dict)  # a 1 t object: the support's static friction holds it in place
     obj = ObjectSpec.from_cm(1.5, 0.0, 4.75, mass_kg=1000.0, k_F_N_per_m=500.0, mu_static=0.0, mu_dynamic=0.0)
     j = p.joint
     D, C = j.actuator_displacement_m3_per_rad[0], j.actuator_compliance_m3_per_Pa[0]
@@ -64,8 +63,7 @@ def test_torque_control_holds_the_reference_and_the_penetration_matches(params_d
     """Closed loop, ideal sensing: the thumb closes in position control, touches, switches to torque
     control on M_ref and settles within the torque dead band; the object is squeezed by
     delta = M / (k_F l) with l the lever of the contact."""
-    params_dict["support"]["stiffness_N_per_m"] = 1.0e7
-    p = load_params(params_dict)
+    p = load_params(params_dict)  # a 1 t object: held in place by the support
     obj = ObjectSpec.from_cm(1.5, 0.0, 4.75, mass_kg=1000.0, mu_static=0.0, mu_dynamic=0.0)
     g = load_gripper(p, obj=obj, contact_sensing="ideal")
     g.reset()
@@ -149,13 +147,7 @@ def test_support_friction_on_an_incline(params_dict, tilt_deg, slides) -> None:
     p = load_params(params_dict)
     obj = ObjectSpec.from_cm(1.5, 0.0, 4.75, mass_kg=0.05)
     g = load_gripper(p, obj=obj)
-    g.reset()
-    if not slides:
-        # start in the pre-sliding equilibrium (spring k s = m g sin(theta)), as if tilted slowly: a sudden
-        # step of the load would overshoot and may legitimately break static friction
-        x = g.state
-        x[-1] = obj.mass_kg * 9.81 * math.sin(th) / p.support.stiffness_N_per_m
-        g.set_state(x)
+    g.reset()  # the rigid Coulomb support has no presliding spring to overshoot under the sudden load
     for _ in range(20):
         s = g.step_open_loop(0.0, np.zeros(2))
     dy = s.object_xy_m[1] - obj.y_m
