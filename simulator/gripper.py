@@ -83,7 +83,7 @@ class Sample:
     # the contacts' friction, per link in joint order (link j moves with joint j), and the support's
     friction_force_N: np.ndarray  # tangential force of link j on the object; |F_t| <= mu F_n
     slipping: np.ndarray  # link j's contact slips (mu_d) rather than sticks (mu_s); False without contact
-    support_force_N: np.ndarray  # (2,) the support's mean friction force on the object over the last step
+    support_force_N: np.ndarray  # (2,) the support's friction on the object at the last RK4 step's start
     support_slip_m: np.ndarray  # (2,) the distance the support contact has slipped along x and along y
     support_slipping: bool  # the support contact slips (mu_d)
 

@@ -496,6 +496,10 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
                              f"mu_static {contact.mu_static}")
     r.finish()
     r = root.sub("support")
+    for gone in ("stiffness_N_per_m", "damping_N_s_per_m"):
+        if gone in r.data:
+            raise ParameterError(f"support.{gone}: not a parameter: the support is a rigid Coulomb contact "
+                                 "(simulator/README.md, 'Model'); remove the key")
     support = SupportParams(
         enabled=r.boolean("enabled", True),
         mu_static=r.num("mu_static", nonneg=True),

@@ -118,3 +118,9 @@ def test_a_file_is_parsed_once_per_version(tmp_path, params_dict) -> None:
     path.write_text(json.dumps(params_dict))
     edited = load_params(path)
     assert edited.pump.max_flow_m3_per_s == pytest.approx(2.5 * first.pump.max_flow_m3_per_s)
+
+
+def test_the_old_support_spring_keys_are_named(params_dict) -> None:
+    params_dict["support"]["stiffness_N_per_m"] = 1000.0  # the presliding spring the support no longer has
+    with pytest.raises(ParameterError, match=r"support\.stiffness_N_per_m: not a parameter"):
+        load_params(params_dict)
