@@ -16,7 +16,7 @@ plan:
     # sample with M_r > 0 for any preload). Table I's phase 3 restarts the plan at M_r[k_PC]: from 0 it
     # would unload a finger waiting at M_hold below the detection's off-threshold (4 mNm), the contact
     # estimate would drop although the finger still touches, and the net would report "phase 3 not
-    # reached" for a grasp that goes on to succeed (48 of 92 successful grasps of the sweep in
+    # reached" for a grasp that goes on to succeed (52 of 92 successful grasps of the sweep in
     # docs/scenarios.md; a finger unloaded that far can also slide off for two samples). A planned
     # contact torque below what the detection can see is not a contact the plan can ask for.
     contact_preload_Nm: 0.01
@@ -52,3 +52,11 @@ outcome:                            # the physical verdict beside the phase logi
   min_force_N: 0.8
   min_hold_s: 1.0                   # half the planned grasp (0.5 s torque ramp + 1.5 s hold)
   max_move_cm: 1.0                  # the paper's successful grasps move the object up to 0.87 cm (Tables III/IV)
+  load_margin: 1.0                  # and mu_s x the summed normal force carries the object's own m g (x 1)
+  lift_probe: true                  # grasped also needs the lift probe: support removed, gravity along +y
+  lift_s: 0.5                       # the probe's length
+  lift_max_slip_mm: 3.0             # above the contacts' elastic give at capacity (mu_s F_n / k_t ~ 1-2 mm)
+
+validity:                           # what the model represents (docs/scenarios.md, "Validity")
+  max_penetration_fraction: 0.3     # a penalty contact beyond 0.3 radii is no longer a small deformation
+  max_saturation_s: 0.1             # a torque reference beyond the actuators' stall capacity for longer

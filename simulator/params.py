@@ -95,8 +95,6 @@ class SupportParams:
     enabled: bool
     mu_static: float
     mu_dynamic: float
-    stiffness_N_per_m: float
-    damping_N_s_per_m: float
 
 
 @dataclass(frozen=True)
@@ -498,12 +496,14 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
                              f"mu_static {contact.mu_static}")
     r.finish()
     r = root.sub("support")
+    for gone in ("stiffness_N_per_m", "damping_N_s_per_m"):
+        if gone in r.data:
+            raise ParameterError(f"support.{gone}: not a parameter: the support is a rigid Coulomb contact "
+                                 "(simulator/README.md, 'Model'); remove the key")
     support = SupportParams(
         enabled=r.boolean("enabled", True),
         mu_static=r.num("mu_static", nonneg=True),
         mu_dynamic=r.num("mu_dynamic", nonneg=True),
-        stiffness_N_per_m=r.num("stiffness_N_per_m", positive=True),
-        damping_N_s_per_m=r.num("damping_N_s_per_m", nonneg=True),
     )
     if support.mu_dynamic > support.mu_static:
         raise ParameterError(f"support.mu_dynamic: {support.mu_dynamic} exceeds "

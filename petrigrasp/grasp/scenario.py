@@ -24,6 +24,7 @@ from typing import Any
 
 from petrigrasp.errors import InputError, PetrigraspError, did_you_mean
 from petrigrasp.grasp.metrics import Outcome
+from petrigrasp.grasp.validity import ValidityLimits
 from petrigrasp.grasp.yamlfile import LineDict, check_file, read_yaml
 
 
@@ -45,6 +46,7 @@ _PLAN_TIMING_KEYS = {"start_s", "close_speed_deg_per_s", "over_close_deg", "torq
                      "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s",
                      "contact_preload_Nm"}
 _OUTCOME_KEYS = {f.name for f in fields(Outcome)}  # the thresholds of the physical verdict
+_VALIDITY_KEYS = {f.name for f in fields(ValidityLimits)}  # the limits of a valid run
 
 
 # -- the frozen result -------------------------------------------------------------------------------
@@ -108,6 +110,7 @@ class Scenario:
         """What the simulator loads: the gripper's name or file, or its parameters with the scenario's
         overrides applied."""
         return gripper_with(self.gripper, self.gripper_overrides) if self.gripper_overrides else self.gripper
+    validity: ValidityLimits = field(default_factory=ValidityLimits)
 
     @property
     def stem(self) -> str:
@@ -621,7 +624,7 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
                    files: tuple[Path, ...] = ()) -> Scenario:
     v = _V(origins, main)
     top = {"name", "description", "paper_scenario", "gripper", "plan", "object", "coordination", "baseline",
-           "metrics", "outcome"}
+           "metrics", "outcome", "validity"}
     d = v.keys(data, "", top, {"gripper", "plan", "object", "baseline", "metrics"})
     name = v.text(d["name"], "name") if "name" in d else main.stem
     description = d.get("description")
@@ -654,14 +657,29 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
     k_r = v.number(metrics["K_R_rad_per_Nm"], "metrics.K_R_rad_per_Nm", positive=True)
     return Scenario(name, main, description, paper, gripper, sensing, t_a, planned, obj, duration, timing,
                     coordination, baseline, k_r, files, _outcome(v, d.get("outcome")),
-                    gripper_overrides=gripper_overrides)
+                    gripper_overrides=gripper_overrides, validity=_validity(v, d.get("validity")))
 
 
 def _outcome(v: _V, data: Any) -> Outcome:
     if data is None:
         return Outcome()
     d = v.keys(data, "outcome", _OUTCOME_KEYS)
-    return Outcome(**{k: v.number(val, f"outcome.{k}", positive=True) for k, val in d.items()})
+    out: dict[str, Any] = {}
+    for k, val in d.items():
+        if k == "lift_probe":
+            if not isinstance(val, bool):
+                raise v.fail("outcome.lift_probe", f"expected true or false, got {_describe(val)}")
+            out[k] = val
+        else:
+            out[k] = v.number(val, f"outcome.{k}", positive=True)
+    return Outcome(**out)
+
+
+def _validity(v: _V, data: Any) -> ValidityLimits:
+    if data is None:
+        return ValidityLimits()
+    d = v.keys(data, "validity", _VALIDITY_KEYS)
+    return ValidityLimits(**{k: v.number(val, f"validity.{k}", positive=True) for k, val in d.items()})
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -752,5 +770,8 @@ def sweepable_keys(source: ScenarioFile, scenario: Scenario) -> dict[str, Any]:
         if section in GRIPPER_SECTIONS and _numeric(value):
             found.setdefault(f"gripper.{path}", value)
     for key in sorted(_OUTCOME_KEYS):
-        found.setdefault(f"outcome.{key}", None)
+        if key != "lift_probe":  # a switch, not a number
+            found.setdefault(f"outcome.{key}", None)
+    for key in sorted(_VALIDITY_KEYS):
+        found.setdefault(f"validity.{key}", None)
     return found

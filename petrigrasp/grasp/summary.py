@@ -6,7 +6,9 @@ alarm or passed through phase 4; the medians and interquartile ranges of the eff
 Definitions (docs/scenarios.md, "Variant summary"):
 - a **missed alarm** is a run whose object was not grasped (lost or never held) and whose net gave no
   "phase 3 not reached" feedback: the superior level is not told of a failure that happened;
-- medians and IQRs (25th to 75th percentile, linear interpolation) are over the runs without an error;
+- a run the simulator flags as outside what it can model (``valid`` false) is counted apart
+  (``invalid``); every other count, the medians and the pairs are over the valid runs without an error;
+- medians and IQRs are the 25th, 50th and 75th percentiles with linear interpolation;
 - ``vs[OTHER]`` pairs the runs of two variants at the same point (or scenario): ``aim_only`` counts the
   points where this variant reaches the minimal aim and OTHER does not, ``other_aim_only`` the reverse;
   ``better``/``worse``/``equal`` compare the object's movement on the points where both reach the aim
@@ -23,10 +25,13 @@ import numpy as np
 
 from petrigrasp.grasp.variants import VariantCheck, shown_path
 
-METRICS = ("n_uP", "n_uV", "Q_e", "moved_cm")
+# eqs. 20-22 as the paper sums them, and their forms per time that compare across t_a
+METRICS = ("n_uP", "n_uV", "Q_e", "moved_cm", "valve_open_s", "Q_e_rms", "pump_reversals_per_s")
 # Differences below these are not told apart: 0.01 mm of movement is below what the sampled object
-# position resolves, 0.001 of Q_e below its printed precision; the counts are integers.
-EQUAL_WITHIN = {"n_uP": 0.0, "n_uV": 0.0, "Q_e": 1e-3, "moved_cm": 1e-3}
+# position resolves, 0.001 of Q_e below its printed precision; the counts are integers (and the per-time
+# forms are counts scaled by one constant of the scenario).
+EQUAL_WITHIN = {"n_uP": 0.0, "n_uV": 0.0, "Q_e": 1e-3, "moved_cm": 1e-3, "valve_open_s": 1e-9,
+                "Q_e_rms": 1e-5, "pump_reversals_per_s": 1e-9}
 VS_METRIC = "moved_cm"  # what better / worse / equal of ``vs`` compare: the movement the paper reports
 
 
@@ -70,7 +75,8 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
             names.append(r["variant"])
     info = {c.spec.name: c for c in (*checks, *skipped)}
     by_variant = {n: [r for r in rows if r["variant"] == n] for n in names}
-    ok_rows = {n: [r for r in rs if not r.get("error")] for n, rs in by_variant.items()}
+    ok_rows = {n: [r for r in rs if not r.get("error") and r.get("valid", True)]
+               for n, rs in by_variant.items()}
     points = {n: {point(r): r for r in rs} for n, rs in ok_rows.items()}
     out = []
     for n in names:
@@ -84,7 +90,8 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
             "check": ("pass" if c.passed else "fail (run with --force)") if c is not None else
             ("observer" if not first.get("coordination") else "pass"),
             "params": dict(c.params) if c is not None else None,
-            "runs": len(rs), "errors": len(rs) - len(good),
+            "runs": len(rs), "errors": sum(1 for r in rs if r.get("error")),
+            "invalid": sum(1 for r in rs if not r.get("error") and not r.get("valid", True)),
             "aim": sum(1 for r in good if r["complete"]),
             "grasped": sum(1 for r in good if r["grasped"]),
             "false_alarms": sum(1 for r in good if r["false_alarm"]),
@@ -99,7 +106,7 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
     for c in skipped:
         out.append({"name": c.spec.name, "net": c.net, "net_file": shown_path(c.spec.net), "rules": c.rules,
                     "coordination": True, "check": "fail (skipped)", "params": dict(c.params), "runs": 0,
-                    "errors": 0, "aim": 0, "grasped": 0, "false_alarms": 0, "missed_alarms": 0,
+                    "errors": 0, "invalid": 0, "aim": 0, "grasped": 0, "false_alarms": 0, "missed_alarms": 0,
                     "through_phase4": 0, "median": dict.fromkeys(METRICS), "iqr": dict.fromkeys(METRICS),
                     "vs": {}})
     return {"variants": out}

@@ -20,7 +20,9 @@ from petrigrasp.grasp.variants import VariantCheck, VariantSpec
 MAX_SWEEP_RUNS = 100_000
 MAX_LIST_VALUES = 10_000
 ROW_KEYS = ("phases", "complete", "phase3_not_reached", "feedback_kind", "false_alarm", "grasped", "held_s",
-            "released", "moved_cm", "outcome", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "duration_s")
+            "released", "moved_cm", "outcome", "n_uP", "n_uV", "dx_cm", "dy_cm", "slip_x_cm", "slip_y_cm",
+            "Q_e", "Q_e_rms", "valve_open_s", "pump_reversals_per_s", "duration_s", "valid", "invalid_reason",
+            "saturated", "lift")
 VARIANT_PARAMS = "coordination.params."  # varied per variant (each variant's rules must declare it)
 
 

@@ -313,15 +313,17 @@ def test_summary_arithmetic_against_the_csv(tmp_path: Path) -> None:
     }
     truth = {"True": True, "False": False}
     for name, v in summary.items():
-        rows = [r for r in table if r["variant"] == name]
-        assert v["runs"] == len(rows) == 6
+        every = [r for r in table if r["variant"] == name]
+        assert v["runs"] == len(every) == 6
+        rows = [r for r in every if truth[r["valid"]]]  # the others are counted apart
+        assert v["invalid"] == len(every) - len(rows)
         assert v["aim"] == sum(truth[r["complete"]] for r in rows)
         assert v["grasped"] == sum(truth[r["grasped"]] for r in rows)
         assert v["missed_alarms"] == sum(
             not truth[r["grasped"]] and not truth[r["phase3_not_reached"]] for r in rows
         )
         assert v["through_phase4"] == sum("4" in r["phases"].split() for r in rows)
-        for m in ("moved_cm", "Q_e", "n_uV", "n_uP"):
+        for m in ("moved_cm", "Q_e", "n_uV", "n_uP", "valve_open_s", "Q_e_rms", "pump_reversals_per_s"):
             med, iqr = _q([float(r[m]) for r in rows])
             assert math.isclose(v["median"][m], med, rel_tol=1e-4, abs_tol=1e-5), (name, m)
             assert math.isclose(v["iqr"][m], iqr, rel_tol=1e-4, abs_tol=1e-5), (name, m)
@@ -359,3 +361,37 @@ def test_sweep_rows_in_grid_order_with_the_baseline_once_per_point() -> None:
         (0.2, "baseline"),
     ]
     assert [c.spec.name for c in run_.variants] == ["a", "b"] and not run_.skipped
+
+
+def test_invalid_runs_are_counted_apart_in_the_summary() -> None:
+    from petrigrasp.grasp.summary import summarize
+
+    def row(x: float, moved: float, valid: bool = True, complete: bool = True) -> dict:
+        return {
+            "scenario": "s",
+            "variant": "a",
+            "net": "n",
+            "net_file": "n.pn",
+            "rules": "r",
+            "coordination": True,
+            "vary": {"object.x_cm": x},
+            "phases": [1, 3, 5],
+            "complete": complete,
+            "grasped": complete,
+            "phase3_not_reached": False,
+            "false_alarm": False,
+            "moved_cm": moved,
+            "n_uP": 10,
+            "n_uV": 200,
+            "Q_e": 2.0,
+            "valve_open_s": 2.0,
+            "Q_e_rms": 0.08,
+            "pump_reversals_per_s": 3.0,
+            "valid": valid,
+            "error": None,
+        }
+
+    rows = [row(0.0, 0.1), row(0.1, 0.3), row(0.2, 9.0, valid=False, complete=False)]
+    v = summarize(rows)["variants"][0]
+    assert (v["runs"], v["invalid"], v["aim"], v["grasped"], v["missed_alarms"]) == (3, 1, 2, 2, 0)
+    assert v["median"]["moved_cm"] == 0.2  # of the two valid runs: (0.1 + 0.3) / 2
