@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from petrigrasp.grasp.metrics import series
+from petrigrasp.grasp.trace import PHASE3_NOT_REACHED
 from petrigrasp.report.simulation import phases_text, verdict_text
 
 # Fig. 3's markers, in the order they usually occur; those the run's rules define are drawn
@@ -28,6 +29,12 @@ MARKERS = ("k_PC", "k_RC", "k_SP3", "k_PDE", "k_EQ", "k_SP5")
 MARKER_COLORS = {"k_PC": "C2", "k_RC": "C3", "k_SP3": "C4", "k_PDE": "C5", "k_EQ": "C6", "k_SP5": "C8"}
 PANELS = ("angle [deg]", "torque [mNm]", "contact", "phase", "valve $u_V$")
 OPEN_STOP_MARGIN_RAD = math.radians(0.5)  # within this of the starting (open) angle a joint is on its stop
+
+
+PLOT_FORMATS = ("png", "svg", "pdf")  # raster for screens, vector for papers
+DEFAULT_DPI = 120
+FEEDBACK_COLOR = "#b2182b"
+LABEL_PT = 7.0  # marker label font size; a stagger level is this plus a gap
 
 
 def _pyplot() -> Any:
@@ -43,13 +50,15 @@ def _pyplot() -> Any:
     return plt
 
 
-def _layout(joints: Sequence[str], fingers: dict[str, tuple[str, ...]]) -> list[list[str | None]]:
-    """Joint blocks: one row of columns when every finger has one joint, else one row per finger."""
-    groups = [list(js) for js in fingers.values() if set(js) <= set(joints)] if fingers else []
-    if not groups or sum(len(g) for g in groups) != len(joints) or all(len(g) == 1 for g in groups):
-        return [list(joints)]
-    width = max(len(g) for g in groups)
-    return [[*g, *([None] * (width - len(g)))] for g in groups]
+def _layout(joints: Sequence[str], fingers: dict[str, tuple[str, ...]]
+            ) -> list[tuple[str | None, list[str | None]]]:
+    """Joint blocks with their finger's name: one unnamed row of columns when every finger has one
+    joint, else one row per finger."""
+    groups = [(f, list(js)) for f, js in fingers.items() if set(js) <= set(joints)] if fingers else []
+    if not groups or sum(len(g) for _, g in groups) != len(joints) or all(len(g) == 1 for _, g in groups):
+        return [(None, list(joints))]
+    width = max(len(g) for _, g in groups)
+    return [(f, [*g, *([None] * (width - len(g)))]) for f, g in groups]
 
 
 def _marker_times(tr: Any, joint: str, t: np.ndarray) -> dict[str, float]:
@@ -68,8 +77,36 @@ def _marker_times(tr: Any, joint: str, t: np.ndarray) -> dict[str, float]:
     return out
 
 
-def plot_run(result: Any, path: str | Path, dpi: int = 80) -> Path:
-    """Fig. 3 of the paper for every joint of ``result`` (a ``RunResult``), written to ``path``."""
+def phase_names(trace: Any) -> dict[int, str]:
+    """Phase number -> the phase place families the run's records show for it ("1 approach"; a number
+    two families share, as a variant's 'abandon = 1', names both), in number order."""
+    seen: dict[int, list[str]] = {}
+    for rec in trace.records:
+        for number, place in zip(rec.phases, rec.phase_places, strict=False):
+            names = seen.setdefault(int(number), [])
+            if place not in names:
+                names.append(place)
+    return {n: " / ".join(seen[n]) for n in sorted(seen)}
+
+
+def shown_path(path: str | Path) -> str:
+    """A file as a title shows it: relative to the working directory when inside it (the form it is
+    usually given in), else as it is."""
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(Path.cwd().resolve())) if p.is_absolute() else str(p)
+    except ValueError:
+        return str(p)
+
+
+def _feedback(trace: Any) -> list[Any]:
+    """The run's "phase 3 not reached" events (the paper's feedback to the superior level)."""
+    return [e for e in trace.events if e.kind == PHASE3_NOT_REACHED]
+
+
+def plot_run(result: Any, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
+    """Fig. 3 of the paper for every joint of ``result`` (a ``RunResult``), written to ``path`` (PNG, SVG
+    or PDF by its extension)."""
     return _save(figure_run(result), path, dpi)
 
 
@@ -90,44 +127,70 @@ def _save(fig: Any, path: str | Path, dpi: int) -> Path:
 
 
 def check_plot_path(path: str | Path) -> str:
-    """The format a plot's file name names by its extension; ``InputError`` when matplotlib cannot write
-    it (checked before a run, not after)."""
+    """The format a plot's file name names by its extension (``PLOT_FORMATS``); ``InputError`` for any
+    other (checked before a run, not after)."""
     from petrigrasp.errors import InputError
 
     _pyplot()
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    supported = FigureCanvasBase.get_supported_filetypes()
     fmt = Path(path).suffix.lower().lstrip(".")
-    if fmt not in supported:
-        known = ", ".join(f".{f}" for f in sorted(supported))
+    if fmt not in PLOT_FORMATS:
+        known = ", ".join(f".{f}" for f in PLOT_FORMATS)
         got = f"extension '.{fmt}'" if fmt else "no extension"
-        raise InputError(f"{path}: a plot's file name has {got}; it names the format: {known}")
+        raise InputError(f"{path}: a plot's file name has {got}; its extension names the format, one of "
+                         f"{known}")
     return fmt
 
 
 def figure_run(result: Any) -> Any:
-    """The figure of ``plot_run`` (a matplotlib Figure; the caller closes it)."""
+    """The figure of ``plot_run`` (a matplotlib Figure; the caller closes it).
+
+    The phase axis is the run's own: its numbers and the phase place families the records name, so a
+    variant's extra phases are drawn. A "phase 3 not reached" report is a vertical line in every panel,
+    its sample and reason in the pump row's legend. Joints of a multi-link finger form one block of rows
+    headed by the finger's name."""
     plt = _pyplot()
     tr = result.trace
     s = series(tr, result.coordination)
     joints = list(tr.joints)
     part = list(tr.participating)
     blocks = _layout(joints, dict(getattr(result, "fingers", {}) or {}))
-    ncols = len(blocks[0])
-    nrows = len(blocks) * len(PANELS) + 1
-    heights = [1.6, 1.6, 0.8, 1.0, 0.7] * len(blocks) + [1.0]
-    fig = plt.figure(figsize=(4.6 * ncols + 2.2, sum(heights) * 1.05 + 1.0), layout="constrained")
-    grid = fig.add_gridspec(nrows, ncols, height_ratios=heights)
+    named = blocks[0][0] is not None
+    ncols = len(blocks[0][1])
+    names = phase_names(tr)
+    lo, hi = min([1, *names]), max([5, *names])
+    phase_ticks = list(range(lo, hi + 1))
+    phase_h = max(1.0, 0.19 * len(phase_ticks))
+    panel_h = [1.6, 1.6, 0.8, phase_h, 0.7]
+    header_h = 0.3 if named else 0.0
+    # one grid for all blocks keeps the columns (and the pump) aligned; a finger's name heads its block
+    heights = ([header_h] if named else []) + panel_h
+    heights = heights * len(blocks) + [1.0]
+    per_block = len(PANELS) + named
+    fig = plt.figure(figsize=(4.6 * ncols + 2.4, sum(heights) * 1.05 + 1.2), layout="constrained")
+    grid = fig.add_gridspec(len(heights), ncols, height_ratios=heights)
     t = s.t_s
+    span = float(t[-1] - t[0])
+    events = _feedback(tr)
     first = None
     axes_of: dict[str, list[Any]] = {}
-    for b, block in enumerate(blocks):
+    labelled: list[list[tuple[Any, list[tuple[float, str, str]]]]] = []
+    for b, (finger, block) in enumerate(blocks):
+        top_row = b * per_block + named
+        if finger is not None:
+            head = fig.add_subplot(grid[b * per_block, :])
+            head.set_xticks([])
+            head.set_yticks([])
+            for side in ("top", "left", "right"):
+                head.spines[side].set_visible(False)
+            head.patch.set_visible(False)
+            head.text(0.0, 0.15, finger, transform=head.transAxes, fontsize=12, fontweight="bold",
+                      ha="left", va="bottom")
+        labelled.append([])
         for c, joint in enumerate(block):
             if joint is None:
                 continue
             col = joints.index(joint)
-            axs = [fig.add_subplot(grid[b * len(PANELS) + i, c], sharex=first) for i in range(len(PANELS))]
+            axs = [fig.add_subplot(grid[top_row + i, c], sharex=first) for i in range(len(PANELS))]
             first = first or axs[0]
             axes_of[joint] = axs
             a, m, d, ph, v = axs
@@ -148,8 +211,10 @@ def figure_run(result: Any) -> Any:
             d.set_yticks([0, 1])
             if joint in part:
                 ph.step(t, s.phases[:, part.index(joint)], where="post", color="C2", label="phase")
-            ph.set_ylim(0.5, 5.5)
-            ph.set_yticks([1, 2, 3, 4, 5])
+            ph.set_ylim(lo - 0.5, hi + 0.5)
+            # the names in the first column, the numbers beside them: every column has the same phases
+            ph.set_yticks(phase_ticks, [f"{n} {names[n]}" if c == 0 and n in names else str(n)
+                                        for n in phase_ticks])
             v.step(t, s.valve[:, col], where="post", color="C4", lw=1, label="$u_V$")
             v.set_ylim(-0.1, 1.1)
             for ax, label in zip(axs, PANELS, strict=True):
@@ -157,27 +222,39 @@ def figure_run(result: Any) -> Any:
                 if c == 0:
                     ax.set_ylabel(label, fontsize=9)
                 ax.tick_params(labelbottom=False, labelsize=8)
-            if c > 0 and b == len(blocks) - 1:  # the pump row holds the first column's time axis only
+            ph.tick_params(axis="y", labelsize=7)
+            if b == len(blocks) - 1 and c > 0:  # the pump row holds the first column's time axis only
                 v.tick_params(labelbottom=True)
                 v.set_xlabel("t [s]")
-            _draw_markers(axs, _marker_times(tr, joint, t), float(t[-1] - t[0]))
-    pump = fig.add_subplot(grid[nrows - 1, 0], sharex=first)
+            times = _marker_times(tr, joint, t)
+            items = _draw_markers(axs, times, span)
+            for e in events:
+                x = float(t[min(e.k, t.size) - 1])
+                for ax in axs:
+                    ax.axvline(x, color=FEEDBACK_COLOR, lw=1.4, gid="event:phase3_not_reached")
+                items.append((x, f"phase 3 not reached (k={e.k})", FEEDBACK_COLOR))
+            labelled[-1].append((a, items))
+    pump = fig.add_subplot(grid[-1, 0], sharex=first)
     pump.step(t, s.pump, where="post", color="C5", lw=1, label="$u_P$ (one pump for all joints)")
     pump.axhline(0.0, color="0.5", lw=0.6)
+    for e in events:
+        pump.axvline(float(t[min(e.k, t.size) - 1]), color=FEEDBACK_COLOR, lw=1.4,
+                     gid="event:phase3_not_reached",
+                     label=f"'phase 3 not reached' at k = {e.k}: {e.message}")
     pump.set_ylim(-1.1, 1.1)
     pump.set_ylabel("pump $u_P$", fontsize=9)
     pump.set_xlabel("t [s]")
     pump.grid(alpha=0.3)
     pump.tick_params(labelsize=8)
     # one legend per row, right of the last column (outside every data area)
-    for block in blocks:
+    for _, block in blocks:
         last = next(j for j in reversed(block) if j is not None)
         for ax in axes_of[last]:
             handles, labels = _row_handles(ax)
             ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7,
                       borderaxespad=0.0, frameon=False)
     if ncols > 1:  # the pump's legend in the empty cells beside it
-        spare = fig.add_subplot(grid[nrows - 1, 1:])
+        spare = fig.add_subplot(grid[-1, 1:])
         spare.axis("off")
         spare.legend(*pump.get_legend_handles_labels(), loc="upper left", fontsize=7, frameon=False)
     else:
@@ -185,35 +262,62 @@ def figure_run(result: Any) -> Any:
                     frameon=False)
     m_ = result.metrics
     row = result.to_dict()
-    fig.suptitle(f"{result.scenario.name}, coordination {'on' if result.coordination else 'off'}: phases "
-                 f"{phases_text(m_.phases)}, Q_e {m_.Q_e:.2f}, n_uP {m_.n_uP}, n_uV {m_.n_uV:g}, "
-                 f"dx/dy {m_.dx_cm:.3f}/{m_.dy_cm:.3f} cm; {verdict_text(row)}", fontsize=10)
+    variant = getattr(result, "variant_name", "on" if result.coordination else "off")
+    net_file = shown_path(getattr(result, "net_file", "") or result.net)
+    fig.suptitle(f"{result.scenario.stem}: variant {variant} (net {net_file}, rules {result.rules})\n"
+                 f"phases {phases_text(m_.phases)}, Q_e {m_.Q_e:.2f}, n_uP {m_.n_uP}, n_uV {m_.n_uV:g}, "
+                 f"dx/dy {m_.dx_cm:.3f}/{m_.dy_cm:.3f} cm; {verdict_text(row)}", fontsize=11)
+    _stagger_labels(fig, labelled)
     return fig
 
 
-def _draw_markers(axs: Sequence[Any], times: dict[str, float], span: float) -> None:
-    """Vertical lines in every panel of a joint; names on a top axis of the first panel. Markers at the
-    same sample share a label ('k_RC = k_SP3'); markers closer than 1/30 of the time span share one
-    tick ('k_PDE, k_EQ') so that the names stay readable."""
+def _draw_markers(axs: Sequence[Any], times: dict[str, float], span: float) -> list[tuple[float, str, str]]:
+    """Vertical lines in every panel of a joint, and their labels for ``_stagger_labels``: markers at
+    the same sample share a label ('k_RC = k_SP3') so that one label names one line."""
     for name, x in times.items():
         for i, ax in enumerate(axs):
             ax.axvline(x, color=MARKER_COLORS[name], lw=0.9, ls="--", alpha=0.8, gid=f"marker:{name}",
                        label=_tex(name) if i == 0 else None)
-    ticks: list[tuple[float, list[list[str]]]] = []
+    items: list[tuple[float, str, str]] = []
     for name, x in sorted(times.items(), key=lambda kv: kv[1]):
-        if ticks and x - ticks[-1][0] < span / 30:
-            same = ticks[-1][1]
-            if abs(times[same[-1][0]] - x) < 1e-9:
-                same[-1].append(name)
-            else:
-                same.append([name])
+        if items and abs(items[-1][0] - x) < 1e-9 * max(span, 1.0):
+            prev = items[-1]
+            items[-1] = (prev[0], f"{prev[1]} = {_tex(name)}", prev[2])
         else:
-            ticks.append((x, [[name]]))
-    top = axs[0].secondary_xaxis("top")
-    top.set_xticks([x for x, _ in ticks],
-                   [", ".join(" = ".join(_tex(n) for n in group) for group in groups) for _, groups in ticks],
-                   rotation=60, fontsize=8, ha="left")
-    top.tick_params(length=2, pad=1)
+            items.append((x, _tex(name), MARKER_COLORS[name]))
+    return items
+
+
+def _stagger_labels(fig: Any, rows: Sequence[Sequence[tuple[Any, Sequence[tuple[float, str, str]]]]]
+                    ) -> None:
+    """Each label above its line, on the lowest level where it clears the labels left of it; the titles
+    of a row of joints move up together over the levels the row uses. The widths are measured after a
+    layout pass, since they are in pixels and the time axis' scale is known only then."""
+    if not any(items for row in rows for _, items in row):
+        return
+    fig.draw_without_rendering()
+    renderer = fig.canvas.get_renderer()
+    step_pt = LABEL_PT + 3.0
+    gap_px = 3.0
+    for row in rows:
+        levels = 0
+        for ax, items in row:
+            ends: list[float] = []  # right edge (px) of the last label on each level
+            for x, text, color in sorted(items):
+                ann = ax.annotate(text, xy=(x, 1.0), xycoords=("data", "axes fraction"), xytext=(0, 2),
+                                  textcoords="offset points", ha="center", va="bottom", fontsize=LABEL_PT,
+                                  color=color, annotation_clip=False, gid="marker-label")
+                ann.set_in_layout(False)  # the title's pad makes room for the labels
+                box = ann.get_window_extent(renderer)
+                level = next((i for i, end in enumerate(ends) if box.x0 > end + gap_px), len(ends))
+                if level == len(ends):
+                    ends.append(box.x1)
+                else:
+                    ends[level] = box.x1
+                ann.xyann = (0, 2 + level * step_pt)
+            levels = max(levels, len(ends))
+        for ax, _ in row:
+            ax.set_title(ax.get_title(), fontsize=10, pad=4 + levels * step_pt)
 
 
 def _tex(name: str) -> str:
@@ -223,7 +327,7 @@ def _tex(name: str) -> str:
 
 
 def _row_handles(ax: Any) -> tuple[list[Any], list[str]]:
-    """The panel's own curves, without the marker lines (they are labelled on the top axis)."""
+    """The panel's own curves, without the marker lines (they are labelled above the first panel)."""
     handles, labels = ax.get_legend_handles_labels()
     keep = [(h, lab) for h, lab in zip(handles, labels, strict=True)
             if not str(getattr(h, "get_gid", lambda: "")() or "").startswith("marker:")]

@@ -31,6 +31,24 @@ def _overlap(a, b) -> bool:
     return a.x0 < b.x1 - 0.5 and b.x0 < a.x1 - 0.5 and a.y0 < b.y1 - 0.5 and b.y0 < a.y1 - 0.5
 
 
+def _labels(ax):
+    return [t for t in ax.texts if t.get_gid() == "marker-label"]
+
+
+def _labels_apart(fig) -> None:
+    """No two marker labels of a panel overlap, nor a label the panel's title."""
+    fig.canvas.draw()
+    seen = 0
+    for ax in fig.axes:
+        boxes = [_extent(t, fig) for t in _labels(ax)]
+        seen += len(boxes)
+        for i, a in enumerate(boxes):
+            assert not _overlap(a, _extent(ax.title, fig)), ax.get_title()
+            for b in boxes[i + 1:]:
+                assert not _overlap(a, b), ax.get_title()
+    assert seen
+
+
 def _data_axes(fig):
     return [ax for ax in fig.axes if ax.axison and ax.lines + ax.collections]
 
@@ -75,9 +93,10 @@ def test_fig3_of_a_coordinated_run(run_6) -> None:
         fore = next(ax for ax in fig.axes if ax.get_title() == "forefinger")
         xs = [line.get_xdata()[0] for line in fore.lines if line.get_gid() == "marker:k_RC"]
         assert xs == [pytest.approx(tr.t_s[k_rc - 1])]
-        # the marker names are the top axis' tick labels
-        top_labels = " ".join(t.get_text() for a in fore.child_axes for t in a.get_xticklabels())
+        # the marker names label their lines above the angle panel, no two boxes overlapping
+        top_labels = " ".join(t.get_text() for t in _labels(fore))
         assert "$k_{RC}$" in top_labels and "$k_{PDE}$" in top_labels
+        _labels_apart(fig)
         # the phase has its own axis, 1..5, and shows the run's phases
         phase_axes = [ax for ax in fig.axes if ax.get_ylabel() == "phase"]
         assert len(phase_axes) == 1  # labelled in the first column only
@@ -149,3 +168,94 @@ def test_robustness_map_classes_and_marks(tmp_path: Path) -> None:
     h, w = img.shape[:2]
     (top, left), (bottom, right) = ink.min(axis=0), ink.max(axis=0)
     assert top < 0.05 * h and bottom > 0.95 * h and left < 0.05 * w and right > 0.95 * w
+
+
+def _variant(name: str, variant: str):
+    from dataclasses import replace
+
+    from petrigrasp.grasp.scenario import NetRef
+
+    s = load_scenario(SCEN / f"{name}.yaml")
+    net = SCEN.parent / "nets" / "variants" / f"{variant}.pn"
+    return run(replace(s, coordination=NetRef(net), variant=variant), True)
+
+
+@pytest.fixture(scope="module")
+def run_majority():
+    return _variant("scenario-5", "majority_timeout")
+
+
+def _phase_axes(fig):
+    return [ax for ax in fig.axes if any(ln.get_label() == "phase" for ln in ax.lines)]
+
+
+def test_fig3_phase_axis_names_the_variants_phase_places(run_majority) -> None:
+    text = (SCEN.parent / "nets" / "variants" / "majority_timeout.pn").read_text()
+    assert "place approach[j in J] = 1, wait_contact[j in J]" in text  # the net's own place names
+    fig = figure_run(run_majority)
+    try:
+        first = _phase_axes(fig)[0]
+        labels = [t.get_text() for t in first.get_yticklabels()]
+        assert labels == ["1 approach", "2 wait_contact", "3 grasp", "4 wait_release", "5 disengage"]
+        title = fig._suptitle.get_text()
+        assert "scenario-5" in title and "majority_timeout" in title
+        assert "nets/variants/majority_timeout.pn" in title
+        _labels_apart(fig)
+    finally:
+        plt.close(fig)
+
+
+def test_fig3_draws_a_phase_beyond_five(run_majority) -> None:
+    """A variant's phase 6 gets its own tick, named by its place family, and the curve reaches it."""
+    from dataclasses import replace
+
+    tr = run_majority.trace
+    k_sp3 = tr.markers["k_SP3"]
+    recs = [replace(r, phases=(6, *r.phases[1:]), phase_places=("squeeze", *r.phase_places[1:]))
+            if k_sp3 <= r.k < k_sp3 + 20 else r for r in tr.records]
+    result = replace(run_majority, trace=replace(tr, records=tuple(recs)))
+    fig = figure_run(result)
+    try:
+        ax = _phase_axes(fig)[0]
+        assert list(ax.get_yticks()) == [1, 2, 3, 4, 5, 6]
+        assert ax.get_yticklabels()[-1].get_text() == "6 squeeze"
+        assert ax.get_ylim()[1] > 6
+        line = next(ln for ln in ax.lines if ln.get_label() == "phase")
+        assert np.count_nonzero(np.asarray(line.get_ydata()) == 6) == 20
+    finally:
+        plt.close(fig)
+
+
+def test_fig3_marks_the_feedback_with_its_sample_and_reason() -> None:
+    r = run(load_scenario(SCEN / "scenario-2.yaml"), True)
+    (event,) = r.trace.events  # scenario 2 reports "phase 3 not reached" (Table III)
+    fig = figure_run(r)
+    try:
+        lines = [ln for ax in fig.axes for ln in ax.lines if ln.get_gid() == "event:phase3_not_reached"]
+        assert len(lines) == 2 * 5 + 1  # every panel of both joints and the pump
+        assert [float(ln.get_xdata()[0]) for ln in lines] == [pytest.approx(r.trace.t_s[event.k - 1])] * 11
+        legend = " ".join(t.get_text() for lg in (ax.get_legend() for ax in fig.axes) if lg
+                          for t in lg.get_texts())
+        assert f"k = {event.k}" in legend and event.message in legend
+        _labels_apart(fig)
+    finally:
+        plt.close(fig)
+
+
+def test_plot_formats_and_resolution(run_majority, tmp_path: Path) -> None:
+    from petrigrasp.errors import InputError
+    from petrigrasp.report.plots import check_plot_path, plot_run
+
+    png = plot_run(run_majority, tmp_path / "f.png")
+    fig = figure_run(run_majority)
+    w_in, h_in = fig.get_size_inches()
+    plt.close(fig)
+    img = plt.imread(png)
+    assert img.shape[1] >= 120 * w_in - 2 and img.shape[0] >= 120 * h_in - 2
+    svg = plot_run(run_majority, tmp_path / "f.svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "<svg" in svg[:1000]
+    assert plot_run(run_majority, tmp_path / "f.PDF").read_bytes()[:4] == b"%PDF"
+    for bad in ("f.jpg", "f.eps", "f"):
+        with pytest.raises(InputError, match=r"\.png, \.svg, \.pdf"):
+            check_plot_path(tmp_path / bad)
+        assert not (tmp_path / bad).exists()
