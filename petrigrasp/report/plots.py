@@ -347,67 +347,248 @@ def category(row: dict[str, Any]) -> int:
     return (0 if row["complete"] else 2) + (0 if row["grasped"] else 1)
 
 
+DIFF_COLORS = ("#2166ac", "#92c5de", "#de77ae", "#4d4d4d", "#bdbdbd")  # apart from the map's colours
+MAX_FACETS = 48  # beyond this a facet's map is too small to read; sweep fewer values of the third key
+RATES: tuple[tuple[str, str, dict[str, Any]], ...] = (  # (row key, label, style): the one-key shares
+    ("complete", "minimal aim reached", dict(ls="-", lw=4.0, alpha=0.45, marker="o", ms=7)),
+    ("grasped", "physically grasped", dict(ls="--", lw=2.0, marker="s", ms=4)),
+    ("false_alarm", "false alarm", dict(ls=":", lw=1.6, marker="x", ms=6, mew=1.5)),
+)
+
+
+def variant_of(row: dict[str, Any]) -> str:
+    """The row's variant; a row written before variants existed is named by its mode."""
+    v = row.get("variant")
+    if v:
+        return str(v)
+    return f"coordination {'on' if row.get('coordination') else 'off'}"
+
+
+def diff_categories(a: str, b: str) -> tuple[str, ...]:
+    """The diff panel's cell classes (index order of ``diff_category``)."""
+    return ("aim by both", f"only {a}", f"only {b}", "neither", "run failed")
+
+
+def diff_category(ra: dict[str, Any], rb: dict[str, Any]) -> int:
+    """Which of A and B reached the minimal aim at one point (4: either run failed)."""
+    if ra.get("error") or rb.get("error"):
+        return 4
+    return {(True, True): 0, (True, False): 1, (False, True): 2, (False, False): 3}[
+        (bool(ra["complete"]), bool(rb["complete"]))]
+
+
 def plot_robustness(rows: Iterable[dict[str, Any]], keys: Sequence[str], path: str | Path,
-                    dpi: int = 90) -> Path:
+                    dpi: int = DEFAULT_DPI) -> Path:
     """The sweep's map (``figure_robustness``) written to ``path``."""
     return _save(figure_robustness(rows, keys), path, dpi)
 
 
 def figure_robustness(rows: Iterable[dict[str, Any]], keys: Sequence[str]) -> Any:
-    """The sweep's map over the first two varied keys, with and without coordination side by side.
+    """``figure_sweep`` under the map's own title."""
+    return figure_sweep(rows, keys, title="minimal aim [1 3 5] and physical verdict")
 
-    Colour: the minimal aim [1 3 5] reached or not, crossed with the physical verdict; marks: x a false
-    alarm ("phase 3 not reached" reported by a run whose object was grasped), a dot a run through
-    phase 4. With more than two varied keys a cell shows the worst class over the others and a mark if
-    any of them has it."""
+
+def plot_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], path: str | Path, *, title: str,
+               diff: tuple[str, str] | None = None, dpi: int = DEFAULT_DPI) -> Path:
+    """The sweep's figure (``figure_sweep``) written to ``path`` (PNG, SVG or PDF by its extension)."""
+    return _save(figure_sweep(rows, keys, title=title, diff=diff), path, dpi)
+
+
+def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: str,
+                 diff: tuple[str, str] | None = None) -> Any:
+    """A sweep's runs, one panel per variant in the order the rows first name it, titled with its
+    name and net file; ``diff=(A, B)`` adds a panel comparing A and B point by point.
+
+    Two varied keys: the categorical map over them, colour the minimal aim [1 3 5] reached or not
+    crossed with the physical verdict (a failed run its own class); marks: x a false alarm ("phase 3
+    not reached" reported by a run whose object was grasped), a dot a run through phase 4.
+    One key: the shares of runs reaching the minimal aim, grasped and false alarms over the key's
+    values, a line style per share, a panel per variant on a shared axis: three shares of several
+    variants in one panel would need colour and style at once, while panels side by side compare
+    the variants at each value. Three or more keys: a row of panels (a facet) per combination of the
+    further keys' values, each a two-key map; more than ``MAX_FACETS`` facets are refused.
+    The diff panel's classes: the minimal aim reached by both, only by A, only by B, by neither (a
+    failed run of either: run failed); a triangle where A moved the object less than B."""
+    from petrigrasp.errors import InputError
+
     plt = _pyplot()
+    rows = list(rows)
+    keys = list(keys)
+    if not keys:
+        raise InputError("a sweep's figure needs at least one varied key")
+    if not rows:
+        raise InputError("a sweep's figure needs at least one run")
+    for r in rows:
+        missing = [k for k in keys if k not in r.get("vary", {})]
+        if missing:
+            raise InputError(f"a sweep row has no value for the varied key '{missing[0]}' "
+                             f"(its keys: {', '.join(sorted(r.get('vary', {}))) or 'none'})")
+    variants: list[str] = []
+    for r in rows:
+        if variant_of(r) not in variants:
+            variants.append(variant_of(r))
+    if diff is not None:
+        unknown = [v for v in diff if v not in variants]
+        what = f"unknown variant {unknown[0]!r}" if unknown else "expected two variants"
+        if unknown or len(diff) != 2:
+            raise InputError(f"diff: {what}; the sweep's variants are {', '.join(variants)}")
+    kx = keys[0]
+    ky = keys[1] if len(keys) > 1 else None
+    further = keys[2:]
+    facets = sorted({tuple(float(r["vary"][k]) for k in further) for r in rows})
+    if len(facets) > MAX_FACETS:
+        raise InputError(f"the sweep has {len(facets)} combinations of {', '.join(further)} (one facet "
+                         f"each), more than {MAX_FACETS}; vary fewer values of these keys, or name them "
+                         "first or second")
+    xs = sorted({float(r["vary"][kx]) for r in rows})
+    ys = sorted({float(r["vary"][ky]) for r in rows}) if ky else [0.0]
+    ncols = len(variants) + (diff is not None)
+    if ky is None:
+        w, h = max(3.2, 0.35 * len(xs) + 1.6), 2.6
+    else:
+        w, h = max(2.4, 0.42 * len(xs) + 1.3), 0.42 * len(ys) + 1.3
+    fig, axes = plt.subplots(len(facets), ncols, figsize=(w * ncols + 0.5, h * len(facets) + 1.6),
+                             squeeze=False, layout="constrained")
+    for f in range(len(facets)):  # the variants share their y axis; the diff strip of one key has its own
+        for c in range(1, ncols):
+            if ky is not None or c < len(variants):
+                axes[f][c].sharey(axes[f][0])
+                axes[f][c].tick_params(labelleft=False)
+    nets = {v: next((str(r.get("net_file") or "") for r in rows if variant_of(r) == v), "")
+            for v in variants}
+    for f, facet in enumerate(facets):
+        sel = [r for r in rows if tuple(float(r["vary"][k]) for k in further) == facet]
+        facet_text = ", ".join(f"{k} = {v:g}" for k, v in zip(further, facet, strict=True))
+        for c, v in enumerate(variants):
+            ax = axes[f][c]
+            mine = [r for r in sel if variant_of(r) == v]
+            if ky is None:
+                _draw_rates(ax, mine, kx, xs)
+            else:
+                _draw_map(ax, mine, kx, ky, xs, ys)
+            head = f"{v}\n{shown_path(nets[v])}" if nets[v] else v
+            ax.set_title(head if f == 0 else "", fontsize=9)
+        if diff is not None:
+            ax = axes[f][-1]
+            _draw_diff(ax, sel, diff, keys[:2], xs, ys)
+            ax.set_title(f"{diff[0]} vs {diff[1]}" if f == 0 else "", fontsize=9)
+        if facet_text:
+            lead = axes[f][0]
+            lead.set_ylabel(f"{facet_text}\n{ky}", fontsize=9)
+        elif ky is None:
+            axes[f][0].set_ylabel("share of runs")
+        else:
+            axes[f][0].set_ylabel(ky)
+    handles = _sweep_handles(ky is None, any(r.get("error") for r in rows))
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
+    if diff is not None:  # under its own panel, so that its classes are not read as the map's
+        axes[-1][-1].legend(handles=_diff_handles(diff), loc="upper center", bbox_to_anchor=(0.5, -0.3),
+                            fontsize=8, frameon=False, ncol=2)
+    fig.suptitle(title, fontsize=11)
+    return fig
+
+
+def _draw_map(ax: Any, rows: Sequence[dict[str, Any]], kx: str, ky: str, xs: list[float],
+              ys: list[float]) -> None:
+    """One variant's categorical map; a cell that several runs share shows the worst class."""
+    cls = np.full((len(ys), len(xs)), -1)
+    alarm = np.zeros((len(ys), len(xs)), dtype=bool)
+    phase4 = np.zeros_like(alarm)
+    for r in rows:
+        i, j = ys.index(float(r["vary"][ky])), xs.index(float(r["vary"][kx]))
+        cls[i, j] = max(cls[i, j], category(r))
+        if not r.get("error"):
+            alarm[i, j] |= bool(r["false_alarm"])
+            phase4[i, j] |= 4 in r["phases"]
+    _mesh(ax, cls, CATEGORY_COLORS, xs, ys, kx, True)
+    gy, gx = np.nonzero(phase4)
+    ax.plot(np.array(xs)[gx], np.array(ys)[gy], "o", ms=3, color="k", ls="none")
+    gy, gx = np.nonzero(alarm)
+    ax.plot(np.array(xs)[gx], np.array(ys)[gy], "x", ms=7, mew=1.6, color="k", ls="none")
+
+
+def _mesh(ax: Any, cls: np.ndarray, colors: Sequence[str], xs: list[float], ys: list[float], kx: str,
+          y_ticks: bool) -> None:
     from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    cmap = ListedColormap(list(colors))
+    norm = BoundaryNorm(np.arange(len(colors) + 1) - 0.5, cmap.N)
+    ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_less(cls, 0), cmap=cmap, norm=norm,
+                  edgecolors="white", linewidth=0.5)
+    ax.set_xticks(xs, [f"{x:g}" for x in xs], rotation=90 if len(xs) > 8 else 0, fontsize=8)
+    ax.set_yticks(ys, [f"{y:g}" for y in ys] if y_ticks else [""] * len(ys), fontsize=8)
+    ax.set_xlabel(kx)
+    ax.set_aspect("auto")
+
+
+def _draw_rates(ax: Any, rows: Sequence[dict[str, Any]], kx: str, xs: list[float]) -> None:
+    """Shares of a variant's runs over one key; a failed run counts in the denominator, and as its own
+    share when there is one."""
+    at = {x: [r for r in rows if float(r["vary"][kx]) == x] for x in xs}
+    shown = [x for x in xs if at[x]]
+    for key, label, style in RATES:
+        share = [sum(1 for r in at[x] if not r.get("error") and r[key]) / len(at[x]) for x in shown]
+        ax.plot(shown, share, color="k", label=label, gid=f"rate:{key}", **style)
+    failed = [sum(1 for r in at[x] if r.get("error")) / len(at[x]) for x in shown]
+    if any(failed):
+        ax.plot(shown, failed, ls="none", marker="s", ms=6, color=CATEGORY_COLORS[4], label="run failed",
+                gid="rate:error")
+    ax.set_ylim(-0.06, 1.06)
+    ax.set_xticks(xs, [f"{x:g}" for x in xs], rotation=90 if len(xs) > 8 else 0, fontsize=8)
+    ax.tick_params(labelsize=8)
+    ax.set_xlabel(kx)
+    ax.grid(alpha=0.3)
+
+
+def _draw_diff(ax: Any, rows: Sequence[dict[str, Any]], diff: tuple[str, str], keys: Sequence[str],
+               xs: list[float], ys: list[float]) -> None:
+    """A and B point by point over the first two keys (a strip with one key); a point either lacks is
+    blank."""
+    kx = keys[0]
+    ky = keys[1] if len(keys) > 1 else None
+
+    def point(r: dict[str, Any]) -> tuple[int, int]:
+        return (ys.index(float(r["vary"][ky])) if ky else 0, xs.index(float(r["vary"][kx])))
+
+    of = {v: {point(r): r for r in rows if variant_of(r) == v} for v in diff}
+    cls = np.full((len(ys), len(xs)), -1)
+    less = np.zeros((len(ys), len(xs)), dtype=bool)
+    for p in of[diff[0]].keys() & of[diff[1]].keys():
+        ra, rb = of[diff[0]][p], of[diff[1]][p]
+        cls[p] = diff_category(ra, rb)
+        less[p] = cls[p] != 4 and float(ra["moved_cm"]) < float(rb["moved_cm"])
+    _mesh(ax, cls, DIFF_COLORS, xs, ys, kx, ky is not None)
+    gy, gx = np.nonzero(less)
+    ax.plot(np.array(xs)[gx], np.array(ys)[gy], "v", ms=6, mfc="white", mec="k", ls="none",
+            gid="diff:less-moved")  # white with a black edge: visible on the dark classes too
+
+
+def _sweep_handles(rates: bool, failed: bool) -> list[Any]:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    rows = list(rows)
-    kx = keys[0]
-    ky = keys[1] if len(keys) > 1 else None
-    xs = sorted({r["vary"][kx] for r in rows})
-    ys = sorted({r["vary"][ky] for r in rows}) if ky else [0.0]
-    modes = [m for m in (True, False) if any(r["coordination"] is m for r in rows)]
-    fig, axes = plt.subplots(1, len(modes), figsize=(0.42 * len(xs) * len(modes) + 1.5,
-                                                      0.42 * len(ys) + 2.6),
-                             squeeze=False, layout="constrained", sharey=True)
-    cmap = ListedColormap(CATEGORY_COLORS)
-    norm = BoundaryNorm(np.arange(len(CATEGORIES) + 1) - 0.5, cmap.N)
-    for ax, mode in zip(axes[0], modes, strict=True):
-        cls = np.full((len(ys), len(xs)), -1)
-        alarm = np.zeros((len(ys), len(xs)), dtype=bool)
-        phase4 = np.zeros_like(alarm)
-        for r in rows:
-            if r["coordination"] is not mode:
-                continue
-            i = ys.index(r["vary"][ky]) if ky else 0
-            j = xs.index(r["vary"][kx])
-            cls[i, j] = max(cls[i, j], category(r))
-            if not r.get("error"):
-                alarm[i, j] |= bool(r["false_alarm"])
-                phase4[i, j] |= 4 in r["phases"]
-        ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_less(cls, 0), cmap=cmap, norm=norm,
-                      edgecolors="white", linewidth=0.5)
-        gy, gx = np.nonzero(phase4)
-        ax.plot(np.array(xs)[gx], np.array(ys)[gy], "o", ms=3, color="k", ls="none")
-        gy, gx = np.nonzero(alarm)
-        ax.plot(np.array(xs)[gx], np.array(ys)[gy], "x", ms=7, mew=1.6, color="k", ls="none")
-        ax.set_xticks(xs, [f"{x:g}" for x in xs], rotation=90 if len(xs) > 8 else 0, fontsize=8)
-        ax.set_yticks(ys, [f"{y:g}" for y in ys] if ky else [""], fontsize=8)
-        ax.set_xlabel(kx)
-        ax.set_title(f"coordination {'on' if mode else 'off'}", fontsize=10)
-        ax.set_aspect("auto")
-    axes[0][0].set_ylabel(ky or "")
+    handles: list[Any]
+    if rates:
+        handles = [Line2D([], [], color="k", label=label, **style) for _, label, style in RATES]
+        if failed:
+            handles.append(Line2D([], [], ls="none", marker="s", ms=6, color=CATEGORY_COLORS[4],
+                                  label="run failed"))
+    else:
+        handles = [Patch(color=c, label=lab) for c, lab in zip(CATEGORY_COLORS, CATEGORIES, strict=True)]
+        handles += [Line2D([], [], marker="x", color="k", ls="none", mew=1.6, label="false alarm"),
+                    Line2D([], [], marker="o", color="k", ls="none", ms=3, label="through phase 4")]
+    return handles
+
+
+def _diff_handles(diff: tuple[str, str]) -> list[Any]:
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     handles: list[Any] = [Patch(color=c, label=lab)
-                          for c, lab in zip(CATEGORY_COLORS, CATEGORIES, strict=True)]
-    handles += [Line2D([], [], marker="x", color="k", ls="none", mew=1.6, label="false alarm"),
-                Line2D([], [], marker="o", color="k", ls="none", ms=3, label="through phase 4")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
-    fig.suptitle("minimal aim [1 3 5] and physical verdict", fontsize=11)
-    return fig
+                          for c, lab in zip(DIFF_COLORS, diff_categories(*diff), strict=True)]
+    handles.append(Line2D([], [], marker="v", mfc="white", mec="k", ls="none", ms=6,
+                          label=f"{diff[0]} moved the object less than {diff[1]}"))
+    return handles
 
 
 def _edges(values: Sequence[float]) -> np.ndarray:

@@ -259,3 +259,150 @@ def test_plot_formats_and_resolution(run_majority, tmp_path: Path) -> None:
         with pytest.raises(InputError, match=r"\.png, \.svg, \.pdf"):
             check_plot_path(tmp_path / bad)
         assert not (tmp_path / bad).exists()
+
+
+# -- sweeps over variants (rows built by hand: plotting needs no simulation) ------------------------
+NETS = {"grasp": "nets/grasp.pn", "baseline": "nets/uncoordinated.pn",
+        "majority_timeout": "nets/variants/majority_timeout.pn"}
+
+
+def _row(variant: str, vary: dict, complete: bool, grasped: bool, moved: float, *, alarm: bool = False,
+         phases=(1, 3, 5), error: str | None = None) -> dict:
+    labels = {"scenario": "scenario-1", "variant": variant, "net": variant, "net_file": NETS[variant],
+              "rules": "r", "coordination": variant != "baseline", "vary": dict(vary)}
+    if error:
+        return {**labels, "error": error, "complete": False}
+    return {**labels, "phases": list(phases), "complete": complete, "phase3_not_reached": not complete,
+            "false_alarm": alarm, "grasped": grasped, "held_s": 1.0, "released": True, "moved_cm": moved,
+            "n_uP": 1, "n_uV": 1, "dx_cm": 0.0, "dy_cm": 0.0, "Q_e": 1.0, "error": None}
+
+
+def _grid_rows(zs=(None,)) -> list[dict]:
+    """grasp first, then baseline, then majority_timeout at every point of a 3 x 2 (x z) grid; the
+    outcomes follow small rules so that every diff class and a failed run occur."""
+    rows = []
+    for z in zs:
+        for y in (1.0, 2.0):
+            for x in (0.0, 0.5, 1.0):
+                vary = {"object.x_cm": x, "object.radius_cm": y} | ({} if z is None else {"object.y_cm": z})
+                i = int(2 * x) + 3 * int(y - 1)  # 0..5
+                rows.append(_row("grasp", vary, i not in (2, 3), i % 2 == 0, 0.1 * i, alarm=i == 2,
+                                 phases=(1, 2, 3, 4, 5) if i == 1 else (1, 3, 5)))
+                rows.append(_row("baseline", vary, i in (0, 2, 4), i < 4, 0.25,
+                                 error="boom" if i == 5 else None))
+                rows.append(_row("majority_timeout", vary, True, True, 0.2))
+    return rows
+
+
+def _meshes(fig):
+    return [ax for ax in fig.axes if ax.collections]
+
+
+def test_sweep_two_keys_a_map_per_variant_and_a_diff(tmp_path: Path) -> None:
+    from petrigrasp.report.plots import diff_categories, figure_sweep
+
+    rows = _grid_rows()
+    keys = ["object.x_cm", "object.radius_cm"]
+    fig = figure_sweep(rows, keys, title="scenario-1: object.x_cm x object.radius_cm",
+                       diff=("grasp", "baseline"))
+    try:
+        axes = _meshes(fig)
+        assert [ax.get_title() for ax in axes] == [
+            "grasp\nnets/grasp.pn", "baseline\nnets/uncoordinated.pn",
+            "majority_timeout\nnets/variants/majority_timeout.pn", "grasp vs baseline"]
+        assert fig._suptitle.get_text() == "scenario-1: object.x_cm x object.radius_cm"
+        # the baseline's map, class by class from the rows: (complete, grasped) or failed
+        def cls(r):
+            return 4 if r.get("error") else {(True, True): 0, (True, False): 1, (False, True): 2,
+                                             (False, False): 3}[(r["complete"], r["grasped"])]
+        base = [r for r in rows if r["variant"] == "baseline"]
+        expected = np.array([[cls(r) for r in base[:3]], [cls(r) for r in base[3:]]])
+        assert np.array_equal(np.asarray(axes[1].collections[0].get_array()).reshape(2, 3), expected)
+        assert 4 in expected  # the failed run is its own class
+        # the diff: counted here from the rows, point by point
+        by = {(r["variant"], r["vary"]["object.x_cm"], r["vary"]["object.radius_cm"]): r for r in rows}
+        counts = dict.fromkeys(range(5), 0)
+        less = set()
+        for (v, x, y), a in by.items():
+            if v != "grasp":
+                continue
+            b = by[("baseline", x, y)]
+            if a.get("error") or b.get("error"):
+                counts[4] += 1
+                continue
+            counts[{(True, True): 0, (True, False): 1, (False, True): 2, (False, False): 3}[
+                (a["complete"], b["complete"])]] += 1
+            if a["moved_cm"] < b["moved_cm"]:
+                less.add((x, y))
+        got = np.asarray(axes[3].collections[0].get_array()).ravel()
+        assert {c: int(np.count_nonzero(got == c)) for c in range(5)} == counts
+        assert all(counts.values())  # every class occurs in these rows
+        tri = next(ln for ln in axes[3].lines if ln.get_gid() == "diff:less-moved")
+        assert set(zip(tri.get_xdata(), tri.get_ydata(), strict=True)) == less
+        diff_labels = [t.get_text() for t in axes[3].get_legend().get_texts()]
+        assert diff_labels[:5] == list(diff_categories("grasp", "baseline"))
+        assert diff_labels[:5] == ["aim by both", "only grasp", "only baseline", "neither", "run failed"]
+        _legends_outside(fig)
+    finally:
+        plt.close(fig)
+
+
+def test_sweep_diff_with_an_unknown_variant_names_the_known_ones() -> None:
+    from petrigrasp.errors import InputError
+    from petrigrasp.report.plots import figure_sweep
+
+    with pytest.raises(InputError, match=r"unknown variant 'leader'.*grasp, baseline, majority_timeout"):
+        figure_sweep(_grid_rows(), ["object.x_cm", "object.radius_cm"], title="t", diff=("leader", "grasp"))
+
+
+def test_sweep_one_key_plots_the_shares_per_variant(tmp_path: Path) -> None:
+    from petrigrasp.report.plots import figure_sweep, plot_sweep
+
+    # two runs per value (the radius is not among the keys): shares of 0, 1/2 and 1
+    rows = _grid_rows()
+    fig = figure_sweep(rows, ["object.x_cm"], title="scenario-1: object.x_cm", diff=("grasp", "baseline"))
+    try:
+        panels = [ax for ax in fig.axes if any((ln.get_gid() or "").startswith("rate:") for ln in ax.lines)]
+        assert [ax.get_title().split("\n")[0] for ax in panels] == ["grasp", "baseline", "majority_timeout"]
+        for ax, variant in zip(panels, ("grasp", "baseline", "majority_timeout"), strict=True):
+            mine = [r for r in rows if r["variant"] == variant]
+            for key in ("complete", "grasped", "false_alarm"):
+                line = next(ln for ln in ax.lines if ln.get_gid() == f"rate:{key}")
+                at = [[r for r in mine if r["vary"]["object.x_cm"] == x] for x in (0.0, 0.5, 1.0)]
+                want = [sum(1 for r in runs if not r.get("error") and r[key]) / len(runs) for runs in at]
+                assert list(line.get_ydata()) == pytest.approx(want), (variant, key)
+        assert list(next(ln for ln in panels[0].lines if ln.get_gid() == "rate:grasped").get_ydata()) == [
+            pytest.approx(0.5), pytest.approx(0.5), pytest.approx(0.5)]
+        failed = [ln for ln in panels[1].lines if ln.get_gid() == "rate:error"]
+        assert list(failed[0].get_ydata()) == [0.0, 0.0, 0.5]  # the baseline's failed run at x = 1
+        # the diff strip: one cell per value, worst pair last
+        strip = _meshes(fig)[-1]
+        assert np.asarray(strip.collections[0].get_array()).size == 3
+        _legends_outside(fig)
+    finally:
+        plt.close(fig)
+    svg = plot_sweep(rows, ["object.x_cm"], tmp_path / "s.svg", title="t")
+    assert svg.read_text()[:200].lstrip().startswith("<?xml")
+
+
+def test_sweep_three_keys_a_facet_per_third_value_and_a_limit() -> None:
+    from petrigrasp.errors import InputError
+    from petrigrasp.report.plots import MAX_FACETS, figure_sweep
+
+    zs = (4.5, 4.75, 5.0)
+    keys = ["object.x_cm", "object.radius_cm", "object.y_cm"]
+    fig = figure_sweep(_grid_rows(zs), keys, title="t", diff=("majority_timeout", "grasp"))
+    try:
+        axes = _meshes(fig)
+        assert len(axes) == len(zs) * 4  # three variants and the diff per facet
+        leads = [ax.get_ylabel() for ax in axes if ax.get_ylabel()]
+        assert leads == [f"object.y_cm = {z:g}\nobject.radius_cm" for z in zs]
+        for ax in axes:
+            assert np.asarray(ax.collections[0].get_array()).size == 6  # a 2 x 3 map each
+    finally:
+        plt.close(fig)
+    assert MAX_FACETS == 48
+    many = [r | {"vary": r["vary"] | {"object.mass_kg": m}} for m in range(7) for r in _grid_rows(
+        tuple(4.0 + 0.1 * i for i in range(7)))]
+    with pytest.raises(InputError, match=r"49 combinations of object\.y_cm, object\.mass_kg"):
+        figure_sweep(many, [*keys, "object.mass_kg"], title="t")
