@@ -16,7 +16,10 @@ def add_parser(sub: Any) -> None:
     sim.add_argument("--coordination", type=A.on_off, default=True, metavar="on|off",
                      help="with the coordination net (on, default) or the uncoordinated baseline (off)")
     sim.add_argument("--format", choices=("text", "json"), default="text")
-    sim.add_argument("--plot", metavar="FILE.png", default=None, help="write Fig. 3 of the run, every joint")
+    sim.add_argument("--plot", metavar="FILE.png", default=None,
+                     help="write Fig. 3 of the run, every joint (.png, .svg or .pdf)")
+    sim.add_argument("--plot-scene", metavar="FILE.png", default=None,
+                     help="write the paper's Fig. 5: hand and object at the start and at the grasp")
     sim.add_argument("--trace", metavar="FILE.csv", default=None, help="write the trace, one row per sample")
     sim.add_argument("--force", action="store_true", help="run a coordination net that fails its checks")
     A.time_budget(sim)
@@ -37,11 +40,12 @@ def run(args: argparse.Namespace) -> int:
     from petrigrasp.report.simulation import render_simulate, write_trace_csv
 
     scenario = load_scenario(args.scenario)
-    check_outputs([args.trace, args.plot], scenario.input_files())
-    if args.plot:
-        from petrigrasp.report.plots import check_plot_path
+    check_outputs([args.trace, args.plot, args.plot_scene], scenario.input_files())
+    for plot in (args.plot, args.plot_scene):
+        if plot:
+            from petrigrasp.report.plots import check_plot_path
 
-        check_plot_path(args.plot)
+            check_plot_path(plot)
     result = run_scenario(scenario, args.coordination, force=args.force, time_budget_s=args.time_budget)
     print(render_simulate(rows([result])[0], args.format))
     if args.trace:
@@ -50,4 +54,8 @@ def run(args: argparse.Namespace) -> int:
         from petrigrasp.report.plots import plot_run
 
         plot_run(result, args.plot)
+    if args.plot_scene:
+        from petrigrasp.report.plots import plot_scene
+
+        plot_scene(result, args.plot_scene)
     return 0

@@ -598,3 +598,88 @@ def _edges(values: Sequence[float]) -> np.ndarray:
         return np.array([v[0] - 0.5, v[0] + 0.5])
     mid = (v[1:] + v[:-1]) / 2
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+# -- the paper's Fig. 5: hand and object ------------------------------------------------------------
+def scene_instants(result: Any) -> tuple[int, int, str]:
+    """The two samples (indices into the trace) of Fig. 5 and why the second: the first sample, and the
+    sample of the largest summed contact force, or the middle of the planned hold (between the last
+    planned contact k_PC and the first k_PDE) when nothing ever pressed on the object."""
+    s = series(result.trace, result.coordination)
+    total = s.force.sum(axis=1)
+    if total.size and float(total.max()) > 0.0:
+        k = int(np.argmax(total))
+        return 0, k, f"largest summed contact force, {float(total[k]):.2f} N"
+    plan = result.plan
+    mid = (int(np.max(plan.k_PC)) + int(np.min(plan.k_PDE))) // 2 - 1
+    return 0, int(np.clip(mid, 0, len(result.trace) - 1)), "middle of the planned hold, no contact"
+
+
+def plot_scene(result: Any, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
+    """The paper's Fig. 5 (``figure_scene``) written to ``path`` (PNG, SVG or PDF by its extension)."""
+    return _save(figure_scene(result), path, dpi)
+
+
+def figure_scene(result: Any) -> Any:
+    """The hand and the object at the start and at the grasp (``scene_instants``), side by side: the
+    fingers as links from the palm, the object where it is (filled), where it started (dotted) and
+    where the plan expected it (dashed); each panel names its time and the joints in contact."""
+    from petrigrasp.grasp.scene import finger_polylines
+
+    plt = _pyplot()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Patch
+
+    s = series(result.trace, result.coordination)
+    sc = result.scenario
+    start, grasp, why = scene_instants(result)
+    r_cm = sc.object.radius_cm
+    planned = sc.planned_object
+    fig, axes = plt.subplots(1, 2, figsize=(10.0, 5.4), layout="constrained", sharex=True, sharey=True)
+    pts: list[np.ndarray] = []
+    fingers = dict(getattr(result, "fingers", {}) or {}) or {j: (j,) for j in result.trace.joints}
+    colors = [f"C{i}" for i in (0, 2, 4, 6, 8, 9, 5, 7)]
+    for ax, k, head in zip(axes, (start, grasp), ("start", f"grasp ({why})"), strict=True):
+        polys = finger_polylines(sc, s.phi[k])
+        for i, poly in enumerate(polys):
+            p = poly * 100
+            pts.append(p)
+            color = colors[i % len(colors)]
+            ax.plot(p[:, 0], p[:, 1], "-", color=color, lw=7, alpha=0.45, solid_capstyle="round",
+                    gid="finger")
+            ax.plot(p[:, 0], p[:, 1], "o-", color=color, lw=1, ms=3)
+        cx, cy = s.object_xy_m[k] * 100
+        x0, y0 = s.object_xy_m[0] * 100
+        ax.add_patch(Circle((cx, cy), r_cm, color="C1", alpha=0.55, gid="object"))
+        ax.add_patch(Circle((x0, y0), r_cm, fill=False, ls=":", color="0.3", gid="object-start"))
+        ax.add_patch(Circle((planned.x_cm, planned.y_cm), planned.radius_cm, fill=False, ls="--",
+                            color="0.55", gid="object-planned"))
+        pts.append(np.array([[cx - r_cm, cy - r_cm], [cx + r_cm, cy + r_cm],
+                             [planned.x_cm - planned.radius_cm, planned.y_cm + planned.radius_cm]]))
+        ax.axhline(0.0, color="k", lw=2)
+        touched = {j for j, c in zip(result.trace.joints, s.contact_true[k], strict=True) if c}
+        touching = [f for f, js in fingers.items() if touched & set(js)]
+        ax.set_title(f"{head}\nt = {s.t_s[k]:.2f} s (k = {k + 1}); fingers in contact: "
+                     f"{', '.join(touching) if touching else 'none'}", fontsize=9)
+        ax.set_xlabel("x [cm]")
+        ax.set_aspect("equal")
+        ax.grid(alpha=0.3)
+    allp = np.concatenate(pts)
+    lo, hi = allp.min(axis=0) - 0.8, allp.max(axis=0) + 0.8
+    axes[0].set_xlim(lo[0], hi[0])
+    axes[0].set_ylim(min(lo[1], -0.5), hi[1])
+    axes[0].set_ylabel("y [cm] (palm at 0)")
+    names = list(fingers) if len(fingers) == len(polys) else [f"finger {i + 1}" for i in range(len(polys))]
+    handles: list[Any] = [Line2D([], [], color=colors[i % len(colors)], lw=5, alpha=0.6, label=name)
+                          for i, name in enumerate(names)]
+    handles += [
+               Patch(color="C1", alpha=0.55, label=f"object (r = {r_cm:g} cm)"),
+               Line2D([], [], ls=":", color="0.3", label="object at the start"),
+               Line2D([], [], ls="--", color="0.55", label="object the plan expected"),
+               Line2D([], [], color="k", lw=2, label="palm")]
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5), fontsize=8,
+               frameon=False)
+    variant = getattr(result, "variant_name", "on" if result.coordination else "off")
+    net_file = shown_path(getattr(result, "net_file", "") or result.net)
+    fig.suptitle(f"{sc.stem}: variant {variant} (net {net_file}); hand and object", fontsize=11)
+    return fig

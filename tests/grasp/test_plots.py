@@ -252,9 +252,13 @@ def test_plot_formats_and_resolution(run_majority, tmp_path: Path) -> None:
     plt.close(fig)
     img = plt.imread(png)
     assert img.shape[1] >= 120 * w_in - 2 and img.shape[0] >= 120 * h_in - 2
-    svg = plot_run(run_majority, tmp_path / "f.svg").read_text()
+    # the vector formats on a small figure (the format follows the extension, whatever the figure)
+    from petrigrasp.report.plots import plot_sweep
+
+    keys = ["object.x_cm", "object.radius_cm"]
+    svg = plot_sweep(_rows(), keys, tmp_path / "f.svg", title="t").read_text()
     assert svg.lstrip().startswith("<?xml") and "<svg" in svg[:1000]
-    assert plot_run(run_majority, tmp_path / "f.PDF").read_bytes()[:4] == b"%PDF"
+    assert plot_sweep(_rows(), keys, tmp_path / "f.PDF", title="t").read_bytes()[:4] == b"%PDF"
     for bad in ("f.jpg", "f.eps", "f"):
         with pytest.raises(InputError, match=r"\.png, \.svg, \.pdf"):
             check_plot_path(tmp_path / bad)
@@ -406,3 +410,44 @@ def test_sweep_three_keys_a_facet_per_third_value_and_a_limit() -> None:
         tuple(4.0 + 0.1 * i for i in range(7)))]
     with pytest.raises(InputError, match=r"49 combinations of object\.y_cm, object\.mass_kg"):
         figure_sweep(many, [*keys, "object.mass_kg"], title="t")
+
+
+# -- the paper's Fig. 5 ------------------------------------------------------------------------------
+def test_scene_draws_the_hand_at_the_start_and_at_the_largest_force(run_majority) -> None:
+    from matplotlib.patches import Circle
+
+    from petrigrasp.report.plots import figure_scene
+
+    recs = run_majority.trace.records
+    force = [float(np.sum(r.plant.contact_force_N)) for r in recs]
+    k = int(np.argmax(force))  # the sample of the largest summed contact force, counted here
+    assert force[k] > 0
+    fig = figure_scene(run_majority)
+    try:
+        start, grasp = [ax for ax in fig.axes if ax.patches]
+        for ax, i in ((start, 0), (grasp, k)):
+            fingers = [ln for ln in ax.lines if ln.get_gid() == "finger"]
+            assert len(fingers) == 2  # thumb and forefinger
+            (obj,) = [p for p in ax.patches if isinstance(p, Circle) and p.get_gid() == "object"]
+            xy = np.asarray(recs[i].plant.object_xy_m) * 100
+            assert obj.center == pytest.approx(tuple(xy))
+            assert obj.radius == pytest.approx(run_majority.scenario.object.radius_cm)
+            assert f"k = {i + 1})" in ax.get_title()
+        assert "thumb, forefinger" in grasp.get_title() and "none" in start.get_title()
+        title = fig._suptitle.get_text()
+        assert "scenario-5" in title and "majority_timeout" in title
+        _legends_outside(fig)
+    finally:
+        plt.close(fig)
+
+
+def test_simulate_plot_scene_checks_the_path_before_the_run(tmp_path: Path, capsys) -> None:
+    from petrigrasp import cli
+
+    bad = tmp_path / "scene.jpg"
+    assert cli.main(["simulate", str(SCEN / "scenario-5.yaml"), "--plot-scene", str(bad)]) == 2
+    out, err = capsys.readouterr()
+    assert "phases" not in out and ".png, .svg, .pdf" in err and not bad.exists()
+    good = tmp_path / "scene.svg"
+    assert cli.main(["simulate", str(SCEN / "scenario-5.yaml"), "--plot-scene", str(good)]) == 0
+    assert good.read_text()[:200].lstrip().startswith("<?xml")
