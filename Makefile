@@ -21,11 +21,12 @@ bytecode: $(STAMP)
 run: bytecode
 	$(BIN)/python -m petrigrasp.cli.main_job
 
-# The README's figures: Fig. 3 of one run and the robustness map of the sweep in docs/scenarios.md
+# The README's figures: Fig. 3 and Fig. 5 of one run and the robustness map of the sweep in docs/scenarios.md
 # (208 runs, a few minutes on 2 cores).
 figures: bytecode
 	mkdir -p docs/img out
-	$(BIN)/petrigrasp simulate scenarios/scenario-5.yaml --plot docs/img/fig3-scenario-5.png > /dev/null
+	$(BIN)/petrigrasp simulate scenarios/scenario-5.yaml --plot docs/img/fig3-scenario-5.png \
+		--plot-scene docs/img/fig5-scenario-5.png > /dev/null
 	$(BIN)/petrigrasp sweep scenarios/scenario-1.yaml --vary object.x_cm=-0.6:0.6:13 \
 		--vary object.radius_cm=1.0:2.4:8 --coordination both --quiet \
 		--csv out/sweep-scenario-1.csv --plot docs/img/sweep-scenario-1.png

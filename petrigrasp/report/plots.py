@@ -1,14 +1,21 @@
-"""Figures of runs and sweeps (matplotlib, Agg backend).
+"""Figures of runs and sweeps (matplotlib, Agg backend), written as PNG (120 dpi unless told), SVG or PDF
+by the file's extension.
 
 - ``plot_run``: the paper's Fig. 3 for every joint of a run: (a) planned, modified and actual angle,
-  (b) planned, modified, true and estimated torque, (c) contact detected and true, (d) the grasp phase
-  1-5 on its own step axis, (e) the valve; the markers k_PC, k_RC, k_SP3, k_PDE, k_EQ (and k_SP5) as
-  labelled vertical lines; the shared pump once, below all joints. Legends sit outside the data, right
-  of each row. The torque estimate is not drawn where the joint rests on its open stop: there the stop's
-  reaction reads as a negative contact torque that no contact exerts.
-- ``plot_robustness``: the sweep's categorical map over the first two varied keys, both modes side by
-  side: the minimal aim reached or not, crossed with the physical verdict; false alarms and passes
-  through phase 4 as marks.
+  (b) planned, modified, true and estimated torque, (c) contact detected and true, (d) the grasp phase on
+  its own step axis, named by the run's phase places (any number of phases, as a variant defines them),
+  (e) the valve; the markers k_PC, k_RC, k_SP3, k_PDE, k_EQ (and k_SP5) as vertical lines, labelled above
+  the first panel on staggered levels so that no two labels overlap; a "phase 3 not reached" report as a
+  line with its sample and reason; the shared pump once, below all joints. A multi-link hand has a block
+  of rows per finger, headed by its name. Legends sit outside the data, right of each row. The torque
+  estimate is not drawn where the joint rests on its open stop: there the stop's reaction reads as a
+  negative contact torque that no contact exerts. The title names scenario, variant, net file and rules.
+- ``plot_sweep``: a sweep's runs, one panel per coordination variant: over two keys the categorical map
+  (minimal aim crossed with the physical verdict, failed runs their own class, false alarms and passes
+  through phase 4 marked), over one key the shares of runs, over more a row of maps per value of the
+  further keys; optionally a diff of two variants point by point. ``plot_robustness`` is the same under
+  the map's own title.
+- ``plot_scene``: the paper's Fig. 5, the hand and the object at the start and at the grasp.
 """
 
 from __future__ import annotations
