@@ -46,7 +46,7 @@ class RunResult(ArrayValue):
     wall_s: float = field(compare=False)  # wall-clock time of the closed loop: not part of the value
     plan: Any  # simulator.Plan
     fingers: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # the gripper's fingers -> joints
-    variant: str = ""  # the coordination variant's name ("" : the net's name; "baseline" without coordination)
+    variant: str = ""  # the variant's name ("": the net's name; "baseline" without coordination)
     net_file: str = ""  # the .pn file of ``net``
 
     @property
