@@ -487,10 +487,12 @@ def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: 
         else:
             axes[f][0].set_ylabel(ky)
     handles = _sweep_handles(ky is None, any(r.get("error") for r in rows))
-    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
-    if diff is not None:  # under its own panel, so that its classes are not read as the map's
-        axes[-1][-1].legend(handles=_diff_handles(diff), loc="upper center", bbox_to_anchor=(0.5, -0.3),
-                            fontsize=8, frameon=False, ncol=2)
+    # the diff's legend apart from the map's, titled, so that its classes are not read as the map's
+    fig.legend(handles=handles, loc="outside lower left" if diff else "outside lower center", ncol=4,
+               fontsize=8, frameon=False)
+    if diff is not None:
+        fig.legend(handles=_diff_handles(diff), loc="outside lower right", ncol=2, fontsize=8,
+                   frameon=False, title=f"{diff[0]} vs {diff[1]}", title_fontsize=8)
     fig.suptitle(title, fontsize=11)
     return fig
 
@@ -523,7 +525,10 @@ def _mesh(ax: Any, cls: np.ndarray, colors: Sequence[str], xs: list[float], ys: 
     ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_less(cls, 0), cmap=cmap, norm=norm,
                   edgecolors="white", linewidth=0.5)
     ax.set_xticks(xs, [f"{x:g}" for x in xs], rotation=90 if len(xs) > 8 else 0, fontsize=8)
-    ax.set_yticks(ys, [f"{y:g}" for y in ys] if y_ticks else [""] * len(ys), fontsize=8)
+    if y_ticks:
+        ax.set_yticks(ys, [f"{y:g}" for y in ys], fontsize=8)
+    else:  # a strip over one key has no y axis
+        ax.set_yticks([])
     ax.set_xlabel(kx)
     ax.set_aspect("auto")
 

@@ -343,7 +343,8 @@ def test_sweep_two_keys_a_map_per_variant_and_a_diff(tmp_path: Path) -> None:
         assert all(counts.values())  # every class occurs in these rows
         tri = next(ln for ln in axes[3].lines if ln.get_gid() == "diff:less-moved")
         assert set(zip(tri.get_xdata(), tri.get_ydata(), strict=True)) == less
-        diff_labels = [t.get_text() for t in axes[3].get_legend().get_texts()]
+        (diff_legend,) = [lg for lg in fig.legends if lg.get_title().get_text() == "grasp vs baseline"]
+        diff_labels = [t.get_text() for t in diff_legend.get_texts()]
         assert diff_labels[:5] == list(diff_categories("grasp", "baseline"))
         assert diff_labels[:5] == ["aim by both", "only grasp", "only baseline", "neither", "run failed"]
         _legends_outside(fig)
