@@ -253,13 +253,17 @@ def figure_run(result: Any) -> Any:
     pump.set_xlabel("t [s]")
     pump.grid(alpha=0.3)
     pump.tick_params(labelsize=8)
-    # one legend per row, right of the last column (outside every data area)
+    # one legend per row, right of the last column (outside every data area), of the curves any joint
+    # of the row draws: a joint the net does not coordinate has no phase curve
     for _, block in blocks:
-        last = next(j for j in reversed(block) if j is not None)
-        for ax in axes_of[last]:
-            handles, labels = _row_handles(ax)
-            ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7,
-                      borderaxespad=0.0, frameon=False)
+        present = [j for j in block if j is not None]
+        for i, ax in enumerate(axes_of[present[-1]]):
+            seen: dict[str, Any] = {}
+            for j in present:
+                for h, lab in zip(*_row_handles(axes_of[j][i]), strict=True):
+                    seen.setdefault(lab, h)
+            ax.legend(list(seen.values()), list(seen), loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                      fontsize=7, borderaxespad=0.0, frameon=False)
     if ncols > 1:  # the pump's legend in the empty cells beside it
         spare = fig.add_subplot(grid[-1, 1:])
         spare.axis("off")
