@@ -52,6 +52,14 @@ def test_a_short_coordinated_five_finger_run() -> None:
         assert sum(1 for ax in fig.axes if ax.lines) == 15 * 5 + 1  # a row per finger, a column per joint
         assert [ax.get_title() for ax in fig.axes if ax.get_title()][:4] == ["thumb_1", "thumb_2", "thumb_3",
                                                                            "forefinger_1"]
+        # grouped by finger: each block of rows is headed by its finger's name, above that finger's joints
+        fig.canvas.draw()
+        heads = [(t.get_text(), t.get_window_extent().y0) for ax in fig.axes for t in ax.texts
+                 if t.get_text() in r.fingers]
+        assert [h for h, _ in heads] == list(r.fingers)
+        for (finger, y), nxt in zip(heads, [*heads[1:], (None, -1.0)], strict=True):
+            tops = [ax.get_window_extent().y1 for ax in fig.axes if ax.get_title() in r.fingers[finger]]
+            assert len(tops) == 3 and all(nxt[1] < top < y for top in tops), finger
     finally:
         plt.close(fig)
 
