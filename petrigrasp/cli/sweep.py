@@ -30,8 +30,8 @@ def add_parser(sub: Any) -> None:
                     help="run on the dask.distributed cluster whose scheduler listens at ADDRESS "
                          "(e.g. tcp://host:8786) instead of local processes")
     sw.add_argument("--csv", metavar="FILE.csv", default=None, help="the table (default: out/sweep-NAME.csv)")
-    sw.add_argument("--plot", metavar="FILE.png", default=None,
-                    help="the robustness map (default: out/sweep-NAME.png)")
+    sw.add_argument("--plot", metavar="FILE.png|.svg|.pdf", default=None,
+                    help="the robustness map, a panel per variant (default: out/sweep-NAME.png)")
     sw.add_argument("--plot-diff", metavar="A,B", default=None,
                     help="add a panel comparing variants A and B point by point")
     sw.add_argument("--summary", metavar="FILE.md|FILE.json", default=None,
@@ -61,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     from petrigrasp.grasp.sweep import MAX_SWEEP_RUNS, SweepSpecError, grid, parse_vary, run_sweep
     from petrigrasp.grasp.variants import parse_variant
     from petrigrasp.io.output import check_outputs
-    from petrigrasp.report.plots import check_plot_path, plot_robustness
+    from petrigrasp.report.plots import check_plot_path, plot_sweep
     from petrigrasp.report.simulation import write_sweep_csv
     from petrigrasp.report.summary import check_summary_path, render_summary, write_summary
 
@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         p.parent.mkdir(parents=True, exist_ok=True)
     write_sweep_csv(rows, result.keys, csv_path)
 
-    plot_robustness(rows, result.keys, png_path)  # title, diff: with plot_sweep
+    plot_sweep(rows, result.keys, png_path, title=f"{name}: " + " x ".join(result.keys), diff=diff)
     summary = summarize(rows, result.variants, result.skipped)
     write_summary(summary, summary_path)
     print(render_summary(summary, "text"))
