@@ -151,7 +151,7 @@ def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = No
     from simulator.jit import planned_kernel, plant_work
 
     plan = make_plan(scenario) if plan is None else plan
-    gripper = _probe(scenario)
+    gripper = probe_gripper(scenario)
     n_sub = int(gripper.integrator.n_sub)
     rk4 = gripper.integrator.method == "rk4"  # as the gripper weighs it: Radau runs numpy whatever the kernel
     work = plant_work(len(gripper.joints), int(plan.k_max), n_sub, runs) if rk4 else 0
@@ -162,7 +162,7 @@ def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = No
     lasts = ("plan.duration_s" if scenario.duration_s is not None else "the plan's phases, plan.timing")
     samples = (f"{cost.samples:,} samples ({cost.samples * plan.t_a_s:g} s of {lasts} at "
                f"gripper.sample_time_s = {plan.t_a_s:g} s)")
-    without = _probe(scenario, with_object=False).integrator.n_sub
+    without = probe_gripper(scenario, with_object=False).integrator.n_sub
     stiff = ("the object's contact (object.k_F_N_per_m over object.mass_kg)"
              if cost.steps_per_sample > 2 * without
              else "the gripper's joints (gripper.parameters: inertia, damping, stiffness)")
@@ -172,7 +172,7 @@ def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = No
                          hint="raise --time-budget, or change the keys named")
 
 
-def _probe(scenario: Scenario, with_object: bool = True) -> Any:
+def probe_gripper(scenario: Scenario, with_object: bool = True) -> Any:
     """The scenario's gripper for its step count only: on the numpy plant, which loads nothing."""
     from simulator import ParameterError, load_gripper
 

@@ -13,7 +13,7 @@ from petrigrasp.grasp.scenario import Scenario
 def finger_polylines(scenario: Scenario, phi_rad: Any) -> list[np.ndarray]:
     """Each finger of ``scenario``'s hand as an (n, 2) array of points in metres (palm at y = 0), base
     to tip, at the joint angles ``phi_rad`` (one per joint, the trace's column order)."""
-    from petrigrasp.grasp.runner import _probe
+    from petrigrasp.grasp.runner import probe_gripper
 
-    gripper = _probe(scenario)  # the numpy plant: its kinematics without compiling anything
+    gripper = probe_gripper(scenario)  # the numpy plant: its kinematics without compiling anything
     return [np.asarray(p, dtype=float) for p in gripper.finger_polylines(np.asarray(phi_rad, dtype=float))]

@@ -4,8 +4,10 @@ alarm or passed through phase 4; the medians and interquartile ranges of the eff
 (eq. 20) and the object's movement; and paired counts against every other variant on the same points.
 
 Definitions (docs/scenarios.md, "Variant summary"):
-- a **missed alarm** is a run whose object was not grasped (lost or never held) and whose net gave no
-  "phase 3 not reached" feedback: the superior level is not told of a failure that happened;
+- a **missed alarm** is a run whose object was lost or never held (held for less than the verdict's
+  ``min_hold_s``, or lost when the lift probe took the support away) and whose net gave no "phase 3 not
+  reached" feedback: the superior level is not told of a failure that happened (an object held but not
+  released at the end, or moved too far, is not grasped but no such failure);
 - a run the simulator flags as outside what it can model (``valid`` false) is counted apart
   (``invalid``); every other count, the medians and the pairs are over the valid runs without an error;
 - medians and IQRs are the 25th, 50th and 75th percentiles with linear interpolation;
@@ -38,6 +40,13 @@ VS_METRIC = "moved_cm"  # what better / worse / equal of ``vs`` compare: the mov
 def sweep_point(row: dict[str, Any]) -> Hashable:
     """The point a sweep row belongs to: the scenario and the varied values."""
     return (row.get("scenario"), json.dumps(row.get("vary", {}), sort_keys=True))
+
+
+def lost_or_never_held(row: dict[str, Any]) -> bool:
+    """The run's object was held for less than ``outcome.min_hold_s``, or lost under the lift probe."""
+    never = float(row.get("held_s", 0.0)) < float((row.get("outcome") or {}).get("min_hold_s", 0.0))
+    lost = (row.get("lift") or {}).get("held") is False
+    return not row["grasped"] and (never or lost)
 
 
 def _stats(values: Sequence[float]) -> tuple[float | None, float | None]:
@@ -95,7 +104,7 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
             "aim": sum(1 for r in good if r["complete"]),
             "grasped": sum(1 for r in good if r["grasped"]),
             "false_alarms": sum(1 for r in good if r["false_alarm"]),
-            "missed_alarms": sum(1 for r in good if not r["grasped"] and not r["phase3_not_reached"]),
+            "missed_alarms": sum(1 for r in good if lost_or_never_held(r) and not r["phase3_not_reached"]),
             "through_phase4": sum(1 for r in good if 4 in r["phases"]),
         }
         stats = {m: _stats([float(r[m]) for r in good]) for m in METRICS}

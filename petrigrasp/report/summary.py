@@ -61,10 +61,10 @@ def paired_lines(summary: dict[str, Any]) -> list[str]:
 
 LEGEND = ("invalid: runs outside what the simulator can model, counted apart; over the others: aim: runs "
           "reaching the minimal aim [1 3 5]; grasped: the physical verdict; false alarms: 'phase 3 not "
-          "reached' although grasped; missed alarms: not grasped and no feedback; phase 4: runs through "
-          "phase 4; moved cm, Q_e (eq. 20), n_uV (eq. 21), n_uP (eq. 22) and their forms per time (valve "
-          "open s = n_uV t_a, Q_e rms per sample and joint, pump reversals per s): median (interquartile "
-          "range).")
+          "reached' although grasped; missed alarms: the object lost or never held and no feedback; "
+          "phase 4: runs through phase 4; moved cm, Q_e (eq. 20), n_uV (eq. 21), n_uP (eq. 22) and their "
+          "forms per time (valve open s = n_uV t_a, Q_e rms per sample and joint, pump reversals per s): "
+          "median (interquartile range).")
 
 
 def render_summary(summary: dict[str, Any], fmt: str = "text") -> str:

@@ -319,9 +319,12 @@ def test_summary_arithmetic_against_the_csv(tmp_path: Path) -> None:
         assert v["invalid"] == len(every) - len(rows)
         assert v["aim"] == sum(truth[r["complete"]] for r in rows)
         assert v["grasped"] == sum(truth[r["grasped"]] for r in rows)
-        assert v["missed_alarms"] == sum(
-            not truth[r["grasped"]] and not truth[r["phase3_not_reached"]] for r in rows
-        )
+        lost = [
+            r
+            for r in rows
+            if not truth[r["grasped"]] and (float(r["held_s"]) < 1.0 or r["lift_held"] == "False")
+        ]
+        assert v["missed_alarms"] == sum(not truth[r["phase3_not_reached"]] for r in lost)  # min_hold_s 1 s
         assert v["through_phase4"] == sum("4" in r["phases"].split() for r in rows)
         for m in ("moved_cm", "Q_e", "n_uV", "n_uP", "valve_open_s", "Q_e_rms", "pump_reversals_per_s"):
             med, iqr = _q([float(r[m]) for r in rows])
@@ -363,10 +366,12 @@ def test_sweep_rows_in_grid_order_with_the_baseline_once_per_point() -> None:
     assert [c.spec.name for c in run_.variants] == ["a", "b"] and not run_.skipped
 
 
-def test_invalid_runs_are_counted_apart_in_the_summary() -> None:
+def test_invalid_runs_are_counted_apart_and_missed_alarms_are_lost_objects() -> None:
     from petrigrasp.grasp.summary import summarize
 
-    def row(x: float, moved: float, valid: bool = True, complete: bool = True) -> dict:
+    def row(
+        x: float, moved: float, valid: bool = True, grasped: bool = True, held: float = 1.9, lift: bool = True
+    ) -> dict:
         return {
             "scenario": "s",
             "variant": "a",
@@ -376,8 +381,8 @@ def test_invalid_runs_are_counted_apart_in_the_summary() -> None:
             "coordination": True,
             "vary": {"object.x_cm": x},
             "phases": [1, 3, 5],
-            "complete": complete,
-            "grasped": complete,
+            "complete": True,
+            "grasped": grasped,
             "phase3_not_reached": False,
             "false_alarm": False,
             "moved_cm": moved,
@@ -388,10 +393,20 @@ def test_invalid_runs_are_counted_apart_in_the_summary() -> None:
             "Q_e_rms": 0.08,
             "pump_reversals_per_s": 3.0,
             "valid": valid,
+            "held_s": held,
+            "outcome": {"min_hold_s": 1.0},
+            "lift": {"held": lift},
             "error": None,
         }
 
-    rows = [row(0.0, 0.1), row(0.1, 0.3), row(0.2, 9.0, valid=False, complete=False)]
+    rows = [
+        row(0.0, 0.1),
+        row(0.1, 0.3),
+        row(0.2, 9.0, valid=False, grasped=False),
+        row(0.3, 0.2, grasped=False, held=0.4),  # never held long enough, no feedback: missed
+        row(0.4, 0.2, grasped=False, lift=False),  # lost when lifted, no feedback: missed
+        row(0.5, 0.2, grasped=False),
+    ]  # held, but not released at the end: not a missed alarm
     v = summarize(rows)["variants"][0]
-    assert (v["runs"], v["invalid"], v["aim"], v["grasped"], v["missed_alarms"]) == (3, 1, 2, 2, 0)
-    assert v["median"]["moved_cm"] == 0.2  # of the two valid runs: (0.1 + 0.3) / 2
+    assert (v["runs"], v["invalid"], v["aim"], v["grasped"], v["missed_alarms"]) == (6, 1, 5, 2, 2)
+    assert v["median"]["moved_cm"] == 0.2  # of the five valid runs: 0.1, 0.2, 0.2, 0.2, 0.3
