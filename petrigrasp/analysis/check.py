@@ -229,7 +229,9 @@ def _answer_queries(r: CheckResult) -> CheckResult:
     from petrigrasp.analysis import query as Q
 
     if r.space is not None:
-        answers = list(Q.evaluate(r.space, queries))
+        tell = r.options.formula_progress
+        n = len(queries)
+        answers = list(Q.evaluate(r.space, queries, None if tell is None else lambda done: tell(done, n)))
     else:
         why = r.budget_message or "the state space was not explored"
         answers = [FormulaAnswer(q.name, str(q.formula), None, note=f"not decided: {why}") for q in queries]

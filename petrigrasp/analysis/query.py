@@ -461,7 +461,10 @@ def evaluate(space: StateSpace | SampledSpace | Graph, queries: Sequence[Query],
     g = space if isinstance(space, Graph) else graph_of(space)
     ev = Evaluator(g)
     if isinstance(g, SampledGraph) and g.space.symmetric:
-        return _evaluate_symmetric(ev, g.space.net, queries)
+        answers = _evaluate_symmetric(ev, g.space.net, queries)
+        if progress is not None:
+            progress(len(queries))
+        return answers
     out = []
     for i, q in enumerate(queries):
         out.append(ev.answer(q))

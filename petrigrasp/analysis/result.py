@@ -53,6 +53,8 @@ class CheckOptions:
     time_budget_s: float | None = None
     require: frozenset[str] = DEFAULT_REQUIRE
     progress: Callable[[int, int], None] | None = field(default=None, compare=False)
+    # ``formula_progress(done, total)`` after every formula answered over the explored space
+    formula_progress: Callable[[int, int], None] | None = field(default=None, compare=False)
     semiflow_rows: int = 20_000
     semiflow_time_s: float | None = 1.0
     formulas: tuple[Query, ...] = ()  # answered besides the net's own properties (``--formulas``)

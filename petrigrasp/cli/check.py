@@ -64,7 +64,7 @@ def load(args: argparse.Namespace) -> tuple[Any, Any]:
 
 def run(args: argparse.Namespace) -> int:
     from petrigrasp.analysis.result import CheckOptions, parse_require
-    from petrigrasp.cli.progress import ProgressLine, exploration
+    from petrigrasp.cli.progress import ProgressLine, counter, exploration
     from petrigrasp.report.check import render_check
 
     require = parse_require(args.require)
@@ -81,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
         formulas = tuple(q for path in args.formulas for q in read_formulas(path, net))
     line = ProgressLine(not args.quiet, delay_s=2.0)
     options = CheckOptions(max_states=args.max_states, time_budget_s=args.time_budget, require=require,
-                           progress=exploration(line), formulas=formulas)
+                           progress=exploration(line), formulas=formulas,
+                           formula_progress=counter(line, "formulas") if formulas else None)
     if rules is not None:
         from petrigrasp.grasp.checks import check_coordination
 
@@ -97,7 +98,8 @@ def run(args: argparse.Namespace) -> int:
 
         from petrigrasp.report.dot import write_check_dot
 
-        _, why = write_check_dot(result, args.dot)
-        if why is not None and not args.quiet:
-            print(f"petrigrasp: wrote {args.dot}; not the state space: {why}", file=sys.stderr)
+        written, why = write_check_dot(result, args.dot)
+        if not args.quiet:
+            tail = f"; not the state space: {why}" if why is not None else ""
+            print(f"wrote {' and '.join(map(str, written))}{tail}", file=sys.stderr)
     return result.exit_code

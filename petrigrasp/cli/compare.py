@@ -144,7 +144,10 @@ def run(args: argparse.Namespace) -> int:
         print(render_compare(result.rows, args.format))
         print()
         print(render_summary(summary, args.format))
+    written = [f"{len(result.rows)} figures in {args.plot_dir}"] if args.plot_dir else []
     if args.summary:
         write_summary(summary, args.summary)
-        print(f"wrote {args.summary}", file=sys.stderr)
+        written.append(str(args.summary))
+    if written:
+        print(f"wrote {' and '.join(written)}", file=sys.stderr)
     return EXIT_VIOLATED if result.skipped else 0

@@ -61,6 +61,9 @@ def run(args: argparse.Namespace) -> int:
         from petrigrasp.report.plots import plot_scene
 
         plot_scene(result, args.plot_scene)
+    written = [p for p in (args.trace, args.plot, args.plot_scene) if p]
+    if written:
+        print(f"wrote {', '.join(written)}", file=sys.stderr)
     v = result.validity
     if args.strict and v is not None and not v.valid:
         print(f"petrigrasp: {args.scenario}: invalid run (--strict): {v.invalid_reason}", file=sys.stderr)

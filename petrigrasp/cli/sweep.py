@@ -29,6 +29,8 @@ def add_parser(sub: Any) -> None:
     sw.add_argument("--scheduler", metavar="ADDRESS", default=None,
                     help="run on the dask.distributed cluster whose scheduler listens at ADDRESS "
                          "(e.g. tcp://host:8786) instead of local processes")
+    sw.add_argument("--connect-timeout", type=A.seconds, default=30.0, metavar="SECONDS",
+                    help="how long to wait for the scheduler (default 30 s)")
     sw.add_argument("--csv", metavar="FILE.csv", default=None, help="the table (default: out/sweep-NAME.csv)")
     sw.add_argument("--plot", metavar="FILE.png|.svg|.pdf", default=None,
                     help="the robustness map, a panel per variant (default: out/sweep-NAME.png)")
@@ -93,7 +95,8 @@ def run(args: argparse.Namespace) -> int:
     line = ProgressLine(not args.quiet)
     result = run_sweep(source, varies, modes, args.jobs, progress=counter(line, "sweep"),
                        scheduler=args.scheduler, time_budget_s=args.time_budget, variants=specs,
-                       force=args.force, on_checked=report_checks)
+                       force=args.force, on_checked=report_checks, connect_timeout_s=args.connect_timeout,
+                       connecting=lambda m: print(f"petrigrasp: {m}", file=sys.stderr, flush=True))
     line.clear()
     rows = result.rows
     if diff is not None:

@@ -98,7 +98,7 @@ class Coordinator:
                  force: bool = False) -> None:
         if check is not None and check.exit_code != 0 and not force:
             raise CoordinationRefused(f"net '{net.name}' failed its checks; refusing to coordinate with it "
-                                      "(force to run anyway)", check)
+                                      "(--force runs it anyway)", check)
         if rules.net != net.name:
             raise InputError(f"rules '{rules.name}' are for net '{rules.net}', not '{net.name}'")
         self.net, self.rules = net, rules

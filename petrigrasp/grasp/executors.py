@@ -46,17 +46,27 @@ def run_local(fn: Callable[[T], R], tasks: Sequence[T], jobs: int | None = None)
             yield futures[f], f.result()
 
 
+DEFAULT_CONNECT_S = 30.0  # how long a sweep waits for the scheduler (``--connect-timeout``)
+
+
 def run_on_cluster(fn: Callable[[T], R], tasks: Sequence[T], address: str,
-                   timeout_s: float = 30.0) -> Iterator[tuple[int, R]]:
-    """``fn`` over ``tasks`` on the dask.distributed cluster whose scheduler listens at ``address``."""
+                   timeout_s: float = DEFAULT_CONNECT_S,
+                   connecting: Callable[[str], None] | None = None) -> Iterator[tuple[int, R]]:
+    """``fn`` over ``tasks`` on the dask.distributed cluster whose scheduler listens at ``address``;
+    ``connecting(message)`` is told before the wait for the scheduler starts."""
     try:
         from distributed import Client, as_completed
     except ImportError:
         raise ClusterError("--scheduler needs dask.distributed: pip install 'petrigrasp[cluster]'") from None
+    if connecting is not None:
+        connecting(f"connecting to the scheduler at {address} (waiting up to {timeout_s:g} s: "
+                   "--connect-timeout)")
     try:
         client = Client(address, timeout=timeout_s)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise ClusterError(f"--scheduler {address}: cannot reach the scheduler ({exc})") from None
+        raise ClusterError(f"--scheduler {address}: cannot reach the scheduler within {timeout_s:g} s "
+                           f"({exc})", hint="is 'dask scheduler' running there? --connect-timeout waits "
+                           "longer") from None
     try:
         futures = client.map(fn, list(tasks), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
@@ -67,8 +77,9 @@ def run_on_cluster(fn: Callable[[T], R], tasks: Sequence[T], address: str,
 
 
 def run_tasks(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None = None,
-              scheduler: str | None = None) -> Iterator[tuple[int, Any]]:
+              scheduler: str | None = None, connect_timeout_s: float = DEFAULT_CONNECT_S,
+              connecting: Callable[[str], None] | None = None) -> Iterator[tuple[int, Any]]:
     """On the cluster at ``scheduler`` if given, else on ``jobs`` local processes."""
     if scheduler is not None:
-        return run_on_cluster(fn, tasks, scheduler)
+        return run_on_cluster(fn, tasks, scheduler, connect_timeout_s, connecting)
     return run_local(fn, tasks, jobs)

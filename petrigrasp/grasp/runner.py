@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -162,14 +162,30 @@ def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = No
     lasts = ("plan.duration_s" if scenario.duration_s is not None else "the plan's phases, plan.timing")
     samples = (f"{cost.samples:,} samples ({cost.samples * plan.t_a_s:g} s of {lasts} at "
                f"gripper.sample_time_s = {plan.t_a_s:g} s)")
-    without = probe_gripper(scenario, with_object=False).integrator.n_sub
-    stiff = ("the object's contact (object.k_F_N_per_m over object.mass_kg)"
-             if cost.steps_per_sample > 2 * without
-             else "the gripper's joints (gripper.parameters: inertia, damping, stiffness)")
     raise BudgetExceeded(f"{where}: the run needs {samples}, each of {cost.steps_per_sample:,} integration "
-                         f"steps ({stiff} sets the step): at least {cost.least_s:,.0f} s, more than the time "
-                         f"budget of {time_budget_s:g} s",
+                         f"steps ({_stiffest(scenario, cost.steps_per_sample)} sets the step): at least "
+                         f"{seconds(cost.least_s)}, more than the time budget of {seconds(time_budget_s)}",
                          hint="raise --time-budget, or change the keys named")
+
+
+def seconds(x: float) -> str:
+    """A duration with the digits that tell it apart: '374 s', '1,234 s', '0.0374 s', '0.001 s'."""
+    return f"{x:,.0f} s" if x >= 100 else f"{x:.3g} s"
+
+
+def _stiffest(scenario: Scenario, steps: int) -> str:
+    """What sets the integration step, by the probes that remove one mode at a time: without the object
+    the joints' own modes remain; with a far heavier object the object's own contact mode (k_F over its
+    mass) is gone but the contact's stiffness at the joints (k_F over their inertia) stays."""
+    without = probe_gripper(scenario, with_object=False).integrator.n_sub
+    if steps <= 2 * without:
+        return ("the gripper's joints (gripper.joint_defaults.inertia_kg_m2, damping_Nm_s_per_rad, "
+                "return_stiffness_Nm_per_rad, actuator_compliance_m3_per_Pa)")
+    heavy = replace(scenario, object=replace(scenario.object, mass_kg=1e6))
+    if steps > 2 * probe_gripper(heavy).integrator.n_sub:
+        return "the object's contact (object.k_F_N_per_m over object.mass_kg)"
+    return ("the object's contact stiffness at the joints (object.k_F_N_per_m over "
+            "gripper.joint_defaults.inertia_kg_m2)")
 
 
 def probe_gripper(scenario: Scenario, with_object: bool = True) -> Any:

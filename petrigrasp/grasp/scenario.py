@@ -731,6 +731,10 @@ def read_scenario_file(path: str | Path) -> ScenarioFile:
     p = Path(path)
     if not p.exists():
         raise ScenarioError(f"{p}: no such scenario file")
+    if p.suffix.lower() in (".pn", ".pnml", ".net"):
+        raise ScenarioError(f"{p}: a net file, not a scenario (a .yaml file that names the gripper, the "
+                            "objects and the nets)", hint=f"check the net with 'petrigrasp check {p}'; a "
+                            "scenario runs it as its coordination.net (scenarios/scenario-1.yaml)")
     origins: dict[str, _Origin] = {}
     files: list[Path] = []
     merged = _resolve_includes(p, (), origins, files)

@@ -202,7 +202,8 @@ def run_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
               jobs: int | None = None, progress: Callable[[int, int], None] | None = None,
               scheduler: str | None = None, time_budget_s: float | None = None,
               variants: Sequence[VariantSpec] = (), force: bool = False,
-              on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None) -> SweepRun:
+              on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None,
+              connect_timeout_s: float = 30.0, connecting: Callable[[str], None] | None = None) -> SweepRun:
     """Run the grid under every variant (``modes`` holds True) and the uncoordinated baseline once per
     point (``modes`` holds False), on ``jobs`` local processes (default: all cores) or on the
     dask.distributed cluster at ``scheduler``; rows in grid order either way. Without ``variants``, the
@@ -242,7 +243,8 @@ def run_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
                 check_budget(sc, time_budget_s, None, per_worker)
     tasks = [(sc, head, mode, per_worker, time_budget_s) for sc, head, mode in tasks_spec]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
-    for done, (i, row) in enumerate(run_tasks(run_point, tasks, jobs=jobs, scheduler=scheduler), 1):
+    for done, (i, row) in enumerate(run_tasks(run_point, tasks, jobs=jobs, scheduler=scheduler,
+                                              connect_timeout_s=connect_timeout_s, connecting=connecting), 1):
         results[i] = row
         if progress:
             progress(done, len(tasks))

@@ -111,3 +111,19 @@ def test_a_lasso_replays_and_returns(capsys: pytest.CaptureFixture, tmp_path: Pa
     start = fire_sequence(net, net.initial_marking, w["sequence"])
     assert fire_sequence(net, start, w["loop"]) == start and w["loop"]
     assert isinstance(start, Marking)
+
+
+def test_formula_evaluation_reports_its_progress() -> None:
+    """Long formula files tell how far they are (the command line draws it on a terminal)."""
+    from petrigrasp import load
+    from petrigrasp.analysis.check import run_check
+    from petrigrasp.analysis.result import CheckOptions
+    from petrigrasp.io.formulas import read_formulas
+
+    name = "Philosophers-PT-000005"
+    net = load(DATA / "mcc" / f"{name}.pnml")
+    formulas = tuple(read_formulas(DATA / "mcc" / "formulas" / name / "ReachabilityCardinality.xml", net))
+    seen: list[tuple[int, int]] = []
+    run_check(net, CheckOptions(formulas=formulas, formula_progress=lambda d, t: seen.append((d, t))))
+    n = len(formulas)
+    assert n > 1 and seen == [(i, n) for i in range(1, n + 1)]

@@ -169,6 +169,7 @@ def test_a_net_that_failed_its_checks_is_refused_unless_forced(grasp) -> None:
     with pytest.raises(CoordinationRefused, match="failed its checks") as info:
         make(*grasp, check=failed)
     assert info.value.exit_code == 1 and info.value.check is failed
+    assert "(--force runs it anyway)" in info.value.message  # the flag by its name
     make(*grasp, check=failed, force=True)
     make(*grasp, check=check_coordination(*grasp))  # a net that passes runs
 

@@ -109,7 +109,7 @@ def test_a_sweep_tells_each_worker_its_share_of_the_runs(monkeypatch) -> None:
 
     given: list[int] = []
 
-    def no_runs(fn, tasks, *, jobs=None, scheduler=None):
+    def no_runs(fn, tasks, *, jobs=None, scheduler=None, **_):
         given.append(tasks[0][3])
         assert {t[3] for t in tasks} == {given[-1]}
         return iter(())
