@@ -10,6 +10,7 @@ that is not UTF-8 is reported at its line and column, not as a byte offset.
 from __future__ import annotations
 
 import os
+import re
 import stat
 import sys
 
@@ -77,3 +78,45 @@ def read_text(path: str | os.PathLike[str], what: str = "file", limit: int = MAX
     """``read_bytes`` then ``decode``."""
     name = os.fspath(path)
     return decode(read_bytes(path, what, limit), "<stdin>" if name == "-" else name)
+
+
+_DECLARED = re.compile(rb"""\A\s*<\?xml[^>]*?\bencoding\s*=\s*["']([A-Za-z0-9._:-]+)["']""")
+_EXPAT_OWN = {"utf-8", "utf8", "us-ascii", "ascii"}  # bytes expat reads as they are, with positions
+
+
+def decode_xml(data: bytes, filename: str | None) -> bytes | str:
+    """The document as expat can read it: UTF-8 (or ASCII) bytes as they are; any other encoding that a
+    byte-order mark or the XML declaration names, decoded by Python's codec (expat itself refuses
+    multi-byte encodings such as Shift-JIS). An encoding Python does not know, or bytes that are not of
+    the declared one, are an ``SourceError`` naming it (exit 2)."""
+    import codecs
+
+    for bom, codec in ((codecs.BOM_UTF8, "utf-8-sig"), (codecs.BOM_UTF32_LE, "utf-32"),
+                       (codecs.BOM_UTF32_BE, "utf-32"), (codecs.BOM_UTF16_LE, "utf-16"),
+                       (codecs.BOM_UTF16_BE, "utf-16")):
+        if data.startswith(bom):
+            return _decode(data, codec, codec, filename)
+    if data[:2] in (b"<\x00", b"\x00<"):  # UTF-16 without a byte-order mark (XML 1.0, appendix F)
+        return _decode(data, "utf-16-le" if data[0] else "utf-16-be", "UTF-16", filename)
+    m = _DECLARED.match(data[:1024])
+    if m is None:
+        return data
+    name = m.group(1).decode("ascii")
+    try:
+        codec = codecs.lookup(name).name
+    except LookupError:
+        raise SourceError(f"the XML declaration names the encoding '{name}', which is not known here",
+                               Span(filename, 1, m.start(1) + 1),
+                               hint="UTF-8 (or an encoding Python's codecs know) reads everywhere") from None
+    if codec.replace("_", "-") in _EXPAT_OWN:
+        return data
+    return _decode(data, codec, name, filename)
+
+
+def _decode(data: bytes, codec: str, name: str, filename: str | None) -> str:
+    try:
+        return data.decode(codec)
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise SourceError(f"the file is not valid {name}: {exc.reason} at byte {exc.start:,}",
+                               Span(filename, line, 1)) from None

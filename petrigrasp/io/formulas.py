@@ -274,6 +274,10 @@ def _balanced(op: str, ops: list[Expr]) -> Expr:
 def parse_formulas(data: bytes | str, filename: str | None = None,
                    net: Net | None = None) -> tuple[Query, ...]:
     """The properties of a contest property file, in file order; names checked against ``net`` if given."""
+    from petrigrasp.sources import decode_xml
+
+    if isinstance(data, bytes):
+        data = decode_xml(data, filename)
     source = data.decode("utf-8", "replace") if isinstance(data, bytes) else data
     reader = _Reader(filename, source, net)
     return reader.properties(_tree(data, filename, source))

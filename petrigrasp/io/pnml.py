@@ -43,7 +43,7 @@ from petrigrasp.errors import InterchangeError, ModelError, Span
 from petrigrasp.io.formats import source_name
 from petrigrasp.limits import integer
 from petrigrasp.model.net import Net, Place
-from petrigrasp.sources import read_bytes
+from petrigrasp.sources import decode_xml, read_bytes
 
 if TYPE_CHECKING:  # pragma: no cover - annotations only: reading needs no pathlib import at start-up
     from pathlib import Path
@@ -125,6 +125,8 @@ class _Reader:
     """One PNML document being read; knows how to point at an element for an error."""
 
     def __init__(self, data: bytes | str, filename: str | None) -> None:
+        if isinstance(data, bytes):
+            data = decode_xml(data, filename)
         self.data = data
         self.filename = filename
         self.source = data.decode("utf-8", "replace") if isinstance(data, bytes) else data

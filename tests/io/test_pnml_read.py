@@ -183,3 +183,57 @@ def test_error_names_the_offending_id() -> None:
         parse_pnml(doc(P, T, '<arc id="a1" source="p" target="t"><inscription><text>0</text>'
                              "</inscription></arc>"), "w.pnml")
     assert info.value.span is not None and info.value.span.column > 1
+
+
+# -- encodings: what Python can decode is read; the rest is refused naming the encoding ----------------
+_ENCODED = (
+    '<?xml version="1.0" encoding="{enc}"?>\n<pnml xmlns="http://www.pnml.org/version-2009/grammar/pnml">'
+    '<net id="n" type="http://www.pnml.org/version-2009/grammar/ptnet"><page id="pg">'
+    '<place id="p1"><name><text>{label}</text></name><initialMarking><text>2</text></initialMarking>'
+    "</place></page></net></pnml>\n"
+)
+
+
+@pytest.mark.parametrize(
+    "declared, codec, label",
+    [
+        ("Shift_JIS", "shift_jis", "場所"),
+        ("UTF-16", "utf-16", "場所"),
+        ("ISO-8859-1", "latin-1", "Schlüssel"),
+        ("EUC-JP", "euc_jp", "場所"),
+        ("utf-8", "utf-8", "場所"),
+    ],
+)
+def test_a_declared_encoding_python_knows_is_read(
+    tmp_path: Path, declared: str, codec: str, label: str
+) -> None:
+    from petrigrasp.io.pnml import read_pnml_with_names
+
+    f = tmp_path / "n.pnml"
+    f.write_bytes(_ENCODED.format(enc=declared, label=label).encode(codec))
+    net, names = read_pnml_with_names(f)
+    assert [(p.name, p.initial) for p in net.places] == [("p1", 2)] and names["p1"] == label
+
+
+def test_an_unknown_encoding_is_refused_naming_it(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from petrigrasp import cli
+
+    f = tmp_path / "n.pnml"
+    f.write_bytes(_ENCODED.format(enc="x-klingon", label="p").encode("ascii"))
+    assert cli.main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "the XML declaration names the encoding 'x-klingon', which is not known here" in err
+    assert "Traceback" not in err
+
+
+def test_bytes_not_of_the_declared_encoding_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    from petrigrasp import cli
+
+    f = tmp_path / "n.pnml"
+    text = _ENCODED.format(enc="Shift_JIS", label="X")
+    f.write_bytes(text.encode("ascii").replace(b">X<", b">\x81\x20<"))  # a lead byte without its trail
+    assert cli.main(["check", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert "not valid Shift_JIS" in err and f"{f}:2:" in err
