@@ -151,12 +151,14 @@ def _as_object(planned_object: Any) -> ObjectSpec:
 
 
 def plan_grasp(gripper_params: str | Path | Mapping[str, Any] | GripperParams, planned_object: Any,
-               t_a_s: float | None = None, duration_s: float | None = None, **timing: float) -> Plan:
+               t_a_s: float | None = None, duration_s: float | None = None,
+               max_duration_s: float | None = None, **timing: float) -> Plan:
     """The planned references for grasping ``planned_object``; see the module doc for the shape.
 
     ``timing`` overrides fields of the file's ``plan`` section (SI names of ``PlanParams``, e.g.
     ``over_close_rad=0.14``). ``duration_s`` defaults to 0.5 s after the fingers are open again; a
-    shorter duration truncates the plan.
+    shorter duration truncates the plan. A plan longer than ``max_duration_s`` is a ``ParameterError``
+    before any array of it is allocated (its length follows from the timing alone).
     """
     params = load_params(gripper_params)
     obj = _as_object(planned_object)
@@ -186,6 +188,10 @@ def plan_grasp(gripper_params: str | Path | Mapping[str, Any] | GripperParams, p
     if duration_s is None:
         duration_s = t_open + 0.5
     duration_s = check_number(duration_s, "duration_s", positive=True)
+    if max_duration_s is not None and duration_s > max_duration_s:
+        raise ParameterError(f"the plan lasts {duration_s:,.1f} s (start, closing at close_speed, the torque "
+                             f"ramp, the hold and the opening), more than the {max_duration_s:g} s a run "
+                             "may last; shorten its phases or set a duration")
     k_max = round(duration_s / t_a) + 1
     t = np.arange(k_max) * t_a
 

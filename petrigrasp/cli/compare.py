@@ -32,6 +32,8 @@ def add_parser(sub: Any) -> None:
     cmp.add_argument("--summary", metavar="FILE.md|FILE.json", default=None,
                      help="also write the variant summary to FILE")
     cmp.add_argument("--force", action="store_true", help="run variants whose nets fail their checks")
+    cmp.add_argument("--strict", action="store_true",
+                     help="exit 2 on a scenario value outside its plausible range, before any run")
     A.time_budget(cmp)
     cmp.set_defaults(func=run)
 
@@ -89,8 +91,8 @@ def run_compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None,
     for sc, _ in planned if time_budget_s is not None else ():  # every run's cost before the first run
         check_budget(sc, time_budget_s, runs=total)
     if plot_dir is not None:
-        from petrigrasp.io.output import check_outputs
-        from petrigrasp.report.plots import check_plot_path, plot_run
+        from petrigrasp.io.output import check_outputs, write_files
+        from petrigrasp.report.plots import check_plot_path, figure_run, rendered
 
         check_plot_path("fig.png")  # matplotlib is there
         check_outputs([], directories=[plot_dir])
@@ -108,8 +110,8 @@ def run_compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None,
     if plot_dir is not None:  # after every run: a run that fails leaves no figures behind
         out = Path(plot_dir)
         out.mkdir(parents=True, exist_ok=True)
-        for r, _ in results:
-            plot_run(r, out / f"{r.scenario.stem}-{r.variant_name}.png")
+        names = [out / f"{r.scenario.stem}-{r.variant_name}.png" for r, _ in results]
+        write_files([(p, rendered(figure_run(r), p)) for p, (r, _) in zip(names, results, strict=True)])
     dicts = [r.to_dict() for r, _ in results]
     for d, (_, own) in zip(dicts, results, strict=True):
         d["own_net"] = own  # the paper's Table III is beside the scenario's own net only
@@ -126,7 +128,9 @@ def _same_net(a: Any, b: Any) -> bool:
 
 
 def run(args: argparse.Namespace) -> int:
+    from petrigrasp.cli.simulate import warn_implausible
     from petrigrasp.cli.sweep import report_checks
+    from petrigrasp.grasp.scenario import load_scenario
     from petrigrasp.grasp.summary import summarize
     from petrigrasp.grasp.variants import parse_variant
     from petrigrasp.report.simulation import render_compare
@@ -135,6 +139,8 @@ def run(args: argparse.Namespace) -> int:
     specs = [parse_variant(v) for v in args.variant]
     if args.summary:
         check_summary_path(args.summary)
+    for path in args.scenarios:
+        warn_implausible(path, [load_scenario(path)], args.strict)
     result = run_compare(args.scenarios, args.plot_dir, args.force, args.time_budget, specs,
                          on_checked=report_checks)
     summary = summarize(result.rows, result.checks, result.skipped, point=lambda r: r["scenario"])

@@ -24,9 +24,19 @@ def add_parser(sub: Any) -> None:
     sim.add_argument("--trace", metavar="FILE.csv", default=None, help="write the trace, one row per sample")
     sim.add_argument("--force", action="store_true", help="run a coordination net that fails its checks")
     sim.add_argument("--strict", action="store_true",
-                     help="exit 2 when the run leaves what the model represents (valid: false)")
+                     help="exit 2 on a value outside its plausible range (before the run) or when the run "
+                          "leaves what the model represents (valid: false)")
     A.time_budget(sim)
     sim.set_defaults(func=run)
+
+
+def warn_implausible(where: str, scenarios: Sequence[Any], strict: bool) -> None:
+    """Every implausible value of ``scenarios`` as a warning on stderr, once; with ``strict`` exit 2."""
+    from petrigrasp.grasp.plausible import implausible, refuse_or_warn
+
+    found = list(dict.fromkeys(f for sc in scenarios for f in implausible(sc)))
+    for line in refuse_or_warn(where, found, strict):
+        print(line, file=sys.stderr)
 
 
 def rows(results: Sequence[Any]) -> list[dict[str, Any]]:
@@ -39,10 +49,11 @@ def rows(results: Sequence[Any]) -> list[dict[str, Any]]:
 def run(args: argparse.Namespace) -> int:
     from petrigrasp.grasp.runner import run as run_scenario
     from petrigrasp.grasp.scenario import load_scenario
-    from petrigrasp.io.output import check_outputs
-    from petrigrasp.report.simulation import render_simulate, write_trace_csv
+    from petrigrasp.io.output import check_outputs, write_files
+    from petrigrasp.report.simulation import render_simulate, trace_csv
 
     scenario = load_scenario(args.scenario)
+    warn_implausible(args.scenario, [scenario], args.strict)
     check_outputs([args.trace, args.plot, args.plot_scene], scenario.input_files())
     for plot in (args.plot, args.plot_scene):
         if plot:
@@ -51,17 +62,18 @@ def run(args: argparse.Namespace) -> int:
             check_plot_path(plot)
     result = run_scenario(scenario, args.coordination, force=args.force, time_budget_s=args.time_budget)
     print(render_simulate(rows([result])[0], args.format))
+    files: list[tuple[str, str | bytes]] = []  # written together, all or none
     if args.trace:
-        write_trace_csv(result, args.trace)
-    if args.plot:
-        from petrigrasp.report.plots import plot_run
+        files.append((args.trace, trace_csv(result)))
+    if args.plot or args.plot_scene:
+        from petrigrasp.report.plots import figure_run, figure_scene, rendered
 
-        plot_run(result, args.plot)
-    if args.plot_scene:
-        from petrigrasp.report.plots import plot_scene
-
-        plot_scene(result, args.plot_scene)
-    written = [p for p in (args.trace, args.plot, args.plot_scene) if p]
+        if args.plot:
+            files.append((args.plot, rendered(figure_run(result), args.plot)))
+        if args.plot_scene:
+            files.append((args.plot_scene, rendered(figure_scene(result), args.plot_scene)))
+    write_files(files)
+    written = [p for p, _ in files]
     if written:
         print(f"wrote {', '.join(written)}", file=sys.stderr)
     v = result.validity

@@ -40,6 +40,8 @@ def add_parser(sub: Any) -> None:
                     help="write the variant summary (default: beside the CSV, NAME-summary.md)")
     sw.add_argument("--list-keys", action="store_true", help="print the keys --vary accepts and exit")
     sw.add_argument("--force", action="store_true", help="run variants whose nets fail their checks")
+    sw.add_argument("--strict", action="store_true",
+                    help="exit 2 when a grid point holds a value outside its plausible range, before any run")
     sw.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     A.time_budget(sw)
     sw.set_defaults(func=run)
@@ -58,14 +60,15 @@ def run(args: argparse.Namespace) -> int:
     if args.list_keys:
         return list_keys(args.scenario)
     from petrigrasp.cli.progress import ProgressLine, counter
+    from petrigrasp.cli.simulate import warn_implausible
     from petrigrasp.grasp.scenario import read_scenario_file
     from petrigrasp.grasp.summary import summarize
     from petrigrasp.grasp.sweep import MAX_SWEEP_RUNS, SweepSpecError, grid, parse_vary, run_sweep
     from petrigrasp.grasp.variants import parse_variant
-    from petrigrasp.io.output import check_outputs
-    from petrigrasp.report.plots import check_plot_path, plot_sweep
-    from petrigrasp.report.simulation import write_sweep_csv
-    from petrigrasp.report.summary import check_summary_path, render_summary, write_summary
+    from petrigrasp.io.output import check_outputs, write_files
+    from petrigrasp.report.plots import check_plot_path, figure_sweep, rendered
+    from petrigrasp.report.simulation import sweep_csv
+    from petrigrasp.report.summary import check_summary_path, render_summary, summary_file
 
     if not args.vary:
         raise SweepSpecError("--vary: give at least one KEY=START:STOP:N or KEY=v1,v2,... "
@@ -96,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
     result = run_sweep(source, varies, modes, args.jobs, progress=counter(line, "sweep"),
                        scheduler=args.scheduler, time_budget_s=args.time_budget, variants=specs,
                        force=args.force, on_checked=report_checks, connect_timeout_s=args.connect_timeout,
+                       on_planned=lambda scs: warn_implausible(args.scenario, scs, args.strict),
                        connecting=lambda m: print(f"petrigrasp: {m}", file=sys.stderr, flush=True))
     line.clear()
     rows = result.rows
@@ -106,11 +110,10 @@ def run(args: argparse.Namespace) -> int:
                 raise SweepSpecError(f"--plot-diff: no variant '{n}' ran (ran: {', '.join(known)})")
     for p in (csv_path, png_path, summary_path):
         p.parent.mkdir(parents=True, exist_ok=True)
-    write_sweep_csv(rows, result.keys, csv_path)
-
-    plot_sweep(rows, result.keys, png_path, title=f"{name}: " + " x ".join(result.keys), diff=diff)
     summary = summarize(rows, result.variants, result.skipped)
-    write_summary(summary, summary_path)
+    figure = figure_sweep(rows, result.keys, title=f"{name}: " + " x ".join(result.keys), diff=diff)
+    write_files([(csv_path, sweep_csv(rows, result.keys)), (png_path, rendered(figure, png_path)),
+                 (summary_path, summary_file(summary, summary_path))])  # all three or none
     print(render_summary(summary, "text"))
     print(f"wrote {csv_path}, {png_path} and {summary_path}", file=sys.stderr)
     errors = sum(1 for r in rows if r.get("error"))

@@ -114,17 +114,13 @@ def make_plan(scenario: Scenario) -> Any:
     from simulator import ParameterError, plan_grasp
 
     try:
-        plan = plan_grasp(scenario.gripper_source, _object_spec(scenario.planned_object),
-                          scenario.sample_time_s,
-                          scenario.duration_s, **dict(scenario.plan_timing))
+        return plan_grasp(scenario.gripper_source, _object_spec(scenario.planned_object),
+                          scenario.sample_time_s, scenario.duration_s, max_duration_s=MAX_PLAN_S,
+                          **dict(scenario.plan_timing))
     except ParameterError as exc:
-        raise InputError(f"{scenario.source or scenario.name}: plan: {exc}") from None
-    lasts = plan.k_max * plan.t_a_s
-    if lasts > MAX_PLAN_S + plan.t_a_s:
-        raise InputError(f"{scenario.source or scenario.name}: plan.timing: the plan lasts {lasts:,.1f} s, "
-                         f"more than the {MAX_PLAN_S:g} s a run may last; shorten its phases or set "
-                         "plan.duration_s")
-    return plan
+        where = "plan.timing" if "the plan lasts" in str(exc) else "plan"
+        raise InputError(f"{scenario.source or scenario.name}: {where}: {exc}"
+                         + (" (plan.duration_s)" if where == "plan.timing" else "")) from None
 
 
 @dataclass(frozen=True)

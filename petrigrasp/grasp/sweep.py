@@ -203,7 +203,8 @@ def run_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
               scheduler: str | None = None, time_budget_s: float | None = None,
               variants: Sequence[VariantSpec] = (), force: bool = False,
               on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None,
-              connect_timeout_s: float = 30.0, connecting: Callable[[str], None] | None = None) -> SweepRun:
+              connect_timeout_s: float = 30.0, connecting: Callable[[str], None] | None = None,
+              on_planned: Callable[[list[Scenario]], None] | None = None) -> SweepRun:
     """Run the grid under every variant (``modes`` holds True) and the uncoordinated baseline once per
     point (``modes`` holds False), on ``jobs`` local processes (default: all cores) or on the
     dask.distributed cluster at ``scheduler``; rows in grid order either way. Without ``variants``, the
@@ -217,6 +218,8 @@ def run_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
     planned, ok, skipped, base = plan_sweep(scenario, varies, variants, force)
     if on_checked is not None:
         on_checked(ok, skipped)
+    if on_planned is not None:  # every point's scenario (a variant each), before any run
+        on_planned([sc for _, scenarios in planned for sc in scenarios])
     keys = [v.key for v in varies]
     tasks_spec: list[tuple[Scenario, dict[str, Any], bool]] = []
     for point, scenarios in planned:

@@ -56,6 +56,46 @@ def write_atomic(path: str | Path, data: str | bytes, *, encoding: str = "utf-8"
         f.write(raw)
 
 
+def write_files(files: Iterable[tuple[str | Path, str | bytes]], *, encoding: str = "utf-8") -> list[Path]:
+    """Write every file whole, or none of them: each goes to a temporary file beside its target first, and
+    only when all are written (a full disk or an unwritable directory shows there) are they renamed over
+    their targets. A failure names its file and leaves no temporary file and no new target behind."""
+    staged: list[tuple[str, Path]] = []
+    try:
+        for path, data in files:
+            target = Path(path)
+            directory = target.parent if str(target.parent) else Path(".")
+            raw = data.encode(encoding) if isinstance(data, str) else data
+            try:
+                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".part{target.suffix}",
+                                           dir=directory)
+            except OSError as exc:
+                raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
+            staged.append((tmp, target))
+            try:
+                _write_fd(fd, raw)
+            except OSError as exc:
+                raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
+        for tmp, target in staged:
+            mode = os.stat(target).st_mode & 0o777 if target.exists() else 0o666 & ~_umask()
+            try:
+                os.chmod(tmp, mode)
+                os.replace(tmp, target)
+            except OSError as exc:
+                raise InterchangeError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        for tmp, _ in staged:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)  # gone after the rename; left over otherwise
+    return [t for _, t in staged]
+
+
+def _write_fd(fd: int, raw: bytes) -> None:
+    """Write ``raw`` to the open file ``fd`` and close it; a short write or a failed close raises."""
+    with os.fdopen(fd, "wb") as f:
+        f.write(raw)
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)
@@ -143,3 +183,10 @@ def _writable_directory(directory: Path, named: Path, *, create: bool) -> None:
         raise OutputError(f"{named}: '{probe}' is not a directory")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise OutputError(f"{named}: cannot write: permission denied on the directory '{probe}'")
+    try:  # what permissions do not say (a read-only mount, /proc, a quota): a file is made and removed
+        fd, tmp = tempfile.mkstemp(prefix=".petrigrasp-probe-", dir=probe)
+    except OSError as exc:
+        raise OutputError(f"{named}: cannot write in '{probe}': {exc.strerror or exc}") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)

@@ -118,19 +118,28 @@ def plot_run(result: Any, path: str | Path, dpi: int = DEFAULT_DPI) -> Path:
 
 
 def _save(fig: Any, path: str | Path, dpi: int) -> Path:
-    """Write ``fig`` whole or not at all (``io.output.atomic_path``), in the format of the extension."""
+    """Write ``fig`` whole or not at all (``io.output.write_files``), in the format of the extension."""
+    from petrigrasp.io.output import write_files
+
+    write_files([(path, rendered(fig, path, dpi))])
+    return Path(path)
+
+
+def rendered(fig: Any, path: str | Path, dpi: int = DEFAULT_DPI) -> bytes:
+    """``fig`` as the bytes of the file ``path`` names by its extension, and the figure closed. Rendering
+    into memory first lets the file be written by a plain write, whose every failure (a full disk
+    included) is an error, and lets a command write all its outputs or none."""
+    import io
+
     import matplotlib.pyplot as plt
 
-    from petrigrasp.io.output import atomic_path
-
-    path = Path(path)
     fmt = check_plot_path(path)
+    buf = io.BytesIO()
     try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=fmt)
+        fig.savefig(buf, dpi=dpi, format=fmt)
     finally:
         plt.close(fig)
-    return path
+    return buf.getvalue()
 
 
 def check_plot_path(path: str | Path) -> str:

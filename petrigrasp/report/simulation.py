@@ -189,6 +189,12 @@ def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:
 
 # -- the trace CSV -----------------------------------------------------------------------------------
 def write_trace_csv(result: Any, path: str | Path) -> Path:
+    """``trace_csv`` written to ``path``."""
+    write_atomic(path, trace_csv(result))
+    return Path(path)
+
+
+def trace_csv(result: Any) -> str:
     """One row per sample k: time, per joint the references, modified references, angle, torque, the
     estimate, contact (detected and true), phase, valve and the physics of its actuator and link (the
     chamber pressure p_A, the link's normal force F_n and friction force F_t on the object, its
@@ -230,8 +236,7 @@ def write_trace_csv(result: Any, path: str | Path) -> Path:
         row += [f"{s.pump[i]:.6g}", f"{p_VB[i]:.9g}", f"{x:.6g}", f"{yc:.6g}", f"{F_sup[i, 0]:.9g}",
                 f"{F_sup[i, 1]:.9g}", "slip" if sup_slip[i] else "stick"]
         w.writerow(row)
-    write_atomic(path, buf.getvalue())
-    return Path(path)
+    return buf.getvalue()
 
 
 # -- the sweep CSV -----------------------------------------------------------------------------------
@@ -243,6 +248,12 @@ SWEEP_COLUMNS = ("scenario", "variant", "net", "rules", "coordination", "phases"
 
 
 def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: str | Path) -> Path:
+    """``sweep_csv`` written to ``path``."""
+    write_atomic(path, sweep_csv(rows, keys))
+    return Path(path)
+
+
+def sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str]) -> str:
     """One row per run: the varied keys, then ``SWEEP_COLUMNS`` (``variant`` is "baseline" for the
     uncoordinated run)."""
     buf = io.StringIO(newline="")
@@ -263,5 +274,4 @@ def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: s
                 v = f"{v:.6g}"
             vals.append("" if v is None else v)
         w.writerow([*(f"{r['vary'][k]:g}" for k in keys), *vals])
-    write_atomic(path, buf.getvalue())
-    return Path(path)
+    return buf.getvalue()

@@ -89,11 +89,16 @@ def render_summary(summary: dict[str, Any], fmt: str = "text") -> str:
 
 
 def write_summary(summary: dict[str, Any], path: str | Path) -> Path:
-    """``.json`` as JSON, ``.md`` as Markdown (``check_summary_path`` has refused anything else)."""
-    p = Path(path)
-    fmt = "json" if p.suffix.lower() == ".json" else "markdown"
-    write_atomic(p, render_summary(summary, fmt) + "\n")
-    return p
+    """``summary_file`` written to ``path``."""
+    write_atomic(path, summary_file(summary, path))
+    return Path(path)
+
+
+def summary_file(summary: dict[str, Any], path: str | Path) -> str:
+    """The summary as the file ``path`` names: ``.json`` JSON, ``.md`` Markdown (``check_summary_path``
+    has refused anything else)."""
+    fmt = "json" if Path(path).suffix.lower() == ".json" else "markdown"
+    return render_summary(summary, fmt) + "\n"
 
 
 def check_summary_path(path: str | Path) -> None:

@@ -106,3 +106,59 @@ def test_a_scheduler_that_does_not_answer_is_said_at_once_and_given_up_on(
     assert first == ("petrigrasp: connecting to the scheduler at tcp://127.0.0.1:9 (waiting up to 1 s: "
                      "--connect-timeout)")
     assert "cannot reach the scheduler within 1 s" in err and not (tmp_path / "s.csv").exists()
+
+
+def test_a_plan_of_a_million_seconds_is_refused_before_it_is_allocated(tmp_path: Path) -> None:
+    """The plan's length follows from its timing: refused (exit 2, naming plan.timing) within a 1.5 GiB
+    address space, where its arrays (3.9 GB at t_a = 10 ms) could not even be allocated."""
+    import resource
+    import subprocess
+    import sys
+
+    f = tmp_path / "long.yaml"
+    f.write_text(f"include: {SCENARIOS / 'scenario-1.yaml'}\nplan:\n  duration_s: null\n  timing:\n"
+                 "    start_s: 1.0e+6\n", encoding="utf-8")
+
+    def cap() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (3 << 29, 3 << 29))
+
+    done = subprocess.run([sys.executable, "-m", "petrigrasp", "simulate", str(f)], capture_output=True,
+                          text=True, preexec_fn=cap, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert "plan.timing: the plan lasts 1,000,003.5 s" in done.stderr and "Traceback" not in done.stderr
+
+
+def _odd(tmp_path: Path) -> Path:
+    # M_hold of 10 Nm: 33 times what an actuator gives at 6 bar (6e5 Pa x 5e-7 m^3/rad = 0.3 Nm);
+    # a radius of 0.13 mm: no cylinder the fingers close on
+    f = tmp_path / "odd.yaml"
+    f.write_text(f"include: {SCENARIOS / 'scenario-1.yaml'}\ncoordination:\n  params:\n    M_hold: 10\n"
+                 "object:\n  radius_cm: 0.01275\n  x_cm: 0\n  y_cm: 4.75\n", encoding="utf-8")
+    return f
+
+
+def test_implausible_values_are_warned_and_refused_with_strict(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture) -> None:
+    f = _odd(tmp_path)
+    code, err = _run(["simulate", str(f), "--strict"], capsys)
+    assert code == 2 and "object.radius_cm = 0.01275 lies outside its plausible range 0.5 to 5" in err
+    assert "(and 1 more)" in err and "--strict" in err
+    code, err = _run(["simulate", str(f), "--format", "json"], capsys)
+    warnings = [line for line in err.splitlines() if line.startswith("petrigrasp: warning:")]
+    assert code == 0 and len(warnings) == 2
+    assert "coordination.params.M_hold = 10 lies outside its plausible range -0.3 to 0.3" in warnings[1]
+    for shipped in ("scenario-1", "scenario-5", "five-finger-3"):  # the shipped scenarios are plausible
+        code, err = _run(["simulate", str(SCENARIOS / f"{shipped}.yaml"), "--strict", "--trace",
+                          str(tmp_path / "t.csv")], capsys)
+        assert code == 0 and "warning" not in err
+
+
+def test_a_sweep_warns_once_per_implausible_value_and_strict_refuses_before_any_run(
+        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "s.csv"
+    argv = ["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "coordination.params.M_hold=0.01,0.5",
+            "--vary", "object.x_cm=0,0.1", "--csv", str(out), "--quiet", "--jobs", "1"]
+    code, err = _run([*argv, "--strict"], capsys)
+    assert code == 2 and "coordination.params.M_hold = 0.5" in err and not out.exists()
+    code, err = _run(argv, capsys)
+    assert code == 0 and err.count("coordination.params.M_hold = 0.5 lies outside") == 1

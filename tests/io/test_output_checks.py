@@ -65,3 +65,65 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> 
 def test_write_errors_name_the_file(tmp_path: Path) -> None:
     with pytest.raises(InterchangeError, match=r"missing/o\.csv: cannot write"):
         write_atomic(tmp_path / "missing" / "o.csv", "x")
+
+
+# -- all outputs or none -------------------------------------------------------------------------------
+def test_a_directory_that_refuses_files_is_found_before_the_work(tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture) -> None:
+    """/proc grants write permission to root and still refuses new files: a probe file finds it."""
+    from petrigrasp import cli
+    from tests.paths import SCENARIOS
+
+    if not Path("/proc/self").exists():
+        pytest.skip("no /proc here")
+    trace = tmp_path / "t.csv"
+    code = cli.main(["simulate", str(SCENARIOS / "scenario-1.yaml"), "--trace", str(trace), "--plot",
+                     "/proc/x.png"])
+    assert code == 2 and "/proc/x.png: cannot write in '/proc'" in capsys.readouterr().err
+    assert not trace.exists()
+    csv_path = tmp_path / "s.csv"
+    code = cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "object.x_cm=0", "--csv",
+                     str(csv_path), "--plot", "/proc/x.png", "--quiet"])
+    assert code == 2 and not csv_path.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_a_disk_that_fills_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                          capsys: pytest.CaptureFixture) -> None:
+    """A short write (ENOSPC on the second of three files) is exit 2 naming that file, and none of the
+    three is written, nor any temporary file left."""
+    import errno
+    import os
+
+    from petrigrasp import cli
+    from petrigrasp.io import output
+    from tests.paths import SCENARIOS
+
+    real = output._write_fd
+    calls = {"n": 0}
+
+    def write_fd(fd: int, raw: bytes) -> None:
+        calls["n"] += 1
+        if calls["n"] == 2:
+            os.close(fd)
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(fd, raw)
+
+    monkeypatch.setattr(output, "_write_fd", write_fd)
+    csv_path, png, summary = tmp_path / "s.csv", tmp_path / "s.png", tmp_path / "s.md"
+    code = cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "object.x_cm=0", "--csv",
+                     str(csv_path), "--plot", str(png), "--summary", str(summary), "--quiet", "--jobs", "1"])
+    err = capsys.readouterr().err
+    assert code == 2 and f"{png}: cannot write: No space left on device" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_files_replaces_existing_targets_only_when_all_are_written(tmp_path: Path) -> None:
+    from petrigrasp.io.output import write_files
+
+    a, b = tmp_path / "a.txt", tmp_path / "b.txt"
+    a.write_text("old", encoding="utf-8")
+    with pytest.raises(InterchangeError, match="cannot write"):
+        write_files([(a, "new"), (tmp_path / "missing" / "b.txt", "x")])
+    assert a.read_text(encoding="utf-8") == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
+    assert write_files([(a, "new"), (b, b"bytes")]) == [a, b]
+    assert a.read_text(encoding="utf-8") == "new" and b.read_bytes() == b"bytes"
