@@ -5,14 +5,34 @@ w around its segment) overlap by delta = r + w - dist(centre, segment); F_n = ma
 d(delta)/dt) along the line from the closest segment point to the centre. Clipping at zero keeps the
 contact from pulling, and the damper only dissipates, so the contact is passive.
 
-Friction (static and dynamic, stick-slip): an elasto-plastic spring-slider per contact. The tangential
-spring elongation s integrates the relative sliding velocity v_t; the force is
-F_t = -clip(k_t s + c_t v_t, +-mu F_n), where each contact is either sticking (mu = mu_s) or
-slipping (mu = mu_d): it breaks away when the spring force exceeds mu_s F_n and sticks again when its
-sliding speed falls below ``stick_velocity_m_per_s`` (updated every integration step). A sticking contact
-holds any load up to mu_s F_n with no creep, a sliding one carries mu_d F_n, so a load between the two
-gives stick-slip. While saturated and still loading, s stops growing (plastic slip), so the spring
-cannot store more energy than the friction limit allows.
+Friction at a finger (static and dynamic, stick-slip): the finger pad and the soft object are elastic in
+shear, and their surfaces obey Coulomb's law; in series, a spring k_t (the bodies' shear compliance) and a
+slider (the interface). The spring's elongation s is the pad's and object's tangential deformation; the
+slider's position, the anchor, is where the surfaces stick. The force is F_t = -clip(k_t s + c_t v_t,
++-mu F_n), v_t the relative sliding speed; each contact is either sticking (mu = mu_s) or slipping (mu =
+mu_d): it breaks away when the force it must carry exceeds mu_s F_n and sticks again when its sliding speed
+falls below ``stick_velocity_m_per_s`` (updated every integration step). Sticking, ds/dt = v_t: the
+object moves with the pad by the deformation, s = F_t / k_t, and no more (no creep). Slipping, the anchor
+moves with the slip: s stops growing while the force is saturated and still loading (ds/dt = 0), and at
+every integration step's start s is mapped back to |k_t s| <= mu F_n (``reanchor``, the return map of
+elasto-plasticity: exact for the rate-independent slider, so the stiff limit of the interface is never
+integrated), so a sliding pad carries mu_d F_n in its deformation and, when it sticks again, springs back
+by that deformation only; a contact that opens (F_n = 0) holds no deformation. Both only remove stored
+energy. A load between mu_d F_n and mu_s F_n gives stick-slip.
+
+Basis of k_t (``contact.tangential_stiffness_N_per_m``, 500 N/m): it is the bodies' elastic shear
+compliance, not the interface's presliding (which is micrometres, Armstrong-Helouvry et al. 1994, and in
+series with it negligible). For an elastic contact the tangential stiffness is a fixed fraction of the
+normal one, k_t / k_n = 2 (1 - nu) / (2 - nu) (Mindlin, J. Appl. Mech. 16, 1949; Johnson, Contact
+Mechanics, 1985, section 7.2): 2/3 for a rubber-like nu = 0.5, 0.82 for a foam-like nu = 0.3, i.e. 330-410
+N/m for the default object's k_F = 500 N/m, a body that squeezes 2 mm at 1 N; the elastomer pad adds its
+own shear compliance in series (a fingertip's apparent tangential stiffness grows with the normal force,
+Pataky, Latash and Zatsiorsky, J. Biomech. 38, 2005). And Mindlin's Hertzian contact slides fully at a
+tangential travel of 1.5 mu delta_n (nu = 0.5, delta_n the normal indentation): 1.6 mm at the grasp's 0.9 N
+(delta_n 1.8 mm), where this law's k_t gives mu_s F_n / k_t = 1.1 mm. A millimetre of tangential
+travel before sliding is therefore the elasticity of a body this soft, of the same order as its normal
+squeeze, and the normal and tangential compliance are kept consistent (a rigid tangential contact on a
+2 mm-soft normal one would not be).
 
 The support (the surface the cylinder stands on, gravity normal to the plane, F_n = m g) is a Coulomb
 contact in its rigid limit (``support_friction``): sticking, the object stays exactly where it is (the
@@ -133,6 +153,14 @@ def update_slip(slipping: np.ndarray, Fn: np.ndarray, f: np.ndarray, vt: np.ndar
     return (slipping | breakaway) & ~restick & (Fn > 0.0)
 
 
+def reanchor(s: np.ndarray, Fn: np.ndarray, mu: np.ndarray, k_t: float) -> np.ndarray:
+    """The return map of the spring-slider: each contact's elongation limited to what its friction holds,
+    |k_t s| <= mu F_n (mu_s sticking, mu_d slipping); the excess is slip, so the anchor moves by it. A
+    contact without normal force (F_n = 0) holds no deformation."""
+    s_max = mu * Fn / k_t
+    return np.minimum(np.maximum(s, -s_max), s_max)
+
+
 def slip_direction(vx: float, vy: float, push_xy: tuple[float, float]) -> tuple[float, float]:
     """The unit direction a slipping support slides in: the velocity's, or at rest the push's."""
     speed = math.hypot(vx, vy)
@@ -215,6 +243,13 @@ def update_slip_kernel(slipping: bool, Fn: float, f: float, vt: float, mu_static
     breakaway = not slipping and abs(f) > mu_static * Fn
     restick = slipping and abs(vt) < stick_velocity
     return (slipping or breakaway) and not restick and Fn > 0.0
+
+
+@njit
+def reanchor_kernel(s: float, Fn: float, mu: float, k_t: float) -> float:
+    """``reanchor`` of one contact, compiled."""
+    s_max = mu * Fn / k_t
+    return min(max(s, -s_max), s_max)
 
 
 @njit

@@ -6,7 +6,8 @@ State vector x (n joints, one link per joint):
     V_VB                  fluid volume in the valve block (eq. 14)
     V_P                   volume delivered by the pump so far (bookkeeping only, dV_P/dt = V_P-dot)
     ox, oy, vx, vy        object position and velocity in the plane (WKS)
-    s_f[n]                tangential friction-spring elongation of each finger link contact
+    s_f[n]                tangential deformation of each finger link contact's pad and object (the
+                          friction spring's elongation; mapped back to |k_t s| <= mu F_n at each step)
     l_x, l_y              the distance the support contact has slipped along x and along y (path length)
 Inputs held constant over a sample (eq. 17): u_P and the valve conductances u_V K_v.
 """
@@ -26,6 +27,7 @@ from .contact_object import (
     contact_forces,
     finger_contacts,
     palm_force,
+    reanchor,
     slip_direction,
     support_friction,
     update_slip,
@@ -135,9 +137,11 @@ class Plant:
         if self.obj is not None:
             self.mu_f = np.full(self.n, self.law.mu_static)
 
-    def update_slip(self, aux: tuple | None) -> bool:
-        """Stick/slip update of the finger contacts from the auxiliary output of ``derivative``; True if
-        anything changed; the support breaks away here and sticks again in ``support_stop``."""
+    def update_slip(self, aux: tuple | None, x: np.ndarray) -> bool:
+        """Stick/slip update of the finger contacts from the auxiliary output of ``derivative`` at the state
+        ``x``, then their return map (``reanchor``: the springs of x limited in place to what the new
+        friction holds); True if anything changed; the support breaks away here and sticks again in
+        ``support_stop``."""
         if aux is None:
             return False
         Fn, f, vt, push, speed, F_sup, v_xy, push_xy = aux
@@ -151,14 +155,24 @@ class Plant:
             cap = self.support_law.mu_dynamic * self.support_normal
             self.F_sup = (-cap * self.slip_dir[0], -cap * self.slip_dir[1])
             changed = True
-        if Fn is None and not self.slip_f.any():  # no finger contact, nothing slipping: nothing to do
+        sf = x[self.i_sf:self.i_sf + self.n]
+        if Fn is None:  # no finger contact: nothing sticks, no pad stays deformed
+            if self.slip_f.any():
+                self.slip_f = np.zeros(self.n, dtype=bool)
+                self.mu_f = np.full(self.n, self.law.mu_static)
+                changed = True
+            if sf.any():
+                sf[:] = 0.0
+                changed = True
             return changed
-        if Fn is None:
-            Fn = f = vt = np.zeros(self.n)
         new_f = update_slip(self.slip_f, Fn, f, vt, self.law)
         if (new_f != self.slip_f).any():
             self.slip_f = new_f
             self.mu_f = np.where(new_f, self.law.mu_dynamic, self.law.mu_static)
+            changed = True
+        s_new = reanchor(sf, Fn, self.mu_f, self.law.stiffness_N_per_m)
+        if (s_new != sf).any():
+            sf[:] = s_new
             changed = True
         return changed
 

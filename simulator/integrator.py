@@ -98,7 +98,7 @@ class Integrator:
             st = resting_on_stops(x[:n], lo, hi)
             obj0 = tuple(x[i:i + 4].tolist())
             k1, aux = f(x, u_P, g_V, st, True)
-            if plant.update_slip(aux):  # stick/slip changed at this step's start: use the new friction
+            if plant.update_slip(aux, x):  # friction changed at this step's start: use the new one
                 k1 = f(x, u_P, g_V, st)[0]
             k2 = f(x + h2 * k1, u_P, g_V, st)[0]
             k3 = f(x + h2 * k2, u_P, g_V, st)[0]
@@ -125,7 +125,7 @@ class Integrator:
         for m in range(self.n_sub):
             st = resting_on_stops(y[:n], self.plant.lo, self.plant.hi)
             obj0 = tuple(y[i:i + 4].tolist())
-            self.plant.update_slip(f(y, u_P, g_V, st, True)[1])
+            self.plant.update_slip(f(y, u_P, g_V, st, True)[1], y)
             t = t0 + m * self.h
             sol = solve_ivp(lambda _t, z, st=st: f(z, u_P, g_V, st)[0], (t, t + self.h), y,
                             method="Radau", rtol=1e-8, atol=np.minimum(atol, 1e-9 * scale))

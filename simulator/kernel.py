@@ -24,6 +24,7 @@ from .contact_object import (
     contact_force_kernel,
     finger_contacts_kernel,
     palm_force_kernel,
+    reanchor_kernel,
     slip_direction_kernel,
     support_friction_kernel,
     update_slip_kernel,
@@ -195,9 +196,10 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
 
 @njit
 def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, slip_f: np.ndarray,
-                mu_f: np.ndarray, sup: np.ndarray) -> bool:
-    """Plant.update_slip: the support's break-away and slip direction (sup as in ``advance``) and the
-    stick/slip of each finger contact from the last ``rhs``; True if anything changed."""
+                mu_f: np.ndarray, sup: np.ndarray, x: np.ndarray) -> bool:
+    """Plant.update_slip: the support's break-away and slip direction (sup as in ``advance``), the
+    stick/slip of each finger contact from the last ``rhs`` and the return map of its spring in x
+    (``reanchor_kernel``); True if anything changed."""
     changed = False
     sup[1] = aux[2]
     sup[2] = aux[3]
@@ -210,14 +212,22 @@ def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, 
         sup[1] = -cap * sup[3]
         sup[2] = -cap * sup[4]
         changed = True
+    if ps[HAS_OBJ] == 0.0:
+        return changed
+    i_sf = 3 * slip_f.size + 6
     for lk in range(slip_f.size):
+        Fn = w[W_FN, lk] if touching else 0.0
         if touching:
-            new = update_slip_kernel(slip_f[lk], w[W_FN, lk], w[W_F, lk], w[W_VT, lk], ps[MU_S], ps[V_STICK])
+            new = update_slip_kernel(slip_f[lk], Fn, w[W_F, lk], w[W_VT, lk], ps[MU_S], ps[V_STICK])
         else:
             new = False  # no contact: sticking
         if new != slip_f[lk]:
             slip_f[lk] = new
             mu_f[lk] = ps[MU_D] if new else ps[MU_S]
+            changed = True
+        s = reanchor_kernel(x[i_sf + lk], Fn, mu_f[lk], ps[K_T])
+        if s != x[i_sf + lk]:
+            x[i_sf + lk] = s
             changed = True
     return changed
 
@@ -247,7 +257,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
         resting_on_stops_kernel(x[:n], lo, hi, at_lo, at_hi)
         ox0, oy0, vx0, vy0 = x[i_obj], x[i_obj + 1], x[i_obj + 2], x[i_obj + 3]
         touching = rhs(x, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k1, w, aux)
-        if update_slip(touching, w, aux, ps, slip_f, mu_f, sup):  # the new friction from this step on
+        if update_slip(touching, w, aux, ps, slip_f, mu_f, sup, x):  # the new friction from here on
             rhs(x, u_P, g_V, at_lo, at_hi, pj, ps, links, mu_f, sup, k1, w, aux)
         slip_sup = sup[0] != 0.0
         for i in range(size):

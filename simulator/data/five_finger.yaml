@@ -124,7 +124,9 @@ contact:                                  # finger-object contact (the object's 
   mu_static: 0.6                          # ESTIMATE: elastomer finger pad on plastic
   mu_dynamic: 0.4                         # ESTIMATE
   stick_velocity_m_per_s: 0.001           # ESTIMATE: a slipping contact sticks again below 1 mm/s
-  tangential_stiffness_N_per_m: 500.0     # ESTIMATE: shear compliance of pad and object (pre-sliding)
+  tangential_stiffness_N_per_m: 500.0     # ESTIMATE: shear compliance of pad and object, in series with
+                                          # the Coulomb slider (not presliding): Mindlin k_t/k_n =
+                                          # 2(1-nu)/(2-nu), 330-410 N/m for k_F 500 (contact_object.py)
   tangential_damping_N_s_per_m: 1.0       # ESTIMATE
 
 support:                                  # the surface the cylinder stands on (gravity normal to the plane);
