@@ -127,3 +127,14 @@ def test_the_private_import_scan_sees_function_local_and_relative_imports() -> N
             "def f():\n    from petrigrasp.analysis.properties import _hidden, tarjan\n"
             "    from .sampled import _template\n")
     assert _private_imports(text) == [(5, "_hidden"), (6, "_template")]
+
+
+def test_no_two_public_classes_share_a_name() -> None:
+    """One name per concept (a Witness, a Sample, a Plant): two public classes of the same name across the
+    package and the simulator make a reader guess which one a line means."""
+    seen: dict[str, list[str]] = {}
+    for path in _sources():
+        for node in ast.parse(path.read_text(encoding="utf-8")).body:
+            if isinstance(node, ast.ClassDef) and not node.name.startswith("_"):
+                seen.setdefault(node.name, []).append(str(path.relative_to(ROOT)))
+    assert {name: where for name, where in seen.items() if len(where) > 1} == {}

@@ -20,7 +20,7 @@ Only monotone nets qualify (``Net.is_monotone``): more tokens never disable a tr
 fine; inhibitor and reset arcs, capacities, priorities and guards break monotonicity and with it the
 soundness of the acceleration, so such nets are refused with an ``InputError``.
 
-Witness: the search is breadth first, so the first acceleration happens on a path of finite markings.
+PumpingWitness: the search is breadth first, so the first acceleration happens on a path of finite markings.
 For it (and for every later acceleration on a finite path that pumps a place not pumped before) the
 result records the firing sequence ``prefix`` from the initial marking to the covered ancestor and the
 ``repeat`` sequence from that ancestor to the successor. Replaying ``prefix`` and then ``repeat`` any
@@ -47,7 +47,7 @@ DEFAULT_MAX_NODES = 200_000
 
 
 @dataclass(frozen=True)
-class Witness:
+class PumpingWitness:
     """``prefix`` fires from the initial marking to ``m1``; ``repeat`` fires from ``m1`` to some
     ``m2 >= m1`` with ``m2 > m1`` exactly on the ``pumped`` places, so it can be repeated forever."""
 
@@ -76,8 +76,8 @@ class Coverability:
     parent: np.ndarray
     via: np.ndarray
     edges: np.ndarray
-    witness: Witness | None
-    witnesses: Mapping[str, Witness]
+    witness: PumpingWitness | None
+    witnesses: Mapping[str, PumpingWitness]
     bounded: bool = field(init=False)
     unbounded_places: tuple[str, ...] = field(init=False)
     place_bounds: dict[str, int | None] = field(init=False)
@@ -141,7 +141,7 @@ class CoverabilityBudgetExceeded(BudgetExceeded):
     known to be unbounded (omega in some node; that is definite) and a witness for one of them."""
 
     def __init__(self, message: str, *, nodes: int, unbounded_places: tuple[str, ...],
-                 witness: Witness | None) -> None:
+                 witness: PumpingWitness | None) -> None:
         super().__init__(message)
         self.nodes = nodes
         self.unbounded_places = unbounded_places
@@ -195,8 +195,8 @@ def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
     src: list[int] = []
     trs: list[int] = []
     dst: list[int] = []
-    witnesses: dict[str, Witness] = {}
-    first: Witness | None = None
+    witnesses: dict[str, PumpingWitness] = {}
+    first: PumpingWitness | None = None
     omega_seen = np.zeros(n, dtype=bool)
     queue: deque[int] = deque([0])
     start = time.monotonic()
@@ -253,7 +253,7 @@ def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
                         grow = np.flatnonzero(s > anc[a])
                         new = [pnames[i] for i in grow if pnames[i] not in witnesses]
                         if new:
-                            w = Witness(prefix=seq(path, 0, int(a)),
+                            w = PumpingWitness(prefix=seq(path, 0, int(a)),
                                         repeat=(*seq(path, int(a), len(path) - 1), tnames[t]),
                                         pumped=tuple(pnames[i] for i in grow))
                             for p in new:

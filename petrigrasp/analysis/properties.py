@@ -46,7 +46,7 @@ ALL_PROPERTIES = frozenset({"deadlock", "quasi_live", "live", "one_safe", "stabl
 
 
 @dataclass(frozen=True)
-class Witness:
+class StateWitness:
     """A reachable marking (place name -> count, zero counts omitted) and a shortest firing sequence."""
 
     state: int
@@ -65,32 +65,32 @@ class Properties:
     max_tokens_marking: int
     deadlock: bool | None = None
     dead_markings: int | None = None
-    deadlock_witness: Witness | None = None
+    deadlock_witness: StateWitness | None = None
     quasi_live: bool | None = None
     dead_transitions: tuple[str, ...] | None = None
     live: bool | None = None
-    non_live: dict[str, Witness] | None = None
+    non_live: dict[str, StateWitness] | None = None
     one_safe: bool | None = None
-    unsafe_witness: Witness | None = None
+    unsafe_witness: StateWitness | None = None
     stable_marking: bool | None = None
     stable_places: tuple[str, ...] | None = None
     reversible: bool | None = None
-    irreversible_witness: Witness | None = None
+    irreversible_witness: StateWitness | None = None
     home_state: bool | None = None
-    home_witness: Witness | None = None
+    home_witness: StateWitness | None = None
     bottom_sccs: int | None = None
     place_bounds: dict[str, int] | None = field(default=None)
 
 
-def witness(space: StateSpace, state: int) -> Witness:
+def witness(space: StateSpace, state: int) -> StateWitness:
     """The witness of ``state``, built once per state space and state (several answers often share one,
     and on a deep space each is a walk of its whole depth)."""
-    cache: dict[int, Witness] = space.__dict__.setdefault("_witnesses", {})
+    cache: dict[int, StateWitness] = space.__dict__.setdefault("_witnesses", {})
     state = int(state)
     w = cache.get(state)
     if w is None:
         marking = space.net.marking_dict(space.marking(state))
-        w = cache[state] = Witness(state, marking, tuple(space.path_names(state)))
+        w = cache[state] = StateWitness(state, marking, tuple(space.path_names(state)))
     return w
 
 

@@ -74,7 +74,7 @@ from petrigrasp.model.expr import (
 )
 from petrigrasp.model.formula import (
     Bound,
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Globally,
@@ -159,7 +159,7 @@ class Evaluator:
             if not e.names:
                 return False
             return g.fireable(e.names)
-        if isinstance(e, Deadlock):
+        if isinstance(e, DeadlockAtom):
             return g.deadlock()
         if isinstance(e, PathQuantifier):
             return self._quantified(e)
@@ -566,7 +566,7 @@ def on_the_fly(net: Net, queries: Sequence[Query]) -> bool:
         found = _reachability(q.formula)
         if found is None:
             return False
-        reads_edges = any(isinstance(x, Fireable | Deadlock) for x in walk(found[1]))
+        reads_edges = any(isinstance(x, Fireable | DeadlockAtom) for x in walk(found[1]))
         if reads_edges and not net.is_plain_pt:
             return False
     return True

@@ -88,7 +88,7 @@ _PROGRESS_S = 0.1  # progress is called at most this often
 # Results
 # ---------------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
-class Sample:
+class WitnessSample:
     """One controller sample of a witness: the valuation the environment chose and what fired."""
 
     signals: dict[str, Value]
@@ -98,7 +98,7 @@ class Sample:
 @dataclass(frozen=True)
 class SampledWitness:
     marking: dict[str, int]
-    samples: tuple[Sample, ...]
+    samples: tuple[WitnessSample, ...]
 
 
 @dataclass(frozen=True)
@@ -106,7 +106,7 @@ class LivelockFinding:
     """A reachable state and a valuation under which the sample never stabilises."""
 
     marking: dict[str, int]
-    samples: tuple[Sample, ...]  # the path to the state
+    samples: tuple[WitnessSample, ...]  # the path to the state
     signals: dict[str, Value]  # the valuation that livelocks
     message: str
 
@@ -580,7 +580,7 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
 # Witnesses and properties
 # ---------------------------------------------------------------------------------------------------
 def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = None
-           ) -> tuple[tuple[Sample, ...], tuple[int, ...]]:
+           ) -> tuple[tuple[WitnessSample, ...], tuple[int, ...]]:
     """A concrete sample sequence from the initial state to (an image under joint permutation of)
     ``state``, replayable with ``model.semantics.step``; then optionally one more sample ``extra``
     (given for the representative of ``state``). Returns the samples and the concrete marking."""
@@ -595,7 +595,7 @@ def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = 
 
 
 def replay_choices(space: SampledSpace, choices: Sequence[Mapping[str, Value] | None]
-                   ) -> tuple[tuple[Sample, ...], tuple[int, ...]]:
+                   ) -> tuple[tuple[WitnessSample, ...], tuple[int, ...]]:
     """Replay concretely, from the initial state, one sample per valuation of ``choices``, each given for
     the representative state it leaves (as on the edges and in ``parent_choice``): any path of the
     explored graph, not only the BFS tree's. Returns the samples and the concrete marking."""
@@ -608,7 +608,7 @@ def replay_choices(space: SampledSpace, choices: Sequence[Mapping[str, Value] | 
     m = step(net, Marking(tuple(p.initial for p in net.places)), s0).marking.counts
     s0 = {**s0, **_update_monitors(model, m, s0, {})}
     mem = {x: s0[x] for x in model.remembered}
-    samples: list[Sample] = []
+    samples: list[WitnessSample] = []
     for choice in choices:
         val = dict(choice or {})
         if space.symmetric:
@@ -618,7 +618,7 @@ def replay_choices(space: SampledSpace, choices: Sequence[Mapping[str, Value] | 
             val = {rename_joints(x, perm): v for x, v in val.items()}
         full_val = {**fixed, **val}
         res = step(net, Marking(m), full_val)
-        samples.append(Sample({x: full_val[x] for x in model.chosen},
+        samples.append(WitnessSample({x: full_val[x] for x in model.chosen},
                               tuple(net.transitions[i].name for i in res.fired)))
         m = res.marking.counts
         full_val = {**full_val, **_update_monitors(model, m, full_val, mem)}

@@ -40,7 +40,7 @@ from petrigrasp.model import (
     Transition,
 )
 from petrigrasp.model.formula import (
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Globally,
@@ -296,7 +296,7 @@ class _Resolver:
             left, right = self._formula(x.left, env), self._formula(x.right, env)
             return PathQuantifier(x.quantifier, Until(left, right))
         if isinstance(x, S.XDeadlock):
-            return Deadlock()
+            return DeadlockAtom()
         if isinstance(x, S.XCall) and x.func == "fireable":
             return Fireable(tuple(t for a in x.args for t in self._transitions(a, env)))
         if isinstance(x, S.XUnary) and x.op == "not":

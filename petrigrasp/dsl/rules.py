@@ -48,7 +48,7 @@ _BUILTIN_SIGNS = {"M_hold": (">", "eq. 7"), "M_release": ("<", "eqs. 9, 12")}
 
 
 @dataclass(frozen=True)
-class _T:
+class _Typed:
     """The static type of an expression: ``unit`` ("bool", a unit, "1" or "lit" for a bare number),
     whether it reads one joint outside an aggregate, and what it reads (signal, place, now, measured)."""
 
@@ -57,7 +57,7 @@ class _T:
     reads: frozenset[str] = frozenset()
 
 
-def _merge(*ts: _T) -> tuple[bool, frozenset[str]]:
+def _merge(*ts: _Typed) -> tuple[bool, frozenset[str]]:
     return any(t.joint for t in ts), frozenset().union(*(t.reads for t in ts))
 
 
@@ -279,7 +279,7 @@ class _RulesResolver:
         return out
 
     # -- expressions ---------------------------------------------------------------------------------
-    def expr(self, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _T]:
+    def expr(self, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _Typed]:
         e, t = self._expr(x, sc)
         return e, t
 
@@ -300,17 +300,17 @@ class _RulesResolver:
             names.append(sc.bound)
         return names
 
-    def _name(self, name: str, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _T]:
+    def _name(self, name: str, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _Typed]:
         if sc.bound is not None and name == sc.bound:
-            return R.Var(name), _T("samples")
+            return R.Var(name), _Typed("samples")
         if name == "k":
             self._constant_only(name, x, sc)
-            return R.Now(), _T("samples", reads=frozenset({"now"}))
+            return R.Now(), _Typed("samples", reads=frozenset({"now"}))
         if name == "k_max":
             self._constant_only(name, x, sc)
-            return R.KMax(), _T("samples")
+            return R.KMax(), _Typed("samples")
         if name in self.params:
-            return R.ParamRef(name), _T(self.params[name].unit)
+            return R.ParamRef(name), _Typed(self.params[name].unit)
         if name in self.names and self.names[name][0] == "parameter":
             raise self.error(f"parameter '{name}' is declared later; a parameter reads earlier ones", x.span)
         if name in self.marker_decls:
@@ -320,13 +320,13 @@ class _RulesResolver:
                 raise self.error(f"marker '{name}' is used before it can be defined", x.span)
             if m.scope == "joint":
                 self._per_joint(f"marker '{name}'", x, sc)
-            return R.MarkerRef(name, m.scope), _T("samples", m.scope == "joint")
+            return R.MarkerRef(name, m.scope), _Typed("samples", m.scope == "joint")
         if name in _UNIT_OF and name != "M_z":
             raise self.error(f"'{name}' is a trajectory; index it at a sample, e.g. {name}[k]", x.span)
         if name == "M_z":
             self._constant_only(name, x, sc)
             self._per_joint("'M_z'", x, sc)
-            return R.Measured(name), _T("Nm", True, frozenset({"measured"}))
+            return R.Measured(name), _Typed("Nm", True, frozenset({"measured"}))
         if name in ("phi", "M"):
             raise self.error(f"'{name}' is what a phase rule sets; read the plan as {name}_r[...]", x.span)
         if name in self.signal_families:
@@ -341,19 +341,19 @@ class _RulesResolver:
                 self._per_joint(f"signal '{name}'", x, sc)
             unit = "bool" if kind == "bool" else "1"
             e: Expr = R.JointSignal(name) if indexed else SignalRef(name)
-            return e, _T(unit, indexed, frozenset({"signal"}))
+            return e, _Typed(unit, indexed, frozenset({"signal"}))
         if name in self.place_families:
             self._constant_only(name, x, sc)
             indexed = self.place_families[name]
             if indexed:
                 self._per_joint(f"phase '{name}'", x, sc)
             marked = R.JointPlace(name) if indexed else Compare(">", PlaceRef(name), Const(0))
-            return marked, _T("bool", indexed, frozenset({"place"}))
+            return marked, _Typed("bool", indexed, frozenset({"place"}))
         if name in R.FUNCTIONS:
             raise self.error(f"'{name}' is a function; call it: {name}(...)", x.span)
         raise self.error(f"unknown name '{name}'", x.span, did_you_mean(name, self._visible(sc)))
 
-    def _index(self, name: str, index: S.SyntaxExpr, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _T]:
+    def _index(self, name: str, index: S.SyntaxExpr, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _Typed]:
         if name in ("phi_r", "M_r"):
             self._constant_only(name, x, sc)
             self._per_joint(f"trajectory '{name}'", x, sc)
@@ -361,7 +361,7 @@ class _RulesResolver:
             if it.unit not in ("samples", "lit"):
                 raise self.error(f"an index counts samples; this is {_DESCRIBE[it.unit]}", index.span)
             _, reads = _merge(it)
-            return R.Traj(name, ie), _T(_UNIT_OF[name], True, reads)
+            return R.Traj(name, ie), _Typed(_UNIT_OF[name], True, reads)
         if name in self.signal_families or name == "M_z":
             now = isinstance(index, S.XRef) and index.ref.index is None and (
                 index.ref.name == "k" or index.ref.name == sc.bound)
@@ -376,18 +376,18 @@ class _RulesResolver:
             raise self.error(f"'{name}' is not a trajectory; only phi_r and M_r take a sample index", x.span)
         raise self.error(f"unknown trajectory '{name}'", x.span, did_you_mean(name, ["phi_r", "M_r"]))
 
-    def _expr(self, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _T]:
+    def _expr(self, x: S.SyntaxExpr, sc: _Scope) -> tuple[Expr, _Typed]:
         if isinstance(x, S.XNumber):
             if x.unit is None:
-                return Const(x.value), _T("lit")
+                return Const(x.value), _Typed("lit")
             if x.unit in S.SCALED_UNITS:
                 si, factor = S.SCALED_UNITS[x.unit]
-                return Const(x.value * factor), _T(si)
+                return Const(x.value * factor), _Typed(si)
             if x.unit == "samples" and isinstance(x.value, float) and not x.value.is_integer():
                 raise self.error("a number of samples is whole", x.span)
-            return Const(int(x.value) if x.unit == "samples" else x.value), _T(x.unit)
+            return Const(int(x.value) if x.unit == "samples" else x.value), _Typed(x.unit)
         if isinstance(x, S.XBool):
-            return Const(x.value), _T("bool")
+            return Const(x.value), _Typed("bool")
         if isinstance(x, S.XRef):
             if x.ref.index is None:
                 return self._name(x.ref.name, x, sc)
@@ -408,12 +408,12 @@ class _RulesResolver:
             be, bt = self._expr(x.other, sc)
             unit = self._join(at, bt, "if ... else", x)
             joint, reads = _merge(ct, at, bt)
-            return Cond(ce, ae, be), _T(unit, joint, reads)
+            return Cond(ce, ae, be), _Typed(unit, joint, reads)
         if isinstance(x, S.XUnary):
             e, t = self._expr(x.operand, sc)
             if x.op == "not":
                 self._want_bool(t, x.operand, "not")
-                return Not(e), _T("bool", t.joint, t.reads)
+                return Not(e), _Typed("bool", t.joint, t.reads)
             if t.unit == "bool":
                 raise self.error("'-' needs a number", x.span)
             return Neg(e), t
@@ -425,7 +425,7 @@ class _RulesResolver:
             for e, _ in resolved:  # a nested chain of the same operator is one node
                 ops.extend(e.operands if isinstance(e, BoolOp) and e.op == x.op else [e])
             joint, reads = _merge(*(t for _, t in resolved))
-            return BoolOp(x.op, tuple(ops)), _T("bool", joint, reads)
+            return BoolOp(x.op, tuple(ops)), _Typed("bool", joint, reads)
         assert isinstance(x, S.XBinary)
         le, lt = self._expr(x.left, sc)
         re_, rt = self._expr(x.right, sc)
@@ -441,12 +441,12 @@ class _RulesResolver:
             else:
                 raise self.error(f"a product of {lt.unit} and {rt.unit} has no unit here; scale by a plain "
                                  "number", x.span)
-            return _binary("*", le, re_), _T(unit, joint, reads)
+            return _binary("*", le, re_), _Typed(unit, joint, reads)
         if x.op in ("+", "-"):
             for t, side in ((lt, x.left), (rt, x.right)):
                 if t.unit == "bool":
                     raise self.error(f"'{x.op}' needs numbers; this is a condition", side.span)
-            return _binary(x.op, le, re_), _T(self._join(lt, rt, x.op, x), joint, reads)
+            return _binary(x.op, le, re_), _Typed(self._join(lt, rt, x.op, x), joint, reads)
         # comparison
         if x.op not in ("==", "!=") and "bool" in (lt.unit, rt.unit):
             raise self.error(f"'{x.op}' compares numbers; a condition is not a number", x.span)
@@ -454,9 +454,9 @@ class _RulesResolver:
             raise self.error(f"'{x.op}' compares a condition with a number", x.span)
         if lt.unit != "bool":
             self._join(lt, rt, x.op, x)
-        return _binary(x.op, le, re_), _T("bool", joint, reads)
+        return _binary(x.op, le, re_), _Typed("bool", joint, reads)
 
-    def _join(self, a: _T, b: _T, op: str, x: S.SyntaxExpr) -> str:
+    def _join(self, a: _Typed, b: _Typed, op: str, x: S.SyntaxExpr) -> str:
         if a.unit == "lit":
             return b.unit
         if b.unit == "lit" or a.unit == b.unit:
@@ -466,11 +466,11 @@ class _RulesResolver:
         raise self.error(f"units do not match: '{op}' between {_DESCRIBE[a.unit]} and {_DESCRIBE[b.unit]}",
                          x.span)
 
-    def _want_bool(self, t: _T, x: S.SyntaxExpr, op: str) -> None:
+    def _want_bool(self, t: _Typed, x: S.SyntaxExpr, op: str) -> None:
         if t.unit != "bool":
             raise self.error(f"'{op}' needs a condition; compare this number (for example '> 0')", x.span)
 
-    def _aggregate(self, x: S.XAggregate | S.XAggregateExpr, sc: _Scope) -> tuple[Expr, _T]:
+    def _aggregate(self, x: S.XAggregate | S.XAggregateExpr, sc: _Scope) -> tuple[Expr, _Typed]:
         inner = _Scope(sc.where, sc.bound, True, sc.owner)
         if isinstance(x, S.XAggregate):
             name = x.family
@@ -484,9 +484,9 @@ class _RulesResolver:
         e, t = self._expr(operand, inner)
         if t.unit != "bool":
             raise self.error(f"{x.func}(...) needs a condition per joint; compare this number", operand.span)
-        return R.JointAggregate(x.func, e), _T("bool" if x.func != "count" else "1", False, t.reads)
+        return R.JointAggregate(x.func, e), _Typed("bool" if x.func != "count" else "1", False, t.reads)
 
-    def _call(self, x: S.XCall, sc: _Scope) -> tuple[Expr, _T]:
+    def _call(self, x: S.XCall, sc: _Scope) -> tuple[Expr, _Typed]:
         f, n = x.func, len(x.args)
         if f not in R.FUNCTIONS:
             raise self.error(f"unknown function '{f}'", x.span, did_you_mean(f, R.FUNCTIONS))
@@ -499,7 +499,7 @@ class _RulesResolver:
             m = self.markers[a.ref.name]
             if m.scope == "joint":
                 self._per_joint(f"marker '{m.name}'", a, sc)
-            return R.Defined(m.name, m.scope), _T("bool", m.scope == "joint")
+            return R.Defined(m.name, m.scope), _Typed("bool", m.scope == "joint")
         arity = {"clamp": (1, 3), "min": (2,), "max": (2,), "abs": (1,), "samples": (1,)}[f]
         if n not in arity and not (f in ("min", "max") and n >= 2):
             want = " or ".join(str(a) for a in arity)
@@ -515,17 +515,17 @@ class _RulesResolver:
             if ts[0].unit != "s":
                 raise self.error(f"samples(...) converts a time in s; this is {_DESCRIBE[ts[0].unit]}",
                                  x.args[0].span)
-            return R.Call(f, args), _T("samples", joint, reads)
+            return R.Call(f, args), _Typed("samples", joint, reads)
         if f == "clamp" and n == 1:
             if ts[0].unit not in ("samples", "lit"):
                 raise self.error(f"clamp(x) keeps a sample index in 1..k_max; this is "
                                  f"{_DESCRIBE[ts[0].unit]}",
                                  x.args[0].span)
-            return R.Call(f, args), _T("samples", joint, reads)
+            return R.Call(f, args), _Typed("samples", joint, reads)
         unit = ts[0]
         for t, a in zip(ts[1:], x.args[1:], strict=True):
-            unit = _T(self._join(unit, t, f, a))
-        return R.Call(f, args), _T(unit.unit, joint, reads)
+            unit = _Typed(self._join(unit, t, f, a))
+        return R.Call(f, args), _Typed(unit.unit, joint, reads)
 
 
 def _binary(op: str, left: Expr, right: Expr) -> Expr:

@@ -3,8 +3,18 @@ closed loop, scenarios, runs, metrics (eqs. 18-22), the coordination-net checks 
 
 from petrigrasp.grasp.coordinator import CoordinationRefused, Coordinator, References
 from petrigrasp.grasp.loop import closed_loop
-from petrigrasp.grasp.plant import Plant, Sample
-from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event, SampleRecord, Trace
+from petrigrasp.grasp.plant import PlantSample, SampledPlant
+from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event, RunTrace, SampleRecord
 
-__all__ = ["PHASE3_NOT_REACHED", "CoordinationRefused", "Coordinator", "Event", "Plant", "References",
-           "Sample", "SampleRecord", "Trace", "closed_loop"]
+__all__ = [
+           "PHASE3_NOT_REACHED",
+           "CoordinationRefused",
+           "Coordinator",
+           "Event",
+           "PlantSample",
+           "References",
+           "RunTrace",
+           "SampleRecord",
+           "SampledPlant",
+           "closed_loop",
+]

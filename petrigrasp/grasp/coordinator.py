@@ -13,7 +13,7 @@ At each sample k (counted from 1, as in the paper; row k - 1 of the plan arrays)
 5. evaluate the rule of each participating joint's phase: phi_s[k], M_s[k] (Table I). Joints that do not
    participate keep their reference phi_r[k], M_r[k].
 
-Everything is recorded in a ``Trace``; marking the net's failure place emits the paper's "phase 3 not
+Everything is recorded in a ``RunTrace``; marking the net's failure place emits the paper's "phase 3 not
 reached" feedback as an event, as does a run that ends without all joints having been in phase 3.
 """
 
@@ -27,7 +27,7 @@ import numpy as np
 
 from petrigrasp.analysis.result import CheckResult
 from petrigrasp.errors import EXIT_VIOLATED, InputError, ModelError, PetrigraspError
-from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event, SampleRecord, Trace
+from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event, RunTrace, SampleRecord
 from petrigrasp.grasp.values import ArrayValue
 from petrigrasp.model.compiled import Compiler, Fn
 from petrigrasp.model.expr import Expr, UnboundValue, Value, walk
@@ -415,16 +415,16 @@ class Coordinator:
                                       f"place '{self.failure_place}' marked at sample {k} ({why})"))
 
     # -- the run -------------------------------------------------------------------------------------
-    def trace(self, final_plant: object = None) -> Trace:
-        """The run so far as a frozen ``Trace``."""
+    def trace(self, final_plant: object = None) -> RunTrace:
+        """The run so far as a frozen ``RunTrace``."""
         markers: dict[str, int | tuple[int | None, ...] | None] = dict(self.global_markers)
         markers.update({n: tuple(v) for n, v in self.joint_markers.items()})
-        return Trace(self.joints, self.participating, self.net_joints,
+        return RunTrace(self.joints, self.participating, self.net_joints,
                      tuple(s.name for s in self.net.signals), tuple(p.name for p in self.net.places),
                      tuple(self._records), tuple(self._events), markers, self.phi_r, self.M_r, self.t_a_s,
                      final_plant)
 
-    def finish(self, final_plant: object = None) -> Trace:
+    def finish(self, final_plant: object = None) -> RunTrace:
         """End of the run: if phase 3 was never reached by all joints together and no failure was
         reported, report it now; return the trace."""
         grasp_numbers = {3}

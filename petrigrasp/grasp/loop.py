@@ -1,4 +1,5 @@
-"""The closed loop of Fig. 1 over the ``Plant`` protocol: contact -> coordinator -> references -> plant."""
+"""The closed loop of Fig. 1 over the ``SampledPlant`` protocol: contact -> coordinator -> references ->
+plant."""
 
 from __future__ import annotations
 
@@ -8,16 +9,16 @@ import numpy as np
 
 from petrigrasp.errors import BudgetExceeded, InputError
 from petrigrasp.grasp.coordinator import Coordinator
-from petrigrasp.grasp.plant import Plant
-from petrigrasp.grasp.trace import Trace
+from petrigrasp.grasp.plant import SampledPlant
+from petrigrasp.grasp.trace import RunTrace
 
 # How often the time budget is looked at, and from which sample on the run's own pace predicts its end.
 _BUDGET_EVERY = 16
 _PREDICT_FROM = 32
 
 
-def closed_loop(coordinator: Coordinator, plant: Plant, k_max: int | None = None,
-                time_budget_s: float | None = None) -> Trace:
+def closed_loop(coordinator: Coordinator, plant: SampledPlant, k_max: int | None = None,
+                time_budget_s: float | None = None) -> RunTrace:
     """Run samples k = 1..k_max (default: the plan length). At sample k the coordinator reads the
     contact C[k] and the estimated torques M_z[k] of the plant sample taken at k (the sample after
     reset for k = 1), and the plant holds the modified references for one t_a.

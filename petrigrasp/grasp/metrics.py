@@ -50,7 +50,7 @@ from typing import Any
 
 import numpy as np
 
-from petrigrasp.grasp.trace import Trace
+from petrigrasp.grasp.trace import RunTrace
 from petrigrasp.grasp.values import ArrayValue
 
 MINIMAL_AIM = (1, 3, 5)
@@ -215,7 +215,7 @@ class Series(ArrayValue):
     part_cols: np.ndarray  # plan columns of the participating joints
 
 
-def series(trace: Trace, coordination: bool) -> Series:
+def series(trace: RunTrace, coordination: bool) -> Series:
     """Stack the trace's plant samples; needs the plant samples (``closed_loop`` records them)."""
     recs = trace.records
     if not recs:
@@ -244,7 +244,7 @@ def series(trace: Trace, coordination: bool) -> Series:
         phases=np.asarray(trace.phases), part_cols=cols)
 
 
-def finger_forces(trace: Trace, force: np.ndarray, fingers: Mapping[str, Sequence[str]] | None
+def finger_forces(trace: RunTrace, force: np.ndarray, fingers: Mapping[str, Sequence[str]] | None
                   ) -> np.ndarray:
     """(samples x participating fingers): the normal force each finger with a participating joint
     presses on the object, summed over all its links. ``fingers`` maps finger -> joints (None: every
@@ -255,14 +255,14 @@ def finger_forces(trace: Trace, force: np.ndarray, fingers: Mapping[str, Sequenc
     return np.stack([force[:, c].sum(axis=1) for c in cols], axis=1)
 
 
-def feedback_kind_of(trace: Trace, k: int) -> str:
+def feedback_kind_of(trace: RunTrace, k: int) -> str:
     """``contact_lost`` when every participating joint was in phase 3 together at a sample up to ``k``
     (the sample of the feedback), else ``phase3_not_reached``."""
     grasped_at = next((r.k for r in trace.records if r.phases and all(p == 3 for p in r.phases)), None)
     return "contact_lost" if grasped_at is not None and grasped_at <= k else "phase3_not_reached"
 
 
-def evaluate(trace: Trace, coordination: bool, K_R_rad_per_Nm: float, outcome: Outcome = Outcome(),
+def evaluate(trace: RunTrace, coordination: bool, K_R_rad_per_Nm: float, outcome: Outcome = Outcome(),
              fingers: Mapping[str, Sequence[str]] | None = None, load: tuple[float, float] | None = None
              ) -> Metrics:
     """Tables III/IV's criteria and the physical verdict for one run (see the module doc); ``load`` is

@@ -11,8 +11,8 @@ import numpy as np
 
 
 @runtime_checkable
-class Sample(Protocol):
-    """One sample of the plant at t = k * t_a; arrays are per joint in ``Plant.joints`` order."""
+class PlantSample(Protocol):
+    """One sample of the plant at t = k * t_a; arrays are per joint in ``SampledPlant.joints`` order."""
 
     @property
     def t_s(self) -> float: ...
@@ -41,7 +41,7 @@ class Sample(Protocol):
 
 
 @runtime_checkable
-class Plant(Protocol):
+class SampledPlant(Protocol):
     """A sampled plant: ``reset`` gives the sample at k = 0; ``step`` holds the references for one t_a
     (zero-order hold, eq. 17) and returns the next sample."""
 
@@ -49,5 +49,5 @@ class Plant(Protocol):
     def joints(self) -> tuple[str, ...]: ...
     @property
     def sample_time_s(self) -> float: ...
-    def reset(self) -> Sample: ...
-    def step(self, phi_ref_rad: np.ndarray, torque_ref_Nm: np.ndarray) -> Sample: ...
+    def reset(self) -> PlantSample: ...
+    def step(self, phi_ref_rad: np.ndarray, torque_ref_Nm: np.ndarray) -> PlantSample: ...

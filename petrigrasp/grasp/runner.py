@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from petrigrasp.errors import BudgetExceeded, InputError, PetrigraspError
-from petrigrasp.grasp import Coordinator, Trace, closed_loop
+from petrigrasp.grasp import Coordinator, RunTrace, closed_loop
 from petrigrasp.grasp.checks import checked
 from petrigrasp.grasp.metrics import Lift, Metrics, evaluate, series
 from petrigrasp.grasp.scenario import NetRef, ObjectCm, Scenario, load_net_ref
@@ -45,7 +45,7 @@ class RunResult(ArrayValue):
     coordination: bool
     net: str  # the net that coordinated or observed
     rules: str
-    trace: Trace
+    trace: RunTrace
     metrics: Metrics
     wall_s: float = field(compare=False)  # wall-clock time of the closed loop: not part of the value
     plan: Any  # simulator.Plan
@@ -264,7 +264,7 @@ LIFT_DIRECTION = "+y"  # away from the palm, out through the fingertips: the pal
 LIFT_RAMP_S = 0.1  # gravity comes in over this time, as in a lift, not as a step that rings the contacts
 
 
-def lift_probe(scenario: Scenario, trace: Trace, metrics: Metrics, kernel: str) -> Lift:
+def lift_probe(scenario: Scenario, trace: RunTrace, metrics: Metrics, kernel: str) -> Lift:
     """The lift probe: a branch of the run from the middle of its longest hold (the main run is not
     touched). A second gripper replays the references the plant received up to that sample (the same
     kernel, so the same state), then the support is taken away and gravity, ramped in over
@@ -304,7 +304,7 @@ def lift_probe(scenario: Scenario, trace: Trace, metrics: Metrics, kernel: str) 
     return Lift(slip_mm <= o.lift_max_slip_mm, slip_mm, LIFT_DIRECTION, round(float(last.t_s), 9))
 
 
-def check_validity(trace: Trace, coordination: bool, gripper: Any, scenario: Scenario) -> Validity:
+def check_validity(trace: RunTrace, coordination: bool, gripper: Any, scenario: Scenario) -> Validity:
     """The run's validity (grasp.validity) from the plant samples it recorded."""
     s = series(trace, coordination)
     n = len(trace)

@@ -280,7 +280,7 @@ def _describe(value: Any) -> str:
     return repr(value)
 
 
-class _V:
+class _Validator:
     """Validator over the merged tree; errors name the file the key came from and its line."""
 
     def __init__(self, origins: dict[str, _Origin], main: Path) -> None:
@@ -366,7 +366,7 @@ OBJECT_RANGES: dict[str, tuple[float, float]] = {
     "k_F_N_per_m": (0.0, 1e7), "mu_static": (0.0, 10.0), "mu_dynamic": (0.0, 10.0)}
 
 
-def _object(v: _V, data: Any, path: str) -> ObjectCm:
+def _object(v: _Validator, data: Any, path: str) -> ObjectCm:
     d = v.keys(data, path, _OBJECT_KEYS, {"radius_cm", "x_cm", "y_cm"})
     opt = {}
     for key, kw in (("mass_kg", {"positive": True}), ("k_F_N_per_m", {"positive": True}),
@@ -426,7 +426,7 @@ def load_net_ref(ref: NetRef) -> tuple[Any, Any]:
     return net, rules
 
 
-def _over(v: _V, raw: Any, path: str, fingers: Mapping[str, tuple[str, ...]]) -> tuple[str, ...]:
+def _over(v: _Validator, raw: Any, path: str, fingers: Mapping[str, tuple[str, ...]]) -> tuple[str, ...]:
     """``over``: 'gripper' (every joint) or finger / joint names -> the joints, in gripper order."""
     joints = tuple(j for js in fingers.values() for j in js)
     if raw == "gripper":
@@ -448,7 +448,7 @@ def _over(v: _V, raw: Any, path: str, fingers: Mapping[str, tuple[str, ...]]) ->
     return tuple(j for j in joints if j in chosen)
 
 
-def _net_ref(v: _V, data: Any, path: str, fingers: Mapping[str, tuple[str, ...]] | None) -> NetRef:
+def _net_ref(v: _Validator, data: Any, path: str, fingers: Mapping[str, tuple[str, ...]] | None) -> NetRef:
     from petrigrasp.dsl import UnknownNet
 
     d = v.keys(data, path, {"net", "net_name", "rules", "params", "over", "participating"}, {"net"})
@@ -565,7 +565,7 @@ def gripper_with(gripper: str, overrides: tuple[tuple[str, Any], ...]) -> Any:
     return parse_params(data, gripper)
 
 
-def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, dict[str, tuple[str, ...]],
+def _gripper(v: _Validator, data: Any) -> tuple[str, str, float | None, dict[str, tuple[str, ...]],
                                         tuple[tuple[str, Any], ...]]:
     d = v.keys(data, "gripper", {"parameters", "contact_sensing", "sample_time_s", *GRIPPER_SECTIONS},
                {"parameters"})
@@ -606,7 +606,7 @@ def _gripper(v: _V, data: Any) -> tuple[str, str, float | None, dict[str, tuple[
     return gripper, sensing, t_a, fingers, tuple(sorted(overrides))
 
 
-def _timing(v: _V, data: Any) -> tuple[tuple[str, float], ...]:
+def _timing(v: _Validator, data: Any) -> tuple[tuple[str, float], ...]:
     if data is None:
         return ()
     d = v.keys(data, "plan.timing", _PLAN_TIMING_KEYS)
@@ -622,7 +622,7 @@ def _timing(v: _V, data: Any) -> tuple[tuple[str, float], ...]:
 
 def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: Path,
                    files: tuple[Path, ...] = ()) -> Scenario:
-    v = _V(origins, main)
+    v = _Validator(origins, main)
     top = {"name", "description", "paper_scenario", "gripper", "plan", "object", "coordination", "baseline",
            "metrics", "outcome", "validity"}
     d = v.keys(data, "", top, {"gripper", "plan", "object", "baseline", "metrics"})
@@ -660,7 +660,7 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, _Origin], main: P
                     gripper_overrides=gripper_overrides, validity=_validity(v, d.get("validity")))
 
 
-def _outcome(v: _V, data: Any) -> Outcome:
+def _outcome(v: _Validator, data: Any) -> Outcome:
     if data is None:
         return Outcome()
     d = v.keys(data, "outcome", _OUTCOME_KEYS)
@@ -675,7 +675,7 @@ def _outcome(v: _V, data: Any) -> Outcome:
     return Outcome(**out)
 
 
-def _validity(v: _V, data: Any) -> ValidityLimits:
+def _validity(v: _Validator, data: Any) -> ValidityLimits:
     if data is None:
         return ValidityLimits()
     d = v.keys(data, "validity", _VALIDITY_KEYS)

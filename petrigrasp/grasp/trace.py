@@ -44,7 +44,7 @@ class SampleRecord:
 
 
 @dataclass(frozen=True, eq=False)
-class Trace(ArrayValue):
+class RunTrace(ArrayValue):
     joints: tuple[str, ...]  # every joint of the plan, column order of phi_s / M_s
     participating: tuple[str, ...]  # the plan joints the net coordinates
     net_joints: tuple[str, ...]  # their names in the net (same order)

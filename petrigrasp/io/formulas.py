@@ -9,7 +9,8 @@ one expression tree (``model.expr`` for predicates, ``model.formula`` for the re
   ``equivalence``, ``true``, ``false`` -> ``Not``, ``BoolOp``, ``Const``;
 - ``integer-le``, ``-lt``, ``-ge``, ``-gt``, ``-eq``, ``-ne`` -> ``Compare``; ``integer-constant``,
   ``tokens-count`` (``TokenSum``), ``integer-sum``, ``-difference``, ``-product`` -> integers;
-- ``is-fireable`` -> ``Fireable``, ``deadlock`` -> ``Deadlock``, ``place-bound`` -> ``Bound`` (UpperBounds).
+- ``is-fireable`` -> ``Fireable``, ``deadlock`` -> ``DeadlockAtom``, ``place-bound`` -> ``Bound``
+  (UpperBounds).
 
 The formulas of the LTL categories (named in the id, ``<model>-LTLCardinality-07``, or the file name)
 get ``logic="ltl"``: the contest reads a path that ends in a dead state differently there
@@ -32,7 +33,7 @@ from petrigrasp.limits import MAX_NESTING, integer
 from petrigrasp.model.expr import Arith, BoolOp, Compare, Const, Expr, Not
 from petrigrasp.model.formula import (
     Bound,
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Globally,
@@ -57,13 +58,13 @@ _QUANT = {"all-paths": "A", "exists-path": "E"}
 
 
 @dataclass
-class _El:
+class _Element:
     """An element with where it starts (expat keeps positions; ElementTree does not)."""
 
     tag: str
     line: int
     column: int
-    children: list[_El] = field(default_factory=list)
+    children: list[_Element] = field(default_factory=list)
     text: str = ""
 
 
@@ -78,15 +79,15 @@ class _TooDeep(Exception):
 _MAX_ELEMENT_DEPTH = MAX_NESTING + 3  # <property-set><property><formula> above the formula
 
 
-def _tree(data: bytes | str, filename: str | None, source: str) -> _El:
+def _tree(data: bytes | str, filename: str | None, source: str) -> _Element:
     from xml.parsers import expat
 
     parser = expat.ParserCreate(namespace_separator="}")
-    root: list[_El] = []
-    stack: list[_El] = []
+    root: list[_Element] = []
+    stack: list[_Element] = []
 
     def start(name: str, _attrs: dict[str, str]) -> None:
-        el = _El(name.rpartition("}")[2], parser.CurrentLineNumber, parser.CurrentColumnNumber + 1)
+        el = _Element(name.rpartition("}")[2], parser.CurrentLineNumber, parser.CurrentColumnNumber + 1)
         if len(stack) >= _MAX_ELEMENT_DEPTH:
             raise _TooDeep(el)
         (stack[-1].children if stack else root).append(el)
@@ -130,22 +131,22 @@ class _Reader:
         self.source = source
         self.net = net
 
-    def error(self, message: str, el: _El, hint: str | None = None) -> InterchangeError:
+    def error(self, message: str, el: _Element, hint: str | None = None) -> InterchangeError:
         where = Span(self.filename, el.line, el.column)
         return InterchangeError(message, where, source=self.source, hint=hint)
 
-    def only(self, el: _El, n: int, what: str) -> list[_El]:
+    def only(self, el: _Element, n: int, what: str) -> list[_Element]:
         if len(el.children) != n:
             raise self.error(f"<{el.tag}> takes {what}, found {len(el.children)} elements", el)
         return el.children
 
-    def child(self, el: _El, tag: str) -> _El:
+    def child(self, el: _Element, tag: str) -> _Element:
         found = [c for c in el.children if c.tag == tag]
         if len(found) != 1:
             raise self.error(f"<{el.tag}> needs exactly one <{tag}>, found {len(found)}", el)
         return found[0]
 
-    def names(self, el: _El, tag: str) -> tuple[str, ...]:
+    def names(self, el: _Element, tag: str) -> tuple[str, ...]:
         out = []
         for c in el.children:
             if c.tag != tag:
@@ -160,7 +161,7 @@ class _Reader:
         return tuple(out)
 
     # -- formulas -------------------------------------------------------------------------------
-    def boolean(self, el: _El) -> Expr:
+    def boolean(self, el: _Element) -> Expr:
         tag = el.tag
         if tag in _QUANT:
             (inner,) = self.only(el, 1, "one path formula")
@@ -196,7 +197,7 @@ class _Reader:
             return Fireable(self.names(el, "transition"))
         if tag == "deadlock":
             self.only(el, 0, "no elements")
-            return Deadlock()
+            return DeadlockAtom()
         if tag in _COMPARE:
             left, right = self.only(el, 2, "two integer expressions")
             return Compare(_COMPARE[tag], self.integer(left), self.integer(right))
@@ -204,7 +205,7 @@ class _Reader:
             raise self.error(f"<{tag}> is an integer expression; a formula is expected here", el)
         raise self.error(f"unknown formula element <{tag}>", el)
 
-    def integer(self, el: _El) -> Expr:
+    def integer(self, el: _Element) -> Expr:
         tag = el.tag
         if tag == "integer-constant":
             self.only(el, 0, "a number")
@@ -228,13 +229,13 @@ class _Reader:
             raise self.error("<place-bound> stands alone as the formula of an UpperBounds property", el)
         raise self.error(f"<{tag}> is not an integer expression", el)
 
-    def formula(self, el: _El) -> Expr:
+    def formula(self, el: _Element) -> Expr:
         (top,) = self.only(el, 1, "one formula")
         if top.tag == "place-bound":
             return Bound(TokenSum(self.names(top, "place")))
         return self.boolean(top)
 
-    def properties(self, root: _El) -> tuple[Query, ...]:
+    def properties(self, root: _Element) -> tuple[Query, ...]:
         if root.tag != "property-set":
             raise self.error(f"not a property file: the root element is <{root.tag}>, expected "
                              "<property-set>", root)

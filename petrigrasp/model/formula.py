@@ -4,7 +4,7 @@ State predicates are the nodes of ``model.expr`` (``PlaceRef`` for a token count
 ``Not``, ``Aggregate`` over a family, ...). What only a state space can answer is here:
 
 - atoms: ``TokenSum`` (tokens in several places together, the contest's ``tokens-count``), ``Fireable``
-  (some of the transitions can fire, ``is-fireable``) and ``Deadlock`` (nothing can fire);
+  (some of the transitions can fire, ``is-fireable``) and ``DeadlockAtom`` (nothing can fire);
 - path operators ``Next``, ``Finally``, ``Globally``, ``Until`` under a ``PathQuantifier`` (``A``: every
   maximal path, ``E``: some maximal path). A CTL formula puts a quantifier right above every path operator
   (``AG EF p`` is ``A(G(E(F p)))``); an LTL formula is ``A`` above a path formula built from path
@@ -60,7 +60,7 @@ class Fireable(Expr):
 
 
 @dataclass(frozen=True)
-class Deadlock(Expr):
+class DeadlockAtom(Expr):
     """Nothing can fire (on the sampled semantics: no sample from the state fires anything)."""
 
     def evaluate(self, scope: Bindings) -> Value:

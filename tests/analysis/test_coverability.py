@@ -11,7 +11,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from petrigrasp.analysis.coverability import OMEGA, CoverabilityBudgetExceeded, Witness, karp_miller
+from petrigrasp.analysis.coverability import OMEGA, CoverabilityBudgetExceeded, PumpingWitness, karp_miller
 from petrigrasp.errors import BudgetExceeded, InputError
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import SignalRef
@@ -58,7 +58,7 @@ def rows(result) -> set[tuple[int | str, ...]]:
     return {tuple("w" if v == OMEGA else int(v) for v in row) for row in result.markings}
 
 
-def check_witness(net: Net, w: Witness, times: int = 3) -> None:
+def check_witness(net: Net, w: PumpingWitness, times: int = 3) -> None:
     """Replay prefix then the repeat sequence ``times`` times: every repeat is enabled, never loses a
     token anywhere, and strictly gains on exactly the pumped places."""
     m = fire_sequence(net, net.initial_marking, list(w.prefix))
@@ -83,7 +83,7 @@ def test_doubling():
     assert r.place_bounds == {"p": None}
     assert rows(r) == {(1,), ("w",)}
     assert r.nodes == 2 and len(r.edges) == 2
-    assert r.witness == Witness(prefix=(), repeat=("t",), pumped=("p",))
+    assert r.witness == PumpingWitness(prefix=(), repeat=("t",), pumped=("p",))
     check_witness(net, r.witness)
     assert r.max_tokens_in_place is None and r.max_tokens_per_marking is None
     assert r.covers({"p": 10**9}) and r.covers(Marking((0,)))
@@ -101,7 +101,7 @@ def test_producer_without_consumer():
     assert not r.bounded and r.unbounded_places == ("buffer",)
     assert r.place_bounds == {"ready": 1, "produced": 1, "buffer": None}
     assert rows(r) == {(1, 0, 0), (0, 1, 0), (1, 0, "w"), (0, 1, "w")}
-    assert r.witness == Witness(prefix=(), repeat=("produce", "deliver"), pumped=("buffer",))
+    assert r.witness == PumpingWitness(prefix=(), repeat=("produce", "deliver"), pumped=("buffer",))
     check_witness(net, r.witness)
     assert not r.covers({"ready": 1, "produced": 1})  # the producer is 1-safe as a whole
 
@@ -118,7 +118,7 @@ def test_unbounded_only_after_a_choice():
     assert r.unbounded_places == ("q",)
     assert r.place_bounds == {"p0": 1, "a": 1, "b": 1, "q": None}
     assert rows(r) == {(1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 1, "w")}
-    assert r.witness == Witness(prefix=("t2",), repeat=("t3",), pumped=("q",))
+    assert r.witness == PumpingWitness(prefix=("t2",), repeat=("t3",), pumped=("q",))
     assert r.path_to(int(np.flatnonzero((r.markings == OMEGA).any(axis=1))[0])) == ("t2", "t3")
     check_witness(net, r.witness)
 
@@ -138,7 +138,7 @@ def test_second_order_omega():
     assert set(r.witnesses) == {"q"}
     check_witness(net, r.witnesses["q"])
     # a really is unbounded: (t3 t3 t4) pumps it from b = 1.
-    check_witness(net, Witness(prefix=("t2",), repeat=("t3", "t3", "t4"), pumped=("a",)))
+    check_witness(net, PumpingWitness(prefix=("t2",), repeat=("t3", "t3", "t4"), pumped=("a",)))
 
 
 def test_omega_minus_a_constant_is_omega():

@@ -21,7 +21,7 @@ from petrigrasp.io.formulas import read_formulas
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import Arith, BoolOp, Compare, Const, Expr, Not, PlaceRef
 from petrigrasp.model.formula import (
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Globally,
@@ -82,7 +82,7 @@ def _holds(net: Net, m: Marking, e: Expr) -> bool | int:
     enabled = {net.transitions[i].name for i in enabled_transitions(net, m)}
     if isinstance(e, Fireable):
         return bool(enabled & set(e.names))
-    assert isinstance(e, Deadlock), e
+    assert isinstance(e, DeadlockAtom), e
     return not enabled
 
 

@@ -25,7 +25,7 @@ from petrigrasp.analysis import query_graph as G
 from petrigrasp.analysis.statespace import explore
 from petrigrasp.model.expr import BoolOp, Compare, Const, Expr, Not
 from petrigrasp.model.formula import (
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Globally,
@@ -73,7 +73,7 @@ def reference(net: Net, succ: dict[Marking, list[Marking]], e: Expr) -> dict[Mar
     if isinstance(e, Fireable):
         names = {net.transition(t) for t in e.names}
         return {m: any(t in names for t, _ in firings(net, m)) for m in states}
-    if isinstance(e, Deadlock):
+    if isinstance(e, DeadlockAtom):
         return {m: not succ[m] for m in states}
     assert isinstance(e, PathQuantifier)
     p, q = e.path, e.quantifier
@@ -118,7 +118,7 @@ def atoms(net: Net) -> st.SearchStrategy[Expr]:
                       st.integers(0, 3), st.sampled_from([">=", "<=", "=="]))
     fire = st.builds(lambda ts: Fireable(tuple(ts)), st.lists(st.sampled_from(names), min_size=1, max_size=2,
                                                               unique=True))
-    return st.one_of(count, count, fire, st.just(Deadlock()), st.just(Const(True)))
+    return st.one_of(count, count, fire, st.just(DeadlockAtom()), st.just(Const(True)))
 
 
 def ctl(net: Net) -> st.SearchStrategy[Expr]:

@@ -358,8 +358,8 @@ def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypat
     net = read_pnml(path)
     by_name = semiflow_bounds(net, p_semiflows(net))
     layouts: list[object] = []
-    make = keys.Layout.make
-    monkeypatch.setattr(keys.Layout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
+    make = keys.KeyLayout.make
+    monkeypatch.setattr(keys.KeyLayout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
     plain = explore(net)
     assert len(layouts) == 12
     layouts.clear()

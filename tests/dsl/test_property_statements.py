@@ -11,7 +11,7 @@ from petrigrasp.dsl import loads
 from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
 from petrigrasp.model.expr import BoolOp, Compare, Const, Not, PlaceRef
 from petrigrasp.model.formula import (
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Globally,
@@ -44,7 +44,7 @@ def test_operators_and_their_precedence() -> None:
     assert isinstance(left, BoolOp) and left.op == "and"
     ag, dl = left.operands
     assert ag == PathQuantifier("A", Globally(PathQuantifier("E", Finally(ag.path.operand.path.operand))))
-    assert dl == Not(Deadlock())
+    assert dl == Not(DeadlockAtom())
     assert isinstance(right, PathQuantifier) and isinstance(right.path, Until)
     assert right.path.right == Fireable(("t[thumb]", "t[fore]"))  # a family: any of its members
 

@@ -1,4 +1,4 @@
-"""closed_loop over the Plant protocol, with a toy plant: fingers follow the angle reference and touch
+"""closed_loop over the SampledPlant protocol, with a toy plant: fingers follow the angle reference and touch
 an object at a fixed angle; the baseline observer reads Table IV as docs/design.md says."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import pytest
 
 from petrigrasp.dsl import load_grasp
 from petrigrasp.errors import InputError
-from petrigrasp.grasp import Coordinator, Plant, Sample, closed_loop
+from petrigrasp.grasp import Coordinator, PlantSample, SampledPlant, closed_loop
 from tests.grasp.ramp_plan import K_MAX, ROOT, make, plan
 
 
@@ -65,8 +65,8 @@ class ToyPlant:
 
 def test_the_toy_plant_satisfies_the_protocol() -> None:
     p = ToyPlant((5.0, 5.0))
-    assert isinstance(p, Plant)
-    assert isinstance(p.reset(), Sample)
+    assert isinstance(p, SampledPlant)
+    assert isinstance(p.reset(), PlantSample)
 
 
 def test_closed_loop_with_coordination_reaches_1_2_3_5(grasp) -> None:

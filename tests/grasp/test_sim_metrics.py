@@ -19,7 +19,7 @@ from petrigrasp.grasp.metrics import (
     net_displacement_cm,
     q_e,
 )
-from petrigrasp.grasp.trace import SampleRecord, Trace
+from petrigrasp.grasp.trace import RunTrace, SampleRecord
 
 
 def test_n_uP_counts_direction_changes() -> None:
@@ -73,7 +73,7 @@ class _S:  # the plant sample attributes the metrics read
     contact_force_N: tuple[float, ...] = (0.0,)
 
 
-def _trace(phases: list[int], events: tuple = ()) -> Trace:
+def _trace(phases: list[int], events: tuple = ()) -> RunTrace:
     # one joint, k = 1, 2; plant y[1] (reset), y[2]; the final sample holds u[2]
     ys = [_S((0.0,), (0.0,), (0.0,), (False,), (False,), (0.0,), 0.0, (0.0, 0.05)),
           _S((0.1,), (0.02,), (0.02,), (True,), (True,), (1.0,), 0.5, (0.0, 0.051), (1.0,))]
@@ -81,7 +81,7 @@ def _trace(phases: list[int], events: tuple = ()) -> Trace:
     recs = tuple(SampleRecord(k=k, t_s=0.01 * (k - 1), contact=(ys[k - 1].contact[0],), signals=(),
                               phases=(phases[k - 1],), phase_places=("x",), fired=(), marking=(),
                               phi_s=(0.2 * k,), M_s=(0.01 * k,), defined=(), plant=ys[k - 1]) for k in (1, 2))
-    return Trace(("j",), ("j",), ("j",), (), (), recs, events, {}, np.array([[0.2], [0.3]]),
+    return RunTrace(("j",), ("j",), ("j",), (), (), recs, events, {}, np.array([[0.2], [0.3]]),
                  np.array([[0.0], [0.05]]), 0.01, final)
 
 
@@ -101,7 +101,7 @@ def test_evaluate_aligns_references_measurements_and_commands() -> None:
 
 
 def _forces_trace(forces: list[tuple[float, float, float]], final_touch: bool, xy: list[tuple[float, float]],
-                  failed: bool) -> Trace:
+                  failed: bool) -> RunTrace:
     """Three joints (thumb; a two-link finger f1, f2), one sample per force row, t_a = 0.1 s."""
     from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event
 
@@ -114,7 +114,7 @@ def _forces_trace(forces: list[tuple[float, float, float]], final_touch: bool, x
                               plant=ys[k - 1]) for k in range(1, len(ys) + 1))
     events = (Event(2, PHASE3_NOT_REACHED, "dropped"),) if failed else ()
     joints = ("thumb", "f1", "f2")
-    return Trace(joints, joints, joints, (), (), recs, events, {}, np.zeros((len(ys), 3)),
+    return RunTrace(joints, joints, joints, (), (), recs, events, {}, np.zeros((len(ys), 3)),
                  np.zeros((len(ys), 3)), 0.1, final)
 
 

@@ -11,7 +11,7 @@ from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import Arith, Compare, Const, Not
 from petrigrasp.model.formula import (
     Bound,
-    Deadlock,
+    DeadlockAtom,
     Finally,
     Fireable,
     Implies,
@@ -55,7 +55,7 @@ def test_elements_map_to_the_formula_tree() -> None:
     ))
     ts = TokenSum(("p", "q"))
     assert qs[0].formula == PathQuantifier("E", Finally(Compare("<=", Const(2), ts)))
-    assert qs[1].formula == PathQuantifier("A", Until(Fireable(("t",)), Deadlock()))
+    assert qs[1].formula == PathQuantifier("A", Until(Fireable(("t",)), DeadlockAtom()))
     assert qs[2].formula == Bound(ts)
     assert qs[3].formula == PathQuantifier("A", Next(Implies(Const(True), Not(Const(False)))))
     assert qs[4].formula == PathQuantifier("E", Finally(Compare("==", Arith("+", ts, Const(1)), Const(3))))

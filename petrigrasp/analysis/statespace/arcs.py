@@ -6,7 +6,7 @@ inhibitor arcs and capacities as upper bounds). Priorities mask a transition whe
 higher priority is enabled, exactly as ``model.semantics.enabled_transitions``. ``compile_net`` turns
 a net into those tests once (``Compiled``, with the tests grouped by size in ``Arcs``);
 ``enabled_matrix`` applies them to a frontier; ``digit_overflow`` says, from the growth arcs, whether
-an enabled firing would take a place past its key digit (``keys.Layout``), before any key is made.
+an enabled firing would take a place past its key digit (``keys.KeyLayout``), before any key is made.
 
 Why a module: this is all the explorer needs to know of the net's arcs, and all of it is read-only
 arrays built once per exploration.
@@ -25,7 +25,7 @@ from petrigrasp.errors import ModelError
 from petrigrasp.model.net import Net
 
 if TYPE_CHECKING:  # pragma: no cover
-    from petrigrasp.analysis.statespace.keys import Layout
+    from petrigrasp.analysis.statespace.keys import KeyLayout
 
 MANY_TRANSITIONS = 64  # above this, levels test all arcs at once and take edges transition-major
 
@@ -194,7 +194,7 @@ def _apply_priorities(comp: Compiled, m: np.ndarray, f: int) -> np.ndarray:
     return m
 
 
-def digit_overflow(comp: Compiled, layout: Layout, cols: np.ndarray, colmax: np.ndarray, en: np.ndarray,
+def digit_overflow(comp: Compiled, layout: KeyLayout, cols: np.ndarray, colmax: np.ndarray, en: np.ndarray,
               e_src: np.ndarray, e_tr: np.ndarray) -> list[int] | None:
     """None if no enabled firing overflows a digit; else per place the largest value it must hold.
 

@@ -5,7 +5,7 @@
 level by one of three paths that build the same graph, id for id:
 
 - **array levels** (``_array_level``, ``_single_block``): a level in whole-array numpy passes:
-  decode the frontier's keys (``keys.Layout``), test every transition on it (``arcs.enabled_matrix``),
+  decode the frontier's keys (``keys.KeyLayout``), test every transition on it (``arcs.enabled_matrix``),
   add each firing's key delta to its source's key, ``keys.dedupe`` the successors and look them up in
   the visited set; the new states take their ids straight from the sort;
 - **blocked wide levels** (``_array_level``): a level wider than ``_BLOCK_STATES`` sources is expanded
@@ -37,7 +37,7 @@ from petrigrasp.analysis.statespace.arcs import (
     enabled_matrix,
     pad_rows,
 )
-from petrigrasp.analysis.statespace.keys import WORD_BITS, Layout, dedupe, key_deltas
+from petrigrasp.analysis.statespace.keys import WORD_BITS, KeyLayout, dedupe, key_deltas
 from petrigrasp.analysis.statespace.memory import Buffer, trim_heap, tune_allocator
 from petrigrasp.analysis.statespace.space import STAT_ROWS, StateSpace, tree_path
 from petrigrasp.analysis.statespace.visited import SortedSet, visited_set
@@ -143,11 +143,11 @@ class _Explorer:
         n_p, n_t = self.n_p, self.n_t = len(net.places), len(net.transitions)
         init = np.array([p.initial for p in net.places], dtype=np.int64).reshape(n_p, 1)
         radix = [max(int(p.initial), 1) + 1 if p.capacity is None else p.capacity + 1 for p in net.places]
-        layout = Layout.make(radix)
+        layout = KeyLayout.make(radix)
         if bounds is not None:
             hinted = [r if b is None or pl.capacity is not None or not 0 <= b < _MAX_HINT
                       else max(r, int(b) + 1) for r, b, pl in zip(radix, bounds, net.places, strict=True)]
-            wide = Layout.make(hinted)
+            wide = KeyLayout.make(hinted)
             # as many words, and keys short enough that a level's sort still packs key and index
             if wide.n_words <= layout.n_words and wide.key_bits <= max(layout.key_bits, _PACKED_KEY_BITS):
                 layout = wide
@@ -191,7 +191,7 @@ class _Explorer:
         self.py_gens = frozenset(self.generators.tolist())
         self._set_layout(layout)
 
-    def _set_layout(self, layout: Layout) -> None:
+    def _set_layout(self, layout: KeyLayout) -> None:
         self.layout = layout
         w = layout.n_words
         self.shifts = [WORD_BITS * (w - 1 - i) for i in range(w)]  # word 0 most significant
@@ -442,7 +442,7 @@ class _Explorer:
         # grow by half at least, so a place that keeps growing re-encodes O(log bound) times
         radix = [max(r + r // 2, v + 1) if v >= r else r
                  for r, v in zip(self.layout.radix, overflow, strict=True)]
-        layout = Layout.make(radix)
+        layout = KeyLayout.make(radix)
         old, n = self.keys.view(), self.keys.n
         self.keys = Buffer(np.int64, layout.n_words, cap=max(4096, n))
         for lo in range(0, n, STAT_ROWS):  # a block at a time: all markings as int64 were 176 B a state

@@ -1,6 +1,6 @@
 """Keys: a marking packed into 63-bit words as a mixed-radix number, and a level's keys deduplicated.
 
-Place p is a digit of radix ``radix[p]`` (``Layout``); digits never straddle words, so a key is one
+Place p is a digit of radix ``radix[p]`` (``KeyLayout``); digits never straddle words, so a key is one
 word for most nets and several, the same code with W rows, for nets whose digits need more. The
 encoding is linear: the key of a successor is the key of its source plus a per-transition constant
 (``key_deltas``), and a reset arc subtracts the digit it clears. The explorer detects a digit that
@@ -30,7 +30,7 @@ WORD_BITS = 63  # fields live in the low 63 bits, so keys are non-negative int64
 
 
 @dataclass(frozen=True)
-class Layout:
+class KeyLayout:
     """Mixed-radix fields: place p holds 0..radix[p]-1 and weighs ``mult[p]`` in key word ``word[p]``.
 
     Radices (not bit widths) keep the key as short as the counts allow (6**16 needs 42 bits where
@@ -44,7 +44,7 @@ class Layout:
     key_bits: int  # bits of the largest key of word 0
 
     @staticmethod
-    def make(radix: list[int]) -> Layout:
+    def make(radix: list[int]) -> KeyLayout:
         word, mult = [], []
         w, prod = 0, 1
         limit = 1 << WORD_BITS
@@ -61,7 +61,7 @@ class Layout:
         for r, wd in zip(radix, word, strict=True):
             if wd == 0:
                 first *= r
-        return Layout(tuple(radix), np.array(word, dtype=np.int64), np.array(mult, dtype=np.int64),
+        return KeyLayout(tuple(radix), np.array(word, dtype=np.int64), np.array(mult, dtype=np.int64),
                        w + 1, (first - 1).bit_length())
 
     @property
@@ -148,7 +148,7 @@ def dedupe(cand: np.ndarray, key_bits: int) -> tuple[np.ndarray, np.ndarray, np.
     return sk[:, starts], order, counts, order[starts]
 
 
-def key_deltas(change: np.ndarray, layout: Layout, shifts: list[int]) -> tuple[np.ndarray, list[int]]:
+def key_deltas(change: np.ndarray, layout: KeyLayout, shifts: list[int]) -> tuple[np.ndarray, list[int]]:
     """The key increment of each transition (reset places: + post) as words x transitions of int64 (each
     word's sum taken modulo 2**64, exact once added to a key the firing leaves in range) and as Python
     integers of the packed key (``shifts``: each word's place in it)."""

@@ -6,7 +6,7 @@ Edges are produced source-major (sorted by source id, then transition index), so
 row pointer of the graph for free. One edge per firing: two transitions to the same successor are two
 edges, as the Model Checking Contest counts them.
 
-The markings are not stored: they are decoded from the packed keys (``keys.Layout``) when asked for, a
+The markings are not stored: they are decoded from the packed keys (``keys.KeyLayout``) when asked for, a
 block of ``STAT_ROWS`` states at a time, and the source of each edge is derived from ``indptr``. Why a
 module: this is what every analysis reads (properties, queries, graphs, reports); how it was built
 (``explorer``) is none of their business.
@@ -27,7 +27,7 @@ from petrigrasp.model.net import Marking, Net
 if TYPE_CHECKING:  # pragma: no cover
     import networkx
 
-    from petrigrasp.analysis.statespace.keys import Layout
+    from petrigrasp.analysis.statespace.keys import KeyLayout
 
 NETWORKX_LIMIT = 100_000
 STAT_ROWS = 1 << 18  # rows of markings per block of the per-place statistics (and re-encodings)
@@ -47,7 +47,7 @@ class StateSpace:
 
     net: Net
     keys: np.ndarray
-    key_layout: Layout
+    key_layout: KeyLayout
     dst: np.ndarray
     transition: np.ndarray
     indptr: np.ndarray
