@@ -3,7 +3,10 @@
 Import reads every ``<page>`` (nested too), resolves ``referencePlace``/``referenceTransition`` chains to
 their targets, and understands the usual non-standard extensions for inhibitor, reset and read arcs
 (``<arc type="...">`` as TAPAAL writes it, a ``<type value="..."/>`` child, pm4py's ``<arctype>``) and
-``<capacity>``. Tags are matched by local name, so the 2009 grammar namespace or none at all both work.
+``<capacity>``. Markings and weights are read as their writers write them (``_Reader.integer``): ISO
+``<text>``, PIPE's and JARP's ``<value>`` (PIPE 5's ``Default,N``; PIPE's capacity 0 is "no limit"), a
+bare label, an attribute; PIPE's coloured token classes are refused as high-level. Tags are matched by
+local name, so the 2009 grammar namespace or none at all both work.
 A node's model name is its **id** (the contest's formulas name ids); the ``<name>`` labels, which need not
 be unique, are kept beside the net in a :class:`PnmlLayout` with the graphics and the net id.
 
@@ -184,13 +187,49 @@ class _Reader:
         return (text.text or ""), text
 
     def integer(self, el: ET.Element, label: str, what: str, owner: str, *,
-                least: int = 0) -> int | None:
-        """The integer ``<text>`` of a label, at least ``least``; None when the label is absent."""
-        found = self.label_text(el, label)
-        if found is None:
+                least: int = 0, attribute: str | None = None) -> int | None:
+        """The integer of a label, at least ``least``; None when the label is absent. Read as the writers
+        write it: ISO ``<label><text>N</text></label>``; PIPE's and JARP's ``<label><value>N</value>``,
+        PIPE 5's ``<value>Default,N</value>`` (token classes: only the uncoloured ``Default`` is a P/T
+        count; any other class is a coloured net, refused); a bare ``<label>N</label>``; and the
+        attribute ``label="N"`` (or ``attribute``) on the element. A label present whose value none of
+        these reads is refused: a count read as 0 would be a silent misread."""
+        lab = _child(el, label)
+        if lab is None:
+            for name in (label, attribute):
+                raw = el.get(name) if name else None
+                if raw is not None:
+                    return self.number(raw, el, what, owner, least=least)
             return None
-        raw, at = found
-        return self.number(raw, at, what, owner, least=least)
+        text = _child(lab, "text")
+        if text is not None:
+            return self.number(text.text or "", text, what, owner, least=least)
+        value = _child(lab, "value")
+        if value is not None:
+            return self.pipe_value(value, what, owner, least)
+        if (lab.text or "").strip() and not len(lab):
+            return self.number(lab.text or "", lab, what, owner, least=least)
+        if all(_local(c.tag) in ("graphics", "toolspecific") for c in lab) and not (lab.text or "").strip():
+            return None  # an empty label, as some editors write for the default
+        raise self.error(f"{owner}: the <{label}> holds no value this reader understands (expected "
+                         f"<text>N</text>, <value>N</value> or a number)", lab)
+
+    def pipe_value(self, value: ET.Element, what: str, owner: str, least: int) -> int:
+        """PIPE's ``<value>``: ``N``, or PIPE 5's token classes ``Default,N[,Class,M ...]``."""
+        raw = (value.text or "").strip()
+        if "," not in raw:
+            return self.number(raw, value, what, owner, least=least)
+        parts = [p.strip() for p in raw.split(",")]
+        if len(parts) % 2:
+            raise self.error(f"{owner}: {what} {raw!r}: expected token classes and counts in pairs "
+                             "(PIPE 5: Default,N)", value)
+        counts = dict(zip(parts[::2], parts[1::2], strict=True))
+        coloured = sorted(c for c, n in counts.items()
+                          if c != "Default" and self.number(n, value, what, owner))
+        if coloured:
+            raise self.high_level(f"{owner}: {what} holds tokens of the classes {', '.join(coloured)} (PIPE "
+                                  "coloured tokens)", value)
+        return self.number(counts.get("Default", "0"), value, what, owner, least=least)
 
     def number(self, raw: str, at: ET.Element, what: str, owner: str, *, least: int = 0) -> int:
         m = _INT.fullmatch(raw)
@@ -292,6 +331,9 @@ def _read(data: bytes | str, filename: str | None) -> tuple[Net, PnmlLayout]:
                 arcs.append(child)
             elif tag in ("declaration", "declarations"):
                 raise r.high_level(f"<{tag}> of sorts and variables", child)
+            elif tag == "token" and (child.get("id") or "Default") != "Default" \
+                    and child.get("enabled", "true") != "false":
+                raise r.high_level(f"PIPE token class '{child.get('id')}' (coloured tokens)", child)
             elif tag == "toolspecific" and child.get("tool") == TOOL and len(stack) == 1:
                 joints = tuple((j.text or "").strip() for js in _children(child, "joints")
                                for j in _children(js, "joint"))
@@ -322,6 +364,9 @@ def _read(data: bytes | str, filename: str | None) -> tuple[Net, PnmlLayout]:
         owner = f"place '{el.get('id')}'"
         initial = r.integer(el, "initialMarking", "initial marking", owner) or 0
         capacity = r.integer(el, "capacity", "capacity", owner)
+        cap = _child(el, "capacity")
+        if capacity == 0 and cap is not None and _child(cap, "value") is not None:
+            capacity = None  # PIPE writes <capacity><value>0</value> on every place for "no limit"
         if capacity is not None and initial > capacity:
             raise r.error(f"{owner}: initial marking {initial} exceeds its capacity {capacity}", el)
         place_specs.append(Place(name, initial, capacity))
@@ -391,7 +436,7 @@ def _read(data: bytes | str, filename: str | None) -> tuple[Net, PnmlLayout]:
             raise r.error(f"{who} connects two {kinds[s]}s ('{s}' -> '{t}'); arcs join a place and a "
                           "transition", el)
         kind = _arc_kind(r, el, who)
-        w = r.integer(el, "inscription", "inscription", who, least=1) or 1
+        w = r.integer(el, "inscription", "inscription", who, least=1, attribute="weight") or 1
         if kinds[s] == "place":
             key = {"normal": "inputs", "read": "reads", "inhibitor": "inhibitors", "reset": "resets"}[kind]
             arc_key = ("in", model[s], model[t], kind)

@@ -1,0 +1,90 @@
+"""PNML as other editors write it: PIPE's and JARP's ``<value>`` labels, PIPE 5's token classes, bare labels
+and attributes are read with the writer's meaning, and coloured tokens are refused, never read as 0.
+
+Each file is written here after the editors' published formats (no file is copied); each net's state
+count is computed by hand in its comment and checked by our explorer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from petrigrasp import cli
+from petrigrasp.analysis.statespace import explore
+from petrigrasp.errors import InterchangeError
+from petrigrasp.io.pnml import parse_pnml
+
+_NET = (
+    '<?xml version="1.0" encoding="ISO-8859-1"?>\n<pnml><net id="Net-One" type="P/T net">{places}'
+    '<transition id="T0"/>{arcs}</net></pnml>\n'
+)
+
+
+def _pipe(p0: str, p1: str, arc_in: str, arc_out: str = "") -> str:
+    places = (
+        f'<place id="P0"><name><value>P0</value></name>{p0}</place>'
+        f'<place id="P1"><name><value>P1</value></name>{p1}</place>'
+    )
+    arcs = f'<arc id="A0" source="P0" target="T0">{arc_in}</arc><arc id="A1" source="T0" target="P1">{arc_out}</arc>'
+    return _NET.format(places=places, arcs=arcs)
+
+
+# P0 holds 2, T0 moves one token (weight 1) to P1: markings (2,0), (1,1), (0,2) -> 3 states, 2 firings
+PIPE_4 = _pipe(
+    "<initialMarking><value>2</value></initialMarking><capacity><value>0</value></capacity>",
+    "<initialMarking><value>0</value></initialMarking><capacity><value>0</value></capacity>",
+    "<inscription><value>1</value></inscription>",
+    "<inscription><value>1</value></inscription>",
+)
+# PIPE 5: token classes; only Default is a P/T count
+PIPE_5 = _pipe(
+    "<initialMarking><value>Default,2</value></initialMarking><capacity><value>0</value></capacity>",
+    "<initialMarking><value>Default,0</value></initialMarking>",
+    "<inscription><value>Default,1</value></inscription>",
+)
+# a bare label and attributes; T0 takes 2 from P0 (weight="2"): (4,0) -> (2,1) -> (0,2): 3 states
+BARE = _NET.format(
+    places='<place id="P0"><initialMarking>4</initialMarking></place><place id="P1" initialMarking="0"/>',
+    arcs='<arc id="A0" source="P0" target="T0" weight="2"/><arc id="A1" source="T0" target="P1"/>',
+)
+
+
+@pytest.mark.parametrize(
+    "text, initial, weight",
+    [(PIPE_4, (2, 0), 1), (PIPE_5, (2, 0), 1), (BARE, (4, 0), 2)],
+    ids=["pipe-4", "pipe-5", "bare-and-attributes"],
+)
+def test_labels_are_read_as_their_writers_meant(text: str, initial: tuple[int, int], weight: int) -> None:
+    net = parse_pnml(text, "n.pnml")
+    assert tuple(p.initial for p in net.places) == initial
+    assert [p.capacity for p in net.places] == [None, None]  # PIPE's capacity 0: no limit
+    assert net.transitions[0].inputs == ((0, weight),)
+    space = explore(net)
+    assert (space.n_states, space.n_edges) == (3, 2)
+
+
+def test_pipe_coloured_tokens_are_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    coloured = _pipe(
+        "<initialMarking><value>Red,1,Default,1</value></initialMarking>",
+        "<initialMarking><value>Default,0</value></initialMarking>",
+        "<inscription><value>Default,1</value></inscription>",
+    )
+    with pytest.raises(InterchangeError, match="classes Red"):
+        parse_pnml(coloured, "c.pnml")
+    declared = coloured.replace(
+        "<place", '<token id="Red" enabled="true" red="255" green="0" blue="0"/><place', 1
+    )
+    f = tmp_path / "c.pnml"
+    f.write_text(declared, encoding="latin-1")
+    assert cli.main(["check", str(f)]) == 2
+    assert "PIPE token class 'Red'" in capsys.readouterr().err
+
+
+def test_a_label_whose_value_cannot_be_read_is_refused_not_read_as_zero() -> None:
+    text = _pipe("<initialMarking><graphics/><amount>2</amount></initialMarking>", "", "")
+    with pytest.raises(InterchangeError, match="holds no value this reader understands"):
+        parse_pnml(text, "x.pnml")
+    timed = BARE.replace('weight="2"', 'inscription="[0,inf)"')  # a TAPAAL interval is no weight
+    with pytest.raises(InterchangeError, match="not an integer"):
+        parse_pnml(timed, "t.pnml")
