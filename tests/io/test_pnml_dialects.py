@@ -26,7 +26,8 @@ def _pipe(p0: str, p1: str, arc_in: str, arc_out: str = "") -> str:
         f'<place id="P0"><name><value>P0</value></name>{p0}</place>'
         f'<place id="P1"><name><value>P1</value></name>{p1}</place>'
     )
-    arcs = f'<arc id="A0" source="P0" target="T0">{arc_in}</arc><arc id="A1" source="T0" target="P1">{arc_out}</arc>'
+    arcs = (f'<arc id="A0" source="P0" target="T0">{arc_in}</arc>'
+            f'<arc id="A1" source="T0" target="P1">{arc_out}</arc>')
     return _NET.format(places=places, arcs=arcs)
 
 
