@@ -45,6 +45,7 @@ from typing import TYPE_CHECKING
 from petrigrasp.errors import InterchangeError, ModelError, Span
 from petrigrasp.io.formats import source_name
 from petrigrasp.limits import integer
+from petrigrasp.model.expr import BoolOp, Compare, Const, Expr, PlaceRef
 from petrigrasp.model.net import Net, Place
 from petrigrasp.sources import decode_xml, read_bytes
 
@@ -461,6 +462,7 @@ def _read(data: bytes | str, filename: str | None) -> tuple[Net, PnmlLayout]:
     def by_name(arcs: dict[str, int]) -> dict[str, int]:
         return {model[p]: w for p, w in arcs.items()}
 
+    final = _final_markings(r, net_el, kinds, model, [p.name for p in place_specs])
     try:
         net = Net.build(
             net_name,
@@ -469,11 +471,35 @@ def _read(data: bytes | str, filename: str | None) -> tuple[Net, PnmlLayout]:
               "reads": by_name(spec["reads"]), "inhibitors": by_name(spec["inhibitors"]),
               "resets": [model[p] for p in spec["resets"]]} for tid, spec in specs.items()],
             joints=joints,
+            final=final,
             source=r.source,
         )
     except ModelError as exc:  # everything is checked above; this is a safety net with the file named
         raise InterchangeError(exc.message, Span(filename, 1, 1), source=r.source) from None
     return net, PnmlLayout(net_id or None, place_layout, transition_layout, arc_layout)
+
+
+def _final_markings(r: _Reader, net_el: ET.Element, kinds: dict[str, str], model: dict[str, str],
+                    places: list[str]) -> Expr | None:
+    """A workflow net's ``<finalmarkings>`` (ProM, pm4py) as the net's declared final markings: the
+    marking reached is one of them exactly (a place not listed holds no token), as ``final`` in ``.pn``.
+    None when the net declares none."""
+    block = _child(net_el, "finalmarkings")
+    if block is None:
+        return None
+    options: list[Expr] = []
+    for marking in _children(block, "marking"):
+        counts = dict.fromkeys(places, 0)
+        for p in _children(marking, "place"):
+            ref = p.get("idref")
+            if ref is None or kinds.get(ref) != "place":
+                raise r.error(f"<finalmarkings>: '{ref}' is not a place of the net", p)
+            counts[model[ref]] += r.integer(p, "text", "final marking", f"place '{ref}'") or 0
+        options.append(BoolOp("and", tuple(Compare("==", PlaceRef(n), Const(c)) for n, c in counts.items()))
+                       if len(counts) > 1 else Compare("==", PlaceRef(places[0]), Const(counts[places[0]])))
+    if not options:
+        return None
+    return options[0] if len(options) == 1 else BoolOp("or", tuple(options))
 
 
 def _duplicate_names(r: _Reader, els: list[ET.Element], model: dict[str, str], kind: str) -> None:
@@ -592,6 +618,9 @@ def _text(value: str) -> str:
     return value.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace("\r", "&#13;")
 
 
+FINAL_PREDICATE = "the final-marking predicate"
+
+
 def interpreted_features(net: Net) -> list[str]:
     """What P/T interchange formats cannot carry of an interpreted net: guards, signals, environment
     rules, final predicate; one phrase each."""
@@ -604,14 +633,42 @@ def interpreted_features(net: Net) -> list[str]:
     if net.environment:
         lost.append("environment rules")
     if net.final is not None:
-        lost.append("the final-marking predicate")
+        lost.append(FINAL_PREDICATE)
     return lost
+
+
+def final_markings(net: Net) -> list[dict[str, int]] | None:
+    """The net's ``final`` predicate as exact markings, when it is one (an ``or`` of markings, each an
+    ``and`` of ``place == count`` over every place, as a workflow net's ``<finalmarkings>`` read back);
+    None when it is none or any other predicate (which PNML cannot carry)."""
+    e = net.final
+    if e is None:
+        return None
+    names = {p.name for p in net.places}
+    options = e.operands if isinstance(e, BoolOp) and e.op == "or" else (e,)
+    out = []
+    for o in options:
+        terms = o.operands if isinstance(o, BoolOp) and o.op == "and" else (o,)
+        marking: dict[str, int] = {}
+        for t in terms:
+            if not (isinstance(t, Compare) and t.op == "==" and isinstance(t.left, PlaceRef)
+                    and isinstance(t.right, Const) and type(t.right.value) is int):
+                return None
+            name, count = t.left.name, t.right.value
+            if name in marking:
+                return None
+            marking[name] = count
+        if set(marking) != names:
+            return None
+        out.append(marking)
+    return out
 
 
 def lossy_features(net: Net) -> list[str]:
     """What of ``net`` a PNML file cannot carry so that P/T readers read it as meant (module docstring),
     one phrase each; empty when export is exact."""
-    lost = interpreted_features(net)
+    lost = [x for x in interpreted_features(net)
+            if not (x == FINAL_PREDICATE and final_markings(net) is not None)]  # <finalmarkings> holds it
     prio = [t.name for t in net.transitions if t.priority]
     if prio:
         lost.append(f"priorities (on {few(prio)})")
@@ -756,7 +813,16 @@ def to_pnml(net: Net, *, allow_lossy: bool = False, layout: PnmlLayout | None = 
             w = outputs.get(i, 0) + max(inputs.get(i, 0), reads.get(i, 0)) - inputs.get(i, 0)
             if w:
                 arc(tid, pids[i], w, layout.arcs.get(("out", places[i].name, t.name, "normal")))
-    out += ["    </page>", "  </net>", "</pnml>", ""]
+    out.append("    </page>")
+    finals = final_markings(net)
+    if finals:
+        out.append("    <finalmarkings>")
+        for m in finals:
+            marked = "".join(f'<place idref="{_attr(pids[i])}"><text>{m[p.name]}</text></place>'
+                             for i, p in enumerate(net.places) if m[p.name])
+            out.append(f"      <marking>{marked}</marking>")
+        out.append("    </finalmarkings>")
+    out += ["  </net>", "</pnml>", ""]
     return "\n".join(out)
 
 

@@ -26,8 +26,10 @@ def _pipe(p0: str, p1: str, arc_in: str, arc_out: str = "") -> str:
         f'<place id="P0"><name><value>P0</value></name>{p0}</place>'
         f'<place id="P1"><name><value>P1</value></name>{p1}</place>'
     )
-    arcs = (f'<arc id="A0" source="P0" target="T0">{arc_in}</arc>'
-            f'<arc id="A1" source="T0" target="P1">{arc_out}</arc>')
+    arcs = (
+        f'<arc id="A0" source="P0" target="T0">{arc_in}</arc>'
+        f'<arc id="A1" source="T0" target="P1">{arc_out}</arc>'
+    )
     return _NET.format(places=places, arcs=arcs)
 
 
@@ -89,3 +91,50 @@ def test_a_label_whose_value_cannot_be_read_is_refused_not_read_as_zero() -> Non
     timed = BARE.replace('weight="2"', 'inscription="[0,inf)"')  # a TAPAAL interval is no weight
     with pytest.raises(InterchangeError, match="not an integer"):
         parse_pnml(timed, "t.pnml")
+
+
+# a workflow net as ProM and pm4py write it: source -> a -> p1 -> b -> sink; its one final marking is
+# sink = 1. Reachable: {source}, {p1}, {sink}; {sink} is dead and final, so it completes, no deadlock.
+WORKFLOW = (
+    '<?xml version="1.0" encoding="UTF-8"?>\n<pnml><net id="wf" '
+    'type="http://www.pnml.org/version-2009/grammar/pnmlcoremodel"><page id="n0">'
+    '<place id="source"><initialMarking><text>1</text></initialMarking></place><place id="p1"/>'
+    '<place id="sink"/><transition id="a"/><transition id="b"/>'
+    '<arc id="e1" source="source" target="a"/><arc id="e2" source="a" target="p1"/>'
+    '<arc id="e3" source="p1" target="b"/><arc id="e4" source="b" target="sink"/></page>'
+    '<finalmarkings><marking><place idref="sink"><text>1</text></place></marking></finalmarkings>'
+    "</net></pnml>\n"
+)
+
+
+def test_final_markings_are_the_nets_declared_final_ones(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    f = tmp_path / "wf.pnml"
+    f.write_text(WORKFLOW, encoding="utf-8")
+    assert cli.main(["check", str(f), "--format", "json"]) == 0  # it completes: no deadlock violation
+    import json
+
+    d = json.loads(capsys.readouterr().out)
+    assert d["deadlock"] == {"found": False, "dead_markings": 1, "unexpected": 0, "witness": None}
+    without = tmp_path / "plain.pnml"
+    without.write_text(
+        WORKFLOW.replace(WORKFLOW[WORKFLOW.index("<finalmarkings>") : WORKFLOW.index("</net>")], ""),
+        encoding="utf-8",
+    )
+    assert cli.main(["check", str(without)]) == 1  # the same net without them deadlocks in {sink}
+    capsys.readouterr()
+
+
+def test_final_markings_survive_conversion(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from petrigrasp.io.pnml import final_markings
+
+    net = parse_pnml(WORKFLOW, "wf.pnml")
+    assert final_markings(net) == [{"source": 0, "p1": 0, "sink": 1}]
+    src, back, pn = tmp_path / "wf.pnml", tmp_path / "back.pnml", tmp_path / "wf.pn"
+    src.write_text(WORKFLOW, encoding="utf-8")
+    assert cli.main(["convert", str(src), str(back)]) == 0 and cli.main(["convert", str(src), str(pn)]) == 0
+    assert final_markings(parse_pnml(back.read_text(encoding="utf-8"), "back.pnml")) == final_markings(net)
+    assert "final source == 0 and p1 == 0 and sink == 1" in pn.read_text(encoding="utf-8")
+    assert cli.main(["convert", str(src), str(tmp_path / "wf.net")]) == 2  # Tina has no final markings
+    assert "final-marking predicate" in capsys.readouterr().err
