@@ -55,11 +55,13 @@ def load(args: argparse.Namespace) -> tuple[Any, Any]:
         from petrigrasp.dsl import loads_grasp
 
         return loads_grasp(read_text(args.net), source_name(args.net), joints=args.joints, net=args.net_name)
-    if args.joints is not None or args.net_name is not None:
-        raise InputError(f"{source_name(args.net)}: --joints and --net-name apply to .pn files only")
+    if args.joints is not None:
+        raise InputError(f"{source_name(args.net)}: --joints applies to .pn files only")
+    if args.net_name is not None and fmt != "pnml":
+        raise InputError(f"{source_name(args.net)}: --net-name applies to .pn and .pnml files only")
     from petrigrasp.io.convert import load_net
 
-    return load_net(args.net, format=fmt), None
+    return load_net(args.net, format=fmt, net=args.net_name), None
 
 
 def run(args: argparse.Namespace) -> int:

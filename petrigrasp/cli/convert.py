@@ -61,8 +61,11 @@ def run(args: argparse.Namespace) -> int:
 
     source, target = formats(args)
     check_outputs([args.output], [args.input])
-    if (args.joints is not None or args.net_name is not None) and format_of(args.input, source) != "pn":
-        raise InputError("--joints and --net-name apply to .pn sources only")
+    fmt = format_of(args.input, source)
+    if args.joints is not None and fmt != "pn":
+        raise InputError("--joints applies to .pn sources only")
+    if args.net_name is not None and fmt not in ("pn", "pnml"):
+        raise InputError("--net-name applies to .pn and .pnml sources only")
     convert(args.input, args.output, source_format=source, target_format=target, allow_lossy=args.allow_lossy,
             joints=args.joints, net=args.net_name)
     return 0

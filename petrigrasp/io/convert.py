@@ -33,8 +33,10 @@ def _pn_source(path: str | Path, joints: Joints, net: str | None) -> tuple[Net, 
 
 
 def _dsl_only(path: str | Path, fmt: str, joints: Joints, net: str | None) -> None:
-    if fmt != "pn" and (joints is not None or net is not None):
-        raise InterchangeError(f"{source_name(path)}: joints and a net name apply to .pn sources only")
+    if fmt != "pn" and joints is not None:
+        raise InterchangeError(f"{source_name(path)}: joints apply to .pn sources only")
+    if fmt not in ("pn", "pnml") and net is not None:
+        raise InterchangeError(f"{source_name(path)}: a net name applies to .pn and .pnml sources only")
 
 
 def load_net(path: str | Path, *, format: str | None = None, joints: Joints = None,
@@ -45,7 +47,7 @@ def load_net(path: str | Path, *, format: str | None = None, joints: Joints = No
     if fmt == "pnml":
         from petrigrasp.io.pnml import read_pnml
 
-        return read_pnml(path)
+        return read_pnml(path, net)
     if fmt == "net":
         from petrigrasp.io.tina import read_tina
 
@@ -93,7 +95,7 @@ def convert(source: str | Path, target: str | Path, *, source_format: str | None
     if src == "pnml" and dst == "pnml":
         from petrigrasp.io.pnml import read_pnml_document
 
-        model, layout = read_pnml_document(source)
+        model, layout = read_pnml_document(source, net)
     elif src == "pn":
         model, rules = _pn_source(source, joints, net)
         if rules and dst != "dot" and not allow_lossy:

@@ -267,21 +267,29 @@ def _ours(el: ET.Element) -> Iterator[ET.Element]:
     return (c for ts in _children(el, "toolspecific") if ts.get("tool") == TOOL for c in ts)
 
 
-def _read(data: bytes | str, filename: str | None) -> tuple[Net, PnmlLayout]:
+def _read(data: bytes | str, filename: str | None, choose: str | None = None) -> tuple[Net, PnmlLayout]:
     r = _Reader(data, filename)
     root = r.root
     if _local(root.tag) == "net":
         nets = [root]  # tolerate a bare <net> document
     elif _local(root.tag) != "pnml":
         raise r.error(f"not a PNML document: the root element is <{_local(root.tag)}>, expected <pnml>", root)
-    else:
-        nets = list(_children(root, "net"))
+    else:  # nets, also inside the <module> wrappers of modular PNML
+        nets = [n for c in root for n in ([c] if _local(c.tag) == "net" else
+                                          _children(c, "net") if _local(c.tag) == "module" else [])]
     if not nets:
         raise r.error("no <net> element in the PNML document", root)
-    if len(nets) > 1:
-        ids = ", ".join(repr(n.get("id")) for n in nets)
-        raise r.error(f"the PNML document holds {len(nets)} nets ({ids}); petrigrasp reads one net per file",
-                      nets[1])
+    ids = [n.get("id") or "" for n in nets]
+    if choose is not None:
+        if choose not in ids:
+            from petrigrasp.errors import did_you_mean
+
+            raise InterchangeError(f"{filename}: no net '{choose}' in the PNML document (it holds "
+                                   f"{', '.join(map(repr, ids))})", hint=did_you_mean(choose, ids))
+        nets = [nets[ids.index(choose)]]
+    elif len(nets) > 1:
+        raise r.error(f"the PNML document holds {len(nets)} nets ({', '.join(map(repr, ids))}); choose one "
+                      "with --net-name ID", nets[1])
     net_el = nets[0]
     net_id = net_el.get("id") or ""
     net_type = net_el.get("type") or ""
@@ -570,24 +578,26 @@ def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:
 
 
 # -- public reading API -----------------------------------------------------------------------------
-def parse_pnml(text: str | bytes, filename: str | None = None) -> Net:
-    """Parse a PNML P/T net from its text; ``filename`` is only for messages."""
-    return _read(text, filename)[0]
+def parse_pnml(text: str | bytes, filename: str | None = None, net: str | None = None) -> Net:
+    """Parse a PNML P/T net from its text; ``filename`` is only for messages; ``net``: the id of one net
+    of a document that holds several."""
+    return _read(text, filename, net)[0]
 
 
-def read_pnml(path: str | Path) -> Net:
+def read_pnml(path: str | Path, net: str | None = None) -> Net:
     """Read a PNML P/T net from a file (``-``: standard input). Place and transition names are the ids."""
-    return _read(read_bytes(path), source_name(path))[0]
+    return _read(read_bytes(path), source_name(path), net)[0]
 
 
-def parse_pnml_document(text: str | bytes, filename: str | None = None) -> tuple[Net, PnmlLayout]:
+def parse_pnml_document(text: str | bytes, filename: str | None = None,
+                        net: str | None = None) -> tuple[Net, PnmlLayout]:
     """The net and what the file holds beside it (ids, labels, graphics) in one parse."""
-    return _read(text, filename)
+    return _read(text, filename, net)
 
 
-def read_pnml_document(path: str | Path) -> tuple[Net, PnmlLayout]:
+def read_pnml_document(path: str | Path, net: str | None = None) -> tuple[Net, PnmlLayout]:
     """:func:`parse_pnml_document` of a file (``-``: standard input)."""
-    return _read(read_bytes(path), source_name(path))
+    return _read(read_bytes(path), source_name(path), net)
 
 
 def parse_pnml_names(text: str | bytes, filename: str | None = None) -> dict[str, str]:

@@ -71,7 +71,7 @@ def test_check_reads_stdin() -> None:
     (("convert", "-", "-", "--input-format", "pn", "--format", "pnml"), CHAIN.replace("c?-1", "c?-2"),
      "inhibitor arcs of weight above 1 (on 'u'"),
     (("convert", str(MCC / "ERK-PT-000001.pnml"), "-", "--format", "pn", "--joints", "2"), "",
-     "--joints and --net-name apply to .pn sources only"),
+     "--joints applies to .pn sources only"),
 ])
 def test_bad_input_is_named_and_exits_2(args: tuple[str, ...], stdin: str, message: str) -> None:
     r = run(*args, stdin=stdin)

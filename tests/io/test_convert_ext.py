@@ -104,9 +104,9 @@ def test_pn_options(tmp_path: Path) -> None:
     two.write_text("net a over J place p[j in J] end\nnet b over J place q[j in J] = 1 end\n")
     assert [p.name for p in load_net(two, joints=2).places] == ["p[j1]", "p[j2]"]
     assert [p.name for p in load_net(two, net="b", joints=("x",)).places] == ["q[x]"]
-    with pytest.raises(InterchangeError, match=r"apply to \.pn sources only"):
+    with pytest.raises(InterchangeError, match=r"joints apply to \.pn sources only"):
         load_net(NESTED, joints=2)
-    with pytest.raises(InterchangeError, match=r"apply to \.pn sources only"):
+    with pytest.raises(InterchangeError, match=r"no net 'b' in the PNML document"):  # PNML: nets by id
         convert(NESTED, tmp_path / "n.pnml", net="b")
 
 

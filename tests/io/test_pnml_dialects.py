@@ -138,3 +138,37 @@ def test_final_markings_survive_conversion(tmp_path: Path, capsys: pytest.Captur
     assert "final source == 0 and p1 == 0 and sink == 1" in pn.read_text(encoding="utf-8")
     assert cli.main(["convert", str(src), str(tmp_path / "wf.net")]) == 2  # Tina has no final markings
     assert "final-marking predicate" in capsys.readouterr().err
+
+
+def _two_nets(wrap: bool) -> str:
+    one = (
+        '<net id="{i}" type="http://www.pnml.org/version-2009/grammar/ptnet"><page id="g{i}">'
+        '<place id="p"><initialMarking><text>{m}</text></initialMarking></place><place id="q"/>'
+        '<transition id="t"/><arc id="a1" source="p" target="t"/><arc id="a2" source="t" target="q"/>'
+        "</page></net>"
+    )
+    body = one.format(i="first", m=1) + one.format(i="second", m=3)
+    if wrap:  # modular PNML wraps nets in <module>
+        body = f'<module name="m">{body}</module>'
+    return f"<pnml>{body}</pnml>"
+
+
+@pytest.mark.parametrize("wrap", [False, True], ids=["nets", "module"])
+def test_a_document_of_several_nets_is_read_one_net_at_a_time(
+    tmp_path: Path, wrap: bool, capsys: pytest.CaptureFixture
+) -> None:
+    f = tmp_path / "two.pnml"
+    f.write_text(_two_nets(wrap), encoding="utf-8")
+    # p = m tokens move one by one to q: m + 1 markings
+    assert explore(parse_pnml(f.read_text(encoding="utf-8"), "two.pnml", net="second")).n_states == 4
+    assert explore(parse_pnml(f.read_text(encoding="utf-8"), "two.pnml", net="first")).n_states == 2
+    assert cli.main(["check", str(f)]) == 2
+    assert "holds 2 nets ('first', 'second'); choose one with --net-name ID" in capsys.readouterr().err
+    assert (
+        cli.main(["check", str(f), "--net-name", "second", "--require", "bounded", "--format", "json"]) == 0
+    )
+    import json
+
+    assert json.loads(capsys.readouterr().out)["state_space"]["states"] == 4
+    assert cli.main(["check", str(f), "--net-name", "secnod"]) == 2
+    assert "did you mean 'second'?" in capsys.readouterr().err
