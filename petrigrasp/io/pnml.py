@@ -5,7 +5,8 @@ their targets, and understands the usual non-standard extensions for inhibitor, 
 (``<arc type="...">`` as TAPAAL writes it, a ``<type value="..."/>`` child, pm4py's ``<arctype>``) and
 ``<capacity>``. Markings and weights are read as their writers write them (``_Reader.integer``): ISO
 ``<text>``, PIPE's and JARP's ``<value>`` (PIPE 5's ``Default,N``; PIPE's capacity 0 is "no limit"), a
-bare label, an attribute; PIPE's coloured token classes are refused as high-level. Tags are matched by
+bare label, an attribute; PIPE's coloured token classes are refused as high-level. TAPAAL 1.x's arc
+elements are read where the net is untimed; time constraints and transport arcs are refused. Tags are matched by
 local name, so the 2009 grammar namespace or none at all both work.
 A node's model name is its **id** (the contest's formulas name ids); the ``<name>`` labels, which need not
 be unique, are kept beside the net in a :class:`PnmlLayout` with the graphics and the net id.
@@ -338,6 +339,12 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
                 if child.get("id") is not None:
                     register(child, tag)
                 arcs.append(child)
+            elif tag in TAPAAL_ARCS:  # TAPAAL 1.x and its engine: untimed ones read, timed refused
+                _untimed(r, child, "inscription", "[0,inf)", f"<{tag}>")
+                arcs.append(child)
+            elif tag == "transportArc":
+                raise r.error("<transportArc>: TAPAAL's transport arcs move tokens with their ages, a "
+                              "timed-arc net; petrigrasp reads P/T nets", child)
             elif tag in ("declaration", "declarations"):
                 raise r.high_level(f"<{tag}> of sorts and variables", child)
             elif tag == "token" and (child.get("id") or "Default") != "Default" \
@@ -371,6 +378,7 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         name, lay = node(el, "place")
         place_layout[name] = lay
         owner = f"place '{el.get('id')}'"
+        _untimed(r, el, "invariant", "<inf", owner)  # TAPAAL's age invariant: "< inf" is none
         initial = r.integer(el, "initialMarking", "initial marking", owner) or 0
         capacity = r.integer(el, "capacity", "capacity", owner)
         cap = _child(el, "capacity")
@@ -444,8 +452,12 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         if kinds[s] == kinds[t]:
             raise r.error(f"{who} connects two {kinds[s]}s ('{s}' -> '{t}'); arcs join a place and a "
                           "transition", el)
-        kind = _arc_kind(r, el, who)
-        w = r.integer(el, "inscription", "inscription", who, least=1, attribute="weight") or 1
+        tapaal = TAPAAL_ARCS.get(_local(el.tag))
+        kind = tapaal or _arc_kind(r, el, who)
+        if tapaal is not None:  # their inscription is the (untimed) interval; the weight an attribute
+            w = r.number(el.get("weight", "1"), el, "weight", who, least=1)
+        else:
+            w = r.integer(el, "inscription", "inscription", who, least=1, attribute="weight") or 1
         if kinds[s] == "place":
             key = {"normal": "inputs", "read": "reads", "inhibitor": "inhibitors", "reset": "resets"}[kind]
             arc_key = ("in", model[s], model[t], kind)
@@ -550,6 +562,18 @@ def _restore_reads(r: _Reader, el: ET.Element, spec: dict[str, dict[str, int]],
 
 def _stem(filename: str | None) -> str:
     return os.path.splitext(os.path.basename(filename))[0] if filename and filename != "<stdin>" else "net"
+
+
+# TAPAAL 1.x (and its verification engine's) arc elements and the arc kind each is
+TAPAAL_ARCS = {"inputArc": "normal", "outputArc": "normal", "inhibitorArc": "inhibitor"}
+
+
+def _untimed(r: _Reader, el: ET.Element, attribute: str, untimed: str, what: str) -> None:
+    """A TAPAAL time constraint that constrains nothing (``[0,inf)``, ``< inf``), else a refusal."""
+    raw = el.get(attribute)
+    if raw is not None and raw.replace(" ", "").lower() not in (untimed, untimed.replace("inf", "infinity")):
+        raise r.error(f"{what}: {attribute} {raw!r} is a time constraint (a timed-arc net); petrigrasp reads "
+                      f"P/T nets, where only {untimed!r} means nothing", el)
 
 
 def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:

@@ -172,3 +172,42 @@ def test_a_document_of_several_nets_is_read_one_net_at_a_time(
     assert json.loads(capsys.readouterr().out)["state_space"]["states"] == 4
     assert cli.main(["check", str(f), "--net-name", "secnod"]) == 2
     assert "did you mean 'second'?" in capsys.readouterr().err
+
+
+# TAPAAL 1.x: attributes for markings, <inputArc>/<outputArc>/<inhibitorArc>, intervals on input arcs.
+# P0 = 3; T0 takes 2 from P0 and gives 1 to P1 while P2 holds fewer than 1 token (inhibitor of weight 1):
+# (3,0,0) -> (1,1,0), then T0 is disabled (P0 < 2): 2 states, 1 firing.
+TAPAAL_1 = (
+    '<pnml><net id="tapn" type="P/T net">'
+    '<place id="P0" name="P0" initialMarking="3" invariant="&lt; inf"/>'
+    '<place id="P1" name="P1" initialMarking="0" invariant="&lt; inf"/>'
+    '<place id="P2" name="P2" initialMarking="0" invariant="&lt; inf"/>'
+    '<transition id="T0" name="T0" urgent="false"/>'
+    '<inputArc inscription="[0,inf)" weight="2" source="P0" target="T0"/>'
+    '<outputArc weight="1" source="T0" target="P1"/>'
+    '<inhibitorArc inscription="[0,inf)" weight="1" source="P2" target="T0"/>'
+    "</net></pnml>"
+)
+
+
+def test_untimed_tapaal_1_nets_are_read_and_timed_ones_refused() -> None:
+    net = parse_pnml(TAPAAL_1, "t.pnml")
+    assert [p.initial for p in net.places] == [3, 0, 0]
+    t = net.transitions[0]
+    assert (t.inputs, t.outputs, t.inhibitors) == (((0, 2),), ((1, 1),), ((2, 1),))
+    space = explore(net)
+    assert (space.n_states, space.n_edges) == (2, 1)
+    with pytest.raises(InterchangeError, match="is a time constraint"):
+        parse_pnml(
+            TAPAAL_1.replace('inscription="[0,inf)" weight="2"', 'inscription="[2,5]" weight="2"'), "t.pnml"
+        )
+    with pytest.raises(InterchangeError, match="is a time constraint"):
+        parse_pnml(TAPAAL_1.replace('invariant="&lt; inf"', 'invariant="&lt;= 4"', 1), "t.pnml")
+    with pytest.raises(InterchangeError, match="transport arcs"):
+        parse_pnml(
+            TAPAAL_1.replace(
+                "<outputArc",
+                '<transportArc inscription="[0,inf)" source="P0" transition="T0" target="P1"/><outputArc',
+            ),
+            "t.pnml",
+        )
