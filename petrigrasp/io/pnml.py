@@ -6,8 +6,8 @@ their targets, and understands the usual non-standard extensions for inhibitor, 
 ``<capacity>``. Markings and weights are read as their writers write them (``_Reader.integer``): ISO
 ``<text>``, PIPE's and JARP's ``<value>`` (PIPE 5's ``Default,N``; PIPE's capacity 0 is "no limit"), a
 bare label, an attribute; PIPE's coloured token classes are refused as high-level. TAPAAL 1.x's arc
-elements are read where the net is untimed; time constraints and transport arcs are refused. Tags are matched by
-local name, so the 2009 grammar namespace or none at all both work.
+elements are read where the net is untimed; time constraints and transport arcs are refused. Tags are
+matched by local name, so the 2009 grammar namespace or none at all both work.
 A node's model name is its **id** (the contest's formulas name ids); the ``<name>`` labels, which need not
 be unique, are kept beside the net in a :class:`PnmlLayout` with the graphics and the net id.
 
