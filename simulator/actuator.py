@@ -12,22 +12,36 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from .jit import njit_law
 
 
 def actuator_pressure(V_A: np.ndarray, phi: np.ndarray, dead_volume: np.ndarray,
                       displacement: np.ndarray, compliance: np.ndarray) -> np.ndarray:
-    """p_A = f_p(V_A, phi), Pa gauge (eq. 16)."""
+    """p_A = f_p(V_A, phi), Pa gauge (eq. 16), as measured; elementwise (``actuator_pressure_kernel`` is
+    its compiled twin, on floats)."""
     return (V_A - dead_volume - displacement * phi) / compliance
 
 
 def valve_block_pressure(V_VB: float, nominal_volume: float, compliance: float) -> float:
-    """p_VB = f_p,VB(V_VB), Pa gauge (eq. 16): hoses and block as one linear compliance."""
+    """p_VB = f_p,VB(V_VB), Pa gauge (eq. 16): hoses and block as one linear compliance, as measured."""
     return (V_VB - nominal_volume) / compliance
 
 
-@njit
-def actuator_pressure_kernel(V_A: float, phi: float, displacement: float, inv_compliance: float,
-                             dead_pressure: float) -> float:
-    """p_A of one actuator (eq. 16), compiled: (V_A - D phi) / C_A - V_0 / C_A."""
+def chamber_pressure(V_A: np.ndarray, phi: np.ndarray, displacement: np.ndarray, inv_compliance: np.ndarray,
+                     dead_pressure: np.ndarray) -> np.ndarray:
+    """p_A (eq. 16) as the right-hand side evaluates it, (V_A - D phi) / C_A - V_0 / C_A with 1 / C_A and
+    V_0 / C_A precomputed (within rounding of ``actuator_pressure``); elementwise."""
     return (V_A - displacement * phi) * inv_compliance - dead_pressure
+
+
+def block_pressure(V_VB: float, nominal_volume: float, inv_compliance: float) -> float:
+    """p_VB (eq. 16) as the right-hand side evaluates it, with 1 / C_VB precomputed (within rounding of
+    ``valve_block_pressure``)."""
+    return (V_VB - nominal_volume) * inv_compliance
+
+
+# the compiled twins (one body each, both paths)
+actuator_pressure_kernel = njit_law(actuator_pressure)
+valve_block_pressure_kernel = njit_law(valve_block_pressure)
+chamber_pressure_kernel = njit_law(chamber_pressure)
+block_pressure_kernel = njit_law(block_pressure)

@@ -57,7 +57,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .errors import ParameterError
-from .jit import njit
+from .jit import kernel_of, njit, njit_law
 from .params import check_number
 
 
@@ -161,13 +161,14 @@ def reanchor(s: np.ndarray, Fn: np.ndarray, mu: np.ndarray, k_t: float) -> np.nd
     return np.minimum(np.maximum(s, -s_max), s_max)
 
 
-def slip_direction(vx: float, vy: float, push_xy: tuple[float, float]) -> tuple[float, float]:
-    """The unit direction a slipping support slides in: the velocity's, or at rest the push's."""
+def slip_direction(vx: float, vy: float, px: float, py: float) -> tuple[float, float]:
+    """The unit direction a slipping support slides in: the velocity's (vx, vy), or at rest the push's
+    (px, py)."""
     speed = math.hypot(vx, vy)
     if speed > 0.0:
         return vx / speed, vy / speed
-    push = math.hypot(*push_xy)
-    return (push_xy[0] / push, push_xy[1] / push) if push > 0.0 else (0.0, 0.0)
+    push = math.hypot(px, py)
+    return (px / push, py / push) if push > 0.0 else (0.0, 0.0)
 
 
 def support_friction(fx: float, fy: float, ux: float, uy: float, slipping: bool, normal: float,
@@ -194,7 +195,15 @@ def palm_force(oy: float, voy: float, radius: float, palm_y: float, k_F: float, 
     return max(k_F * delta - d_F * voy, 0.0)
 
 
-# ---- compiled kernels: one link or one contact at a time, planar vectors as (x, y) ----------------------
+# ---- compiled kernels ---------------------------------------------------------------------------------
+# the laws on floats, one body each for both paths
+slip_direction_kernel = njit_law(slip_direction)
+support_friction_kernel = njit_law(support_friction)
+palm_force_kernel = njit_law(palm_force)
+
+
+# the vectorised laws restated one link or one contact at a time, planar vectors as (x, y)
+@kernel_of(finger_contacts)
 @njit
 def finger_contacts_kernel(Px: np.ndarray, Py: np.ndarray, ex: np.ndarray, ey: np.ndarray,
                            inv_L2: np.ndarray, r_eff: np.ndarray, ox: float, oy: float, rx: np.ndarray,
@@ -217,6 +226,7 @@ def finger_contacts_kernel(Px: np.ndarray, Py: np.ndarray, ex: np.ndarray, ey: n
     return deepest
 
 
+@kernel_of(contact_forces)
 @njit
 def contact_force_kernel(nx: float, ny: float, dist: float, delta: float, vrx: float, vry: float,
                          s: float, mu: float, k_F: float, d_F: float, k_t: float, c_t: float
@@ -236,6 +246,7 @@ def contact_force_kernel(nx: float, ny: float, dist: float, delta: float, vrx: f
     return Fn * ux + Ft * uy, Fn * uy - Ft * ux, Fn, f, vt, ds
 
 
+@kernel_of(update_slip)
 @njit
 def update_slip_kernel(slipping: bool, Fn: float, f: float, vt: float, mu_static: float,
                        stick_velocity: float) -> bool:
@@ -245,39 +256,9 @@ def update_slip_kernel(slipping: bool, Fn: float, f: float, vt: float, mu_static
     return (slipping or breakaway) and not restick and Fn > 0.0
 
 
+@kernel_of(reanchor)
 @njit
 def reanchor_kernel(s: float, Fn: float, mu: float, k_t: float) -> float:
     """``reanchor`` of one contact, compiled."""
     s_max = mu * Fn / k_t
     return min(max(s, -s_max), s_max)
-
-
-@njit
-def slip_direction_kernel(vx: float, vy: float, px: float, py: float) -> tuple[float, float]:
-    """``slip_direction`` compiled."""
-    speed = math.hypot(vx, vy)
-    if speed > 0.0:
-        return vx / speed, vy / speed
-    push = math.hypot(px, py)
-    return (px / push, py / push) if push > 0.0 else (0.0, 0.0)
-
-
-@njit
-def support_friction_kernel(fx: float, fy: float, ux: float, uy: float, slipping: bool, normal: float,
-                            mu_s: float, mu_d: float) -> tuple[float, float, float]:
-    """``support_friction`` compiled."""
-    push = math.hypot(fx, fy)
-    if slipping:
-        return -mu_d * normal * ux, -mu_d * normal * uy, push
-    cap = mu_s * normal
-    k = 1.0 if push <= cap else cap / push
-    return -fx * k, -fy * k, push
-
-
-@njit
-def palm_force_kernel(oy: float, voy: float, radius: float, palm_y: float, k_F: float, d_F: float) -> float:
-    """``palm_force`` compiled."""
-    delta = radius - (oy - palm_y)
-    if delta <= 0.0:
-        return 0.0
-    return max(k_F * delta - d_F * voy, 0.0)

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .jit import njit
+from .jit import kernel_of, njit, njit_law
 from .params import ControllerParams
 
 POSITION = "position"
@@ -46,8 +46,9 @@ class Command:
     demand: np.ndarray
 
 
-def _fuzzy_gain(e: float) -> float:
-    """Blend of three rules on |e| (small/medium/large -> 0.5/1.0/1.5), triangular memberships."""
+def fuzzy_gain(e: float) -> float:
+    """Blend of three rules on |e| (small/medium/large -> 0.5/1.0/1.5), triangular memberships; one body
+    for both paths (``fuzzy_gain_kernel`` is its compiled twin)."""
     small = max(0.0, 1.0 - e / 0.3)
     large = min(1.0, max(0.0, (e - 0.3) / 0.7))
     medium = max(0.0, 1.0 - small - large)
@@ -112,7 +113,7 @@ class Controller:
             self.direction = direction
         self.integral = min(p.pump_integral_limit,
                             self.integral + p.pump_integral_gain_per_s * e_g * self.t_a)
-        kp = p.pump_proportional_gain * (_fuzzy_gain(e_g) if p.fuzzy_adaptation else 1.0)
+        kp = p.pump_proportional_gain * (fuzzy_gain(e_g) if p.fuzzy_adaptation else 1.0)
         u = min(1.0, p.pump_min_command + kp * e_g + self.integral)
         if self.pwm:
             u_V = np.where(group, np.clip(np.abs(demand) / p.pwm_full_scale_demand, 0.05, 1.0), 0.0)
@@ -127,15 +128,10 @@ class Controller:
 N_C = 13
 
 
-@njit
-def fuzzy_gain_kernel(e: float) -> float:
-    """``_fuzzy_gain`` compiled."""
-    small = max(0.0, 1.0 - e / 0.3)
-    large = min(1.0, max(0.0, (e - 0.3) / 0.7))
-    medium = max(0.0, 1.0 - small - large)
-    return (0.5 * small + 1.0 * medium + 1.5 * large) / (small + medium + large)
+fuzzy_gain_kernel = njit_law(fuzzy_gain)
 
 
+@kernel_of(Controller.command)
 @njit
 def command_kernel(phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_ref: np.ndarray,
                    M_ref: np.ndarray, lo: np.ndarray, hi: np.ndarray, c: np.ndarray, state: np.ndarray,

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from .jit import kernel_of, njit
 from .params import DetectionParams
 
 DETECTION_LATENCY_SAMPLES = 4  # stated bound: detection within this many samples of the true contact
@@ -86,6 +86,7 @@ class ContactDetector:
         return self.contact.copy(), M_est
 
 
+@kernel_of(ContactDetector.update)
 @njit
 def detect_kernel(phi: np.ndarray, p_A: np.ndarray, D: np.ndarray, M0: np.ndarray, k_el: np.ndarray,
                   b: np.ndarray, J: np.ndarray, hi: np.ndarray, on: float, off: float, debounce: int,
@@ -110,6 +111,7 @@ def detect_kernel(phi: np.ndarray, p_A: np.ndarray, D: np.ndarray, M0: np.ndarra
             count[j] = 0
 
 
+@kernel_of(ContactDetector.update)
 @njit
 def finger_contact_kernel(contact: np.ndarray, finger: np.ndarray, out: np.ndarray) -> None:
     """The per-finger report of ``ContactDetector.update`` compiled: out[j] is whether any joint of joint

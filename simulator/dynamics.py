@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .actuator import actuator_pressure, valve_block_pressure
+from .actuator import actuator_pressure, block_pressure, chamber_pressure, valve_block_pressure
 from .contact_object import (
     FrictionLaw,
     ObjectSpec,
@@ -151,7 +151,7 @@ class Plant:
                 push > self.support_law.mu_static * self.support_normal or speed > 0.0):
             self.slip_sup = changed = True  # breaks away, or it moves: a moving object slips
         if self.slip_sup:  # the direction for this step: friction is constant over it
-            self.slip_dir = slip_direction(v_xy[0], v_xy[1], push_xy)
+            self.slip_dir = slip_direction(v_xy[0], v_xy[1], push_xy[0], push_xy[1])
             cap = self.support_law.mu_dynamic * self.support_normal
             self.F_sup = (-cap * self.slip_dir[0], -cap * self.slip_dir[1])
             changed = True
@@ -205,9 +205,9 @@ class Plant:
         n = self.n
         phi = x[:n]
         om = x[n:2 * n]
-        p_A = (x[2 * n:3 * n] - self.D * phi) * self.inv_C_A - self.p_dead  # eq. 16
+        p_A = chamber_pressure(x[2 * n:3 * n], phi, self.D, self.inv_C_A, self.p_dead)  # eq. 16
         tail = x[self.i_VB:self.i_sf].tolist()  # V_VB, V_P, ox, oy, vx, vy as Python floats (fast scalars)
-        p_VB = (tail[0] - self.VB0) * self.inv_C_VB  # eq. 16
+        p_VB = block_pressure(tail[0], self.VB0, self.inv_C_VB)  # eq. 16
         Q_V = valve_flow(g_V, p_VB - p_A, self.dpl2)  # eq. 15
         Q_P = pump_flow(u_P, p_VB, self.pump)  # eq. 14
         tau = p_A * self.D - self.M0 - self.k_el * phi - self.b * om  # eq. 13 without contact

@@ -27,9 +27,10 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import types
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from .errors import ParameterError
 
@@ -97,6 +98,16 @@ _tried = False
 UNAVAILABLE: str | None = None  # why numba did not load, once ``load`` has failed
 _pending: list[Callable[..., Any]] = []  # kernels defined before numba was loaded
 _notified = False
+_compiled: list[Callable[..., Any]] = []  # every plain function ``njit`` was given, in order
+_laws: dict[int, Callable[..., Any]] = {}  # id of a law's compiled twin -> the law
+_composed: set[int] = set()  # ids of the composed kernels
+PAIRS: list[tuple[Callable[..., Any], Callable[..., Any]]] = []  # (kernel, numpy reference), plain functions
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def plain(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """The plain Python function of a kernel, compiled (its dispatcher's ``py_func``) or not."""
+    return getattr(fn, "py_func", fn)
 
 
 def _dispatcher(fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -108,10 +119,50 @@ def _dispatcher(fn: Callable[..., Any]) -> Callable[..., Any]:
 def njit(fn: Callable[..., Any]) -> Callable[..., Any]:
     """numba.njit, cached on disk where possible, once numba is loaded; until then ``fn`` itself,
     recorded for ``load``. Either way the kernel runs (as plain Python before ``load``)."""
+    _compiled.append(fn)
     if _numba is not None:
         return _dispatcher(fn)
     _pending.append(fn)
     return fn
+
+
+def njit_law(law: F) -> F:
+    """The compiled twin of a plain-Python law: one body for both paths. ``njit`` gets a second function
+    object with the law's code, globals and name, so ``load`` binds the dispatcher where the twin is bound
+    (the ``*_kernel`` name) and the numpy path keeps calling the law itself."""
+    twin = types.FunctionType(law.__code__, law.__globals__, law.__name__, law.__defaults__, law.__closure__)
+    twin.__qualname__, twin.__doc__, twin.__kwdefaults__ = law.__qualname__, law.__doc__, law.__kwdefaults__
+    _laws[id(twin)] = law
+    return njit(twin)  # type: ignore[return-value]
+
+
+def kernel_of(reference: Callable[..., Any]) -> Callable[[F], F]:
+    """Registers the decorated kernel (applied above ``@njit``) as the compiled counterpart of the numpy
+    ``reference`` it restates in scalar loops; tests/simulator/test_kernel_pairs.py checks every pair on
+    drawn inputs."""
+    def register(kernel: F) -> F:
+        PAIRS.append((plain(kernel), reference))
+        return kernel
+    return register
+
+
+def composed(kernel: F) -> F:
+    """Marks the decorated kernel (applied above ``@njit``) as a composition of laws and registered
+    kernels (kernel.py), checked against the numpy path on whole samples (tests/simulator/test_kernel.py)."""
+    _composed.add(id(plain(kernel)))
+    return kernel
+
+
+def law_of(kernel: Callable[..., Any]) -> Callable[..., Any] | None:
+    """The law a compiled twin (``njit_law``) was made of, or None."""
+    return _laws.get(id(plain(kernel)))
+
+
+def unregistered() -> list[str]:
+    """Every function given to ``njit`` that is neither a law's twin nor a registered pair's kernel nor a
+    composed kernel, as module.qualname."""
+    known = set(_laws) | {id(k) for k, _ in PAIRS} | _composed
+    return [f"{fn.__module__}.{fn.__qualname__}" for fn in _compiled if id(fn) not in known]
 
 
 def load() -> bool:

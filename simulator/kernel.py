@@ -19,7 +19,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .actuator import actuator_pressure_kernel
+from .actuator import (
+    actuator_pressure_kernel,
+    block_pressure_kernel,
+    chamber_pressure_kernel,
+    valve_block_pressure_kernel,
+)
 from .contact_object import (
     contact_force_kernel,
     finger_contacts_kernel,
@@ -31,7 +36,7 @@ from .contact_object import (
 )
 from .controller import command_kernel
 from .detection import detect_kernel, finger_contact_kernel
-from .jit import SOURCE_DIGEST, njit
+from .jit import SOURCE_DIGEST, composed, njit
 from .kinematics import chain_bounds, frames_kernel, generalized_torque_kernel, point_velocity_kernel
 from .mechanics import project_limits_kernel, resting_on_stops_kernel, stop_reaction_kernel
 from .pump import pump_flow_kernel
@@ -95,6 +100,7 @@ def pack(plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return pj, ps, chain_bounds(np.asarray(p.chain))
 
 
+@composed
 @njit
 def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray, pj: np.ndarray,
         ps: np.ndarray, links: np.ndarray, mu_f: np.ndarray, sup: np.ndarray, out: np.ndarray, w: np.ndarray,
@@ -108,12 +114,12 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     i_obj = i_vb + 2
     i_sf = i_vb + 6
     i_ss = 4 * n + 6
-    p_VB = (x[i_vb] - ps[VB0]) * ps[INV_CVB]  # eq. 16
+    p_VB = block_pressure_kernel(x[i_vb], ps[VB0], ps[INV_CVB])  # eq. 16
     q_valves = 0.0
     tau = w[W_TAU]
     for j in range(n):
         phi = x[j]
-        p_A = actuator_pressure_kernel(x[2 * n + j], phi, pj[D, j], pj[INV_CA, j], pj[P_DEAD, j])  # eq. 16
+        p_A = chamber_pressure_kernel(x[2 * n + j], phi, pj[D, j], pj[INV_CA, j], pj[P_DEAD, j])  # eq. 16
         q = valve_flow_kernel(g_V[j], p_VB - p_A, pj[DPL2, j])  # eq. 15
         out[2 * n + j] = q
         q_valves += q
@@ -194,6 +200,7 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     return touching
 
 
+@composed
 @njit
 def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, slip_f: np.ndarray,
                 mu_f: np.ndarray, sup: np.ndarray, x: np.ndarray) -> bool:
@@ -232,6 +239,7 @@ def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, 
     return changed
 
 
+@composed
 @njit
 def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj: np.ndarray,
             ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray, mu_f: np.ndarray, sup: np.ndarray,
@@ -300,6 +308,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
     return abs(x[i]) <= speed_max and abs(x[i + 1]) <= speed_max
 
 
+@composed
 @njit
 def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray,
              mu_f: np.ndarray, torque: np.ndarray, joint_contact: np.ndarray, Fn: np.ndarray, Ft: np.ndarray
@@ -346,6 +355,7 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
                 joint_contact[j] = True
 
 
+@composed
 @njit
 def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: np.ndarray,
                  contact: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray,
@@ -377,8 +387,8 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
     boundary(x, pj, ps, links, slip_f, mu_f, fo[F_TORQUE], bo[B_TRUE], fo[F_FORCE], fo[F_FRICTION])
     p_A = fo[F_P_A]
     for j in range(n):
-        p_A[j] = (x[2 * n + j] - pj[V0, j] - pj[D, j] * x[j]) / pj[C_A, j]  # actuator_pressure, eq. 16
-    p_VB = (x[3 * n] - ps[VB0]) / ps[C_VB]  # valve_block_pressure
+        p_A[j] = actuator_pressure_kernel(x[2 * n + j], x[j], pj[V0, j], pj[D, j], pj[C_A, j])  # eq. 16
+    p_VB = valve_block_pressure_kernel(x[3 * n], ps[VB0], ps[C_VB])  # eq. 16
     if cfg[CFG_IDEAL] != 0.0:  # ideal sensing: the true contact and torque
         for j in range(n):
             contact[j] = bo[B_TRUE, j]
@@ -408,16 +418,19 @@ def _entry_points(digest: str):
     functions: a compiled function held in a closure would enter the key with an identity that changes
     from process to process."""
 
+    @composed
     @njit
     def advance_sample(x, u_P, g_V, n_sub, h, pj, ps, links, slip_f, mu_f, sup, omega_max, speed_max):
         return len(digest) > 0 and advance(x, u_P, g_V, n_sub, h, pj, ps, links, slip_f, mu_f, sup,
                                            omega_max, speed_max)
 
+    @composed
     @njit
     def sample_boundary(x, pj, ps, links, slip_f, mu_f, torque, joint_contact, Fn, Ft):
         if len(digest) > 0:
             boundary(x, pj, ps, links, slip_f, mu_f, torque, joint_contact, Fn, Ft)
 
+    @composed
     @njit
     def sample(x, phi_ref, M_ref, M_est, contact, pj, ps, links, slip_f, mu_f, st, c, cfg, det_contact, count,
                phi_prev, w_prev, G_prev, finger, fo, bo):

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .jit import njit
+from .jit import kernel_of, njit
 from .params import GripperParams
 
 
@@ -98,6 +98,7 @@ def chain_bounds(chain: np.ndarray) -> np.ndarray:
     return out
 
 
+@kernel_of(Kinematics.frames)
 @njit
 def frames_kernel(phi: np.ndarray, s: np.ndarray, L: np.ndarray, base_x: np.ndarray, base_y: np.ndarray,
                   bounds: np.ndarray, serial: bool, Px: np.ndarray, Py: np.ndarray, ex: np.ndarray,
@@ -123,6 +124,7 @@ def frames_kernel(phi: np.ndarray, s: np.ndarray, L: np.ndarray, base_x: np.ndar
         Py[lk] = py
 
 
+@kernel_of(Kinematics.point_velocity)
 @njit
 def point_velocity_kernel(rx: np.ndarray, ry: np.ndarray, omega: np.ndarray, Px: np.ndarray,
                           Py: np.ndarray, s: np.ndarray, bounds: np.ndarray, serial: bool, vx: np.ndarray,
@@ -146,6 +148,7 @@ def point_velocity_kernel(rx: np.ndarray, ry: np.ndarray, omega: np.ndarray, Px:
         vy[lk] = -s[lk] * zx
 
 
+@kernel_of(Kinematics.generalized_torque)
 @njit
 def generalized_torque_kernel(Fx: np.ndarray, Fy: np.ndarray, rx: np.ndarray, ry: np.ndarray,
                               Px: np.ndarray, Py: np.ndarray, s: np.ndarray, bounds: np.ndarray,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .jit import njit
+from .jit import kernel_of, njit
 
 
 def stop_reaction(alpha: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray) -> np.ndarray:
@@ -44,12 +44,14 @@ def project_limits(phi: np.ndarray, omega: np.ndarray, lo: np.ndarray, hi: np.nd
     return True
 
 
+@kernel_of(stop_reaction)
 @njit
 def stop_reaction_kernel(alpha: float, at_lo: bool, at_hi: bool) -> float:
     """``stop_reaction`` of one joint, compiled."""
     return 0.0 if (at_lo and alpha < 0.0) or (at_hi and alpha > 0.0) else alpha
 
 
+@kernel_of(resting_on_stops)
 @njit
 def resting_on_stops_kernel(phi: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo: np.ndarray,
                             at_hi: np.ndarray) -> bool:
@@ -62,6 +64,7 @@ def resting_on_stops_kernel(phi: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_
     return any_stop
 
 
+@kernel_of(project_limits)
 @njit
 def project_limits_kernel(phi: np.ndarray, omega: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
     """``project_limits`` compiled (in place)."""

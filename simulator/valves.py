@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from .jit import njit
+from .jit import njit_law
 
 
 def valve_flow(conductance: np.ndarray, dp: np.ndarray, laminar_pressure_sq: np.ndarray) -> np.ndarray:
@@ -16,12 +14,10 @@ def valve_flow(conductance: np.ndarray, dp: np.ndarray, laminar_pressure_sq: np.
     which is much shorter than t_a). Turbulent orifice Q = K_v sign(dp) sqrt|dp| for |dp| >> dp_lam,
     linear (laminar) Q = K_v dp / sqrt(dp_lam) near zero: Q = K_v dp / (dp^2 + dp_lam^2)^(1/4). It is
     odd and monotone, so Q * dp >= 0: a valve only ever dissipates energy (needed for passivity), and it is
-    smooth at dp = 0, where the square-root law would have an infinite slope.
+    smooth at dp = 0, where the square-root law would have an infinite slope. Elementwise: the one body
+    of both paths (``valve_flow_kernel`` is its compiled twin, on floats).
     """
     return conductance * dp / np.sqrt(np.sqrt(dp * dp + laminar_pressure_sq))
 
 
-@njit
-def valve_flow_kernel(conductance: float, dp: float, laminar_pressure_sq: float) -> float:
-    """``valve_flow`` of one valve, compiled (eq. 15)."""
-    return conductance * dp / math.sqrt(math.sqrt(dp * dp + laminar_pressure_sq))
+valve_flow_kernel = njit_law(valve_flow)  # one valve at a time, the same body on floats

@@ -174,13 +174,16 @@ def test_detection_kernel_matches_the_detector(gripper) -> None:
 
 
 def test_every_module_with_a_kernel_is_in_the_digest() -> None:
-    """The composed kernels' cache key covers every file that defines a compiled function."""
+    """The composed kernels' cache key covers every file that defines a compiled function (``@njit``, or a
+    law's compiled twin, ``njit_law(law)``)."""
     with_kernels = set()
     for path in (ROOT / "simulator").glob("*.py"):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.FunctionDef) and any(
                     isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list):
+                with_kernels.add(path.name)
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "njit_law":
                 with_kernels.add(path.name)
     assert with_kernels - set(jit.KERNEL_SOURCES) == set()
     assert {"kernel.py", "pump.py", "controller.py", "detection.py"} <= with_kernels
