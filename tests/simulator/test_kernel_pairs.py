@@ -1,0 +1,363 @@
+"""One source per simulator kernel: every ``njit`` function is a law's compiled twin (one body for both
+paths, ``jit.njit_law``), a composed kernel of kernel.py (``jit.composed``, compared on whole samples in
+test_kernel.py), or a kernel registered with the numpy reference it restates (``jit.kernel_of``); every
+registered pair is checked here on drawn inputs, the kernel's plain Python body (the dispatcher's
+``py_func`` once numba is loaded) against the reference, to 1e-12."""
+
+from __future__ import annotations
+
+import ast
+import functools
+import types
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import simulator.gripper
+import simulator.kernel  # every module with kernels imported: the registry is complete
+from simulator import actuator, jit, load_gripper, load_params
+from simulator.contact_object import FrictionLaw
+from simulator.controller import Controller
+from simulator.kinematics import Kinematics, chain_bounds
+from simulator.params import BUNDLED, read_file
+
+ROOT = Path(__file__).resolve().parents[2]
+RTOL = 1e-12
+Draw = Callable[[st.SearchStrategy[Any]], Any]
+Case = Callable[[Draw], list[tuple[Any, Any]]]  # [(kernel's value, reference's value), ...]
+
+
+def _num(lo: float, hi: float) -> st.SearchStrategy[float]:
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+
+
+def _arr(draw: Draw, n: int, lo: float, hi: float) -> np.ndarray:
+    return np.array([draw(_num(lo, hi)) for _ in range(n)])
+
+
+def _bools(draw: Draw, n: int) -> np.ndarray:
+    return np.array([draw(st.booleans()) for _ in range(n)])
+
+
+def _name(fn: Callable[..., Any]) -> str:
+    return f"{fn.__module__}.{fn.__qualname__}"
+
+
+CASES: dict[str, Case] = {}
+
+
+def case(name: str) -> Callable[[Case], Case]:
+    def add(fn: Case) -> Case:
+        CASES[name] = fn
+        return fn
+    return add
+
+
+def _kernel(name: str) -> Callable[..., Any]:
+    return next(k for k, _ in jit.PAIRS if _name(k) == name)
+
+
+def _reference(name: str) -> Callable[..., Any]:
+    return next(r for k, r in jit.PAIRS if _name(k) == name)
+
+
+# ---- contact_object ------------------------------------------------------------------------------------
+@case("simulator.contact_object.finger_contacts_kernel")
+def _finger_contacts(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    Px, Py = _arr(draw, n, -0.1, 0.1), _arr(draw, n, -0.1, 0.1)
+    L, th = _arr(draw, n, 0.01, 0.1), _arr(draw, n, -np.pi, np.pi)
+    ex, ey = L * np.sin(th), L * np.cos(th)
+    inv_L2, r_eff = 1.0 / (L * L), _arr(draw, n, 0.005, 0.03)
+    ox, oy = draw(_num(-0.1, 0.1)), draw(_num(-0.1, 0.1))
+    r, nv, dist, delta = _reference("simulator.contact_object.finger_contacts_kernel")(
+        Px + 1j * Py, ex + 1j * ey, inv_L2, r_eff, complex(ox, oy))
+    rx, ry, nx, ny, d, de = (np.empty(n) for _ in range(6))
+    kernel = _kernel("simulator.contact_object.finger_contacts_kernel")
+    deepest = kernel(Px, Py, ex, ey, inv_L2, r_eff, ox, oy, rx, ry, nx, ny, d, de)
+    return [(rx, r.real), (ry, r.imag), (nx, nv.real), (ny, nv.imag), (d, dist), (de, delta),
+            (deepest, delta.max())]
+
+
+@case("simulator.contact_object.contact_force_kernel")
+def _contact_forces(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    nx, ny = _arr(draw, n, -0.05, 0.05), _arr(draw, n, -0.05, 0.05)
+    dist = np.hypot(nx, ny)
+    delta, s = _arr(draw, n, -0.005, 0.005), _arr(draw, n, -0.005, 0.005)
+    vrx, vry = _arr(draw, n, -0.5, 0.5), _arr(draw, n, -0.5, 0.5)
+    mu = _arr(draw, n, 0.0, 1.5)
+    k_F, d_F, k_t, c_t = draw(_num(10, 2000)), draw(_num(0, 10)), draw(_num(10, 2000)), draw(_num(0, 5))
+    law = FrictionLaw(1.0, 0.5, 1e-3, k_t, c_t)
+    F, Fn, f, vt, ds = _reference("simulator.contact_object.contact_force_kernel")(
+        nx + 1j * ny, dist, delta, vrx + 1j * vry, s, mu, k_F, d_F, law)
+    got = np.array([_kernel("simulator.contact_object.contact_force_kernel")(
+        nx[i], ny[i], dist[i], delta[i], vrx[i], vry[i], s[i], mu[i], k_F, d_F, k_t, c_t) for i in range(n)])
+    return [(got[:, 0], F.real), (got[:, 1], F.imag), (got[:, 2], Fn), (got[:, 3], f), (got[:, 4], vt),
+            (got[:, 5], ds)]
+
+
+@case("simulator.contact_object.update_slip_kernel")
+def _update_slip(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    slipping, Fn = _bools(draw, n), _arr(draw, n, 0.0, 5.0) * _bools(draw, n)
+    f, vt = _arr(draw, n, -5.0, 5.0), _arr(draw, n, -0.01, 0.01)
+    law = FrictionLaw(draw(_num(0, 1.5)), 0.3, draw(_num(0, 0.01)), 500.0, 0.0)
+    want = _reference("simulator.contact_object.update_slip_kernel")(slipping, Fn, f, vt, law)
+    got = [_kernel("simulator.contact_object.update_slip_kernel")(
+        bool(slipping[i]), Fn[i], f[i], vt[i], law.mu_static, law.stick_velocity_m_per_s) for i in range(n)]
+    return [(np.array(got), want)]
+
+
+@case("simulator.contact_object.reanchor_kernel")
+def _reanchor(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    s, Fn, mu = _arr(draw, n, -0.01, 0.01), _arr(draw, n, 0.0, 5.0), _arr(draw, n, 0.0, 1.5)
+    k_t = draw(_num(10, 2000))
+    want = _reference("simulator.contact_object.reanchor_kernel")(s, Fn, mu, k_t)
+    got = [_kernel("simulator.contact_object.reanchor_kernel")(s[i], Fn[i], mu[i], k_t) for i in range(n)]
+    return [(np.array(got), want)]
+
+
+# ---- mechanics -----------------------------------------------------------------------------------------
+@case("simulator.mechanics.stop_reaction_kernel")
+def _stop_reaction(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    alpha, at_lo, at_hi = _arr(draw, n, -1e4, 1e4), _bools(draw, n), _bools(draw, n)
+    want = _reference("simulator.mechanics.stop_reaction_kernel")(alpha, at_lo, at_hi)
+    got = [_kernel("simulator.mechanics.stop_reaction_kernel")(alpha[i], bool(at_lo[i]), bool(at_hi[i]))
+           for i in range(n)]
+    return [(np.array(got), want)]
+
+
+def _joint_range(draw: Draw, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    lo = _arr(draw, n, -0.5, 0.5)
+    hi = lo + _arr(draw, n, 0.0, 2.0)
+    phi = np.array([draw(st.sampled_from([lo[i], hi[i]]) | _num(-1.0, 3.0)) for i in range(n)])
+    return phi, lo, hi
+
+
+@case("simulator.mechanics.resting_on_stops_kernel")
+def _resting_on_stops(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    phi, lo, hi = _joint_range(draw, n)
+    want = _reference("simulator.mechanics.resting_on_stops_kernel")(phi, lo, hi)
+    at_lo, at_hi = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    got = _kernel("simulator.mechanics.resting_on_stops_kernel")(phi, lo, hi, at_lo, at_hi)
+    pairs: list[tuple[Any, Any]] = [(got, want is not None)]
+    if want is not None:
+        pairs += [(at_lo, want[0]), (at_hi, want[1])]
+    return pairs
+
+
+@case("simulator.mechanics.project_limits_kernel")
+def _project_limits(draw: Draw) -> list[tuple[Any, Any]]:
+    n = draw(st.integers(1, 2))
+    phi, lo, hi = _joint_range(draw, n)
+    omega = _arr(draw, n, -10.0, 10.0)
+    want_phi, want_omega = phi.copy(), omega.copy()
+    _reference("simulator.mechanics.project_limits_kernel")(want_phi, want_omega, lo, hi)
+    _kernel("simulator.mechanics.project_limits_kernel")(phi, omega, lo, hi)
+    return [(phi, want_phi), (omega, want_omega)]
+
+
+# ---- kinematics: the bundled hands (single-link fingers and serial chains) ------------------------------
+@functools.cache
+def _kinematics(gripper: str) -> tuple[Kinematics, tuple[Any, ...]]:
+    """The hand's Kinematics and the kernels' geometry (s, L, base x, base y, chain bounds, serial)."""
+    p = load_params(read_file(BUNDLED[gripper]))
+    kin, j = Kinematics(p), p.joint
+    return kin, (np.array(j.closing_direction, dtype=float), np.array(j.link_length_m), np.array(j.base_x_m),
+                 np.array(j.base_y_m), chain_bounds(np.asarray(p.chain)), kin.serial)
+
+
+def _frames(draw: Draw) -> tuple[Kinematics, np.ndarray, tuple[Any, ...], np.ndarray, np.ndarray]:
+    kin, geo = _kinematics(draw(st.sampled_from(["two-finger", "five-finger"])))
+    phi = _arr(draw, kin.n, 0.0, np.pi / 2)
+    Px, Py, ex, ey = (np.empty(kin.n) for _ in range(4))
+    _kernel("simulator.kinematics.frames_kernel")(phi, *geo, Px, Py, ex, ey)
+    return kin, phi, geo, Px + 1j * Py, ex + 1j * ey
+
+
+@case("simulator.kinematics.frames_kernel")
+def _frames_case(draw: Draw) -> list[tuple[Any, Any]]:
+    kin, phi, _geo, P, e = _frames(draw)
+    want_P, want_e = _reference("simulator.kinematics.frames_kernel")(kin, phi)
+    return [(P.real, want_P.real), (P.imag, want_P.imag), (e.real, want_e.real), (e.imag, want_e.imag)]
+
+
+@case("simulator.kinematics.point_velocity_kernel")
+def _point_velocity(draw: Draw) -> list[tuple[Any, Any]]:
+    kin, _phi, geo, P, e = _frames(draw)
+    t, omega = _arr(draw, kin.n, 0.0, 1.0), _arr(draw, kin.n, -5.0, 5.0)
+    r = t * e
+    want = _reference("simulator.kinematics.point_velocity_kernel")(kin, r, omega, P)
+    vx, vy = np.empty(kin.n), np.empty(kin.n)
+    kernel = _kernel("simulator.kinematics.point_velocity_kernel")
+    kernel(r.real, r.imag, omega, P.real, P.imag, geo[0], geo[4], geo[5], vx, vy)
+    return [(vx, want.real), (vy, want.imag)]
+
+
+@case("simulator.kinematics.generalized_torque_kernel")
+def _generalized_torque(draw: Draw) -> list[tuple[Any, Any]]:
+    kin, _phi, geo, P, e = _frames(draw)
+    r = _arr(draw, kin.n, 0.0, 1.0) * e
+    F = _arr(draw, kin.n, -2.0, 2.0) + 1j * _arr(draw, kin.n, -2.0, 2.0)
+    want = _reference("simulator.kinematics.generalized_torque_kernel")(kin, F, r, P)
+    tau = np.empty(kin.n)
+    _kernel("simulator.kinematics.generalized_torque_kernel")(F.real, F.imag, r.real, r.imag, P.real, P.imag,
+                                                              geo[0], geo[4], geo[5], tau)
+    return [(tau, want)]
+
+
+# ---- controller and detection --------------------------------------------------------------------------
+@case("simulator.controller.command_kernel")
+def _command(draw: Draw) -> list[tuple[Any, Any]]:
+    d = read_file(BUNDLED["two-finger"])
+    d["controller"] = {**d["controller"], "fuzzy_adaptation": draw(st.booleans()),
+                       "pull_away_opens_only": draw(st.booleans())}
+    p = load_params(d)
+    n = draw(st.integers(1, 2))
+    lo, hi = np.zeros(n), np.full(n, np.pi / 2)
+    ctl = Controller(p.controller, draw(st.sampled_from(["binary", "pwm"])), 0.01, lo, hi)
+    ctl.integral, ctl.direction = draw(_num(0.0, 0.5)), draw(st.sampled_from([-1, 0, 1]))
+    state = np.array([ctl.integral, float(ctl.direction)])
+    phi = np.array([draw(st.sampled_from([0.0, np.pi / 2]) | _num(0.0, np.pi / 2)) for _ in range(n)])
+    phi_ref, M_est = _arr(draw, n, 0.0, np.pi / 2), _arr(draw, n, -0.1, 0.1)
+    M_ref = np.array([draw(st.sampled_from([0.0, 0.05, -0.01]) | _num(-0.1, 0.1)) for _ in range(n)])
+    contact = _bools(draw, n)
+    c = ctl.packed()
+    want = _reference("simulator.controller.command_kernel")(ctl, phi, M_est, contact, phi_ref, M_ref)
+    u_V, mode, demand = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n)
+    kernel = _kernel("simulator.controller.command_kernel")
+    u_P = kernel(phi, M_est, contact, phi_ref, M_ref, lo, hi, c, state, u_V, mode, demand)
+    return [(u_P, want.u_P), (u_V, want.u_V), (mode, want.torque_mode), (demand, want.demand),
+            (state, np.array([ctl.integral, float(ctl.direction)]))]
+
+
+@functools.cache
+def _detector_gripper(gripper: str) -> Any:
+    return load_gripper(gripper, kernel="numpy")
+
+
+def _detect(draw: Draw, gripper: str) -> tuple[Any, list[Any], Any, np.ndarray]:
+    det = _detector_gripper(gripper).detector
+    p, n = det.p, det.D.size
+    phi = _arr(draw, n, 0.0, np.pi / 2)
+    p_A = _arr(draw, n, 0.0, 3e5)
+    det.reset(_arr(draw, n, 0.0, np.pi / 2), _arr(draw, n, 0.0, 3e5))
+    det.w_prev = _arr(draw, n, -5.0, 5.0)
+    det.contact = _bools(draw, n)
+    det.count = np.array([draw(st.integers(0, p.debounce_samples - 1)) for _ in range(n)])
+    state = [det.contact.copy(), det.count.copy(), det.phi_prev.copy(), det.w_prev.copy(), det.G_prev.copy()]
+    M_est = np.zeros(n)
+    _kernel("simulator.detection.detect_kernel")(phi, p_A, det.D, det.M0, det.k_el, det.b, det.J, det.hi,
+                                                 p.on_threshold_Nm, p.off_threshold_Nm, p.debounce_samples,
+                                                 p.limit_margin_rad, det.t_a, *state, M_est)
+    want = _reference("simulator.detection.detect_kernel")(det, phi, p_A)
+    return det, state, want, M_est
+
+
+@case("simulator.detection.detect_kernel")
+def _detect_case(draw: Draw) -> list[tuple[Any, Any]]:
+    det, state, want, M_est = _detect(draw, "two-finger")
+    return [(M_est, want[1]), (state[0], det.contact), (state[1], det.count), (state[2], det.phi_prev),
+            (state[3], det.w_prev), (state[4], det.G_prev), (state[0], want[0])]
+
+
+@case("simulator.detection.finger_contact_kernel")
+def _finger_contact(draw: Draw) -> list[tuple[Any, Any]]:
+    det, state, want, _M = _detect(draw, "five-finger")  # per_finger: each joint reports its finger
+    assert det.p.per_finger
+    out = np.zeros(det.D.size, dtype=bool)
+    _kernel("simulator.detection.finger_contact_kernel")(state[0], np.array(det.finger, dtype=np.int64), out)
+    return [(out, want[0])]
+
+
+# ---- the tests -----------------------------------------------------------------------------------------
+def _assert_pairs(pairs: list[tuple[Any, Any]]) -> None:
+    for i, (got, want) in enumerate(pairs):
+        got, want = np.asarray(got), np.asarray(want)
+        if want.dtype == bool:
+            assert np.array_equal(got, want), (i, got, want)
+        else:
+            np.testing.assert_allclose(got, want, rtol=RTOL, atol=1e-15, err_msg=f"output {i}")
+
+
+PAIR_NAMES = sorted(_name(k) for k, _ in jit.PAIRS)
+
+
+@pytest.mark.parametrize("name", PAIR_NAMES)
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_every_registered_kernel_equals_its_reference(name: str, data: st.DataObject) -> None:
+    """The kernel's plain body against its numpy reference on drawn, physically sensible inputs."""
+    _assert_pairs(CASES[name](data.draw))
+
+
+def test_every_registered_pair_has_drawn_inputs() -> None:
+    assert set(PAIR_NAMES) == set(CASES)
+    assert len(PAIR_NAMES) == len(set(PAIR_NAMES))
+
+
+def test_every_compiled_function_has_one_source() -> None:
+    """Each ``njit`` function of the simulator is a law's twin, a composed kernel or a registered pair."""
+    assert jit.unregistered() == []
+    for fn in jit._compiled:
+        law = jit.law_of(fn)
+        if law is not None:  # the twin runs the law's own code: one body
+            assert fn is not law and fn.__code__ is law.__code__
+    assert sum(jit.law_of(fn) is not None for fn in jit._compiled) >= 10
+    # and nothing escapes the record: every @njit or njit_law(...) in the package's source was recorded
+    in_source = set()
+    for path in (ROOT / "simulator").glob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.FunctionDef) and any(
+                    isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list):
+                in_source.add(f"{path.stem}.{node.name}")
+            if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "njit_law":
+                in_source.add(f"{path.stem}.{ast.unparse(node.args[0])}")
+    recorded = {f"{fn.__module__.rpartition('.')[2]}.{fn.__name__}" for fn in jit._compiled}
+    assert in_source <= recorded
+    assert len(in_source) >= 30
+
+
+def test_an_unregistered_kernel_is_reported(monkeypatch) -> None:
+    """The check above fails on a new ``@njit`` that is not registered, and passes once it is."""
+    monkeypatch.setattr(jit, "_compiled", list(jit._compiled))
+    monkeypatch.setattr(jit, "_pending", list(jit._pending))
+    monkeypatch.setattr(jit, "PAIRS", list(jit.PAIRS))
+    fake = types.ModuleType("simulator.fake_component")
+    exec("def stray_kernel(x):\n    return -x\n", fake.__dict__)
+    monkeypatch.setattr(jit, "_numba", None)  # recorded, not compiled
+    stray = jit.njit(fake.stray_kernel)
+    assert jit.unregistered() == ["simulator.fake_component.stray_kernel"]
+    jit.kernel_of(abs)(stray)
+    assert jit.unregistered() == []
+
+
+@settings(max_examples=200, deadline=None)
+@given(V_A=_num(0.0, 1e-4), phi=_num(0.0, np.pi / 2), V0=_num(1e-7, 1e-5), D=_num(1e-7, 1e-5),
+       C_A=_num(1e-12, 1e-9))
+def test_both_forms_of_eq_16_agree(V_A: float, phi: float, V0: float, D: float, C_A: float) -> None:
+    """The measured p_A and the right-hand side's (1 / C_A precomputed) differ by rounding only."""
+    a = actuator.actuator_pressure(V_A, phi, V0, D, C_A)
+    b = actuator.chamber_pressure(V_A, phi, D, 1.0 / C_A, V0 / C_A)
+    scale = (abs(V_A) + abs(V0) + abs(D * phi)) / C_A
+    assert abs(a - b) <= 1e-14 * scale
+    assert actuator.valve_block_pressure(V_A, V0, C_A) == pytest.approx(
+        actuator.block_pressure(V_A, V0, 1.0 / C_A), rel=1e-14, abs=1e-14 * (V_A + V0) / C_A)
+
+
+def test_the_kernels_are_the_modules_twins() -> None:
+    """The numpy path calls the laws themselves, not their compiled twins."""
+    assert simulator.gripper is not None
+    from simulator import contact_object, dynamics, pump
+    assert dynamics.palm_force is contact_object.palm_force
+    assert jit.law_of(contact_object.palm_force_kernel) is contact_object.palm_force
+    assert jit.law_of(pump.pump_flow_kernel) is pump.pump_delivery
