@@ -6,16 +6,18 @@ controller, detection).
 
 It is the numpy path's arithmetic, reordered only where numpy's vector calls group it differently
 (tests/simulator/test_kernel.py and tests/grasp/test_kernel_paths.py bound the difference). The
-parameters are packed once per plant into ``PJ`` (a row per per-joint quantity), ``PS`` (the scalars) and
-``links`` (kinematics.chain_bounds). The state stays its owners': the Plant's friction state (``slip_f``,
-``mu_f``, ``slip_sup``, ``F_sup``), the Controller's integral and direction and the ContactDetector's
-arrays are read and written back around each call, so both paths share one state and one reset.
+parameters are packed once per plant into ``pj`` (a row per per-joint quantity, named by ``PJ``), ``ps``
+(the scalars, named by ``PS``) and ``links`` (kinematics.chain_bounds). The state stays its owners': the
+Plant's friction state (``slip_f``, ``mu_f``, ``slip_sup``, ``F_sup``), the Controller's integral and
+direction and the ContactDetector's arrays are read and written back around each call, so both paths share
+one state and one reset.
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from enum import IntEnum, auto
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -48,14 +50,73 @@ if TYPE_CHECKING:
     from .dynamics import Plant
     from .integrator import Integrator
 
-# rows of PJ (per joint)
-(D, INV_CA, P_DEAD, DPL2, M0, K_EL, B, INV_J, LO, HI, S, L, BX, BY, INV_L2, R_EFF, V0, C_A, J_, KV
- ) = range(20)
-N_PJ = 20
-# entries of PS (scalars)
-(VB0, INV_CVB, C_VB, Q_MAX, P_MAX, P_MIN, HAS_OBJ, K_F, D_F, MU_S, MU_D, V_STICK, K_T, C_T, INV_M, G_X, G_Y,
- SUP_N, SUP_MU_S, SUP_MU_D, MASS, RESERVED, PALM_ON, PALM_Y, RADIUS, SERIAL) = range(26)
-N_PS = 26
+
+class Fields(IntEnum):
+    """Named rows of a packed parameter array: code reads and writes them by name only (a member's value
+    is its position, so adding a name moves no reader or writer onto another's row)."""
+
+    @staticmethod
+    def _generate_next_value_(name: str, start: int, count: int, last_values: list[Any]) -> int:
+        return count
+
+
+class PJ(Fields):
+    """Rows of ``pj``, one value per joint."""
+
+    D = auto()
+    INV_CA = auto()
+    P_DEAD = auto()
+    DPL2 = auto()
+    M0 = auto()
+    K_EL = auto()
+    B = auto()
+    INV_J = auto()
+    LO = auto()
+    HI = auto()
+    S = auto()
+    L = auto()
+    BX = auto()
+    BY = auto()
+    INV_L2 = auto()
+    R_EFF = auto()
+    V0 = auto()
+    C_A = auto()
+    J_ = auto()
+    KV = auto()
+
+
+class PS(Fields):
+    """Entries of ``ps``, the plant's scalars."""
+
+    VB0 = auto()
+    INV_CVB = auto()
+    C_VB = auto()
+    Q_MAX = auto()
+    P_MAX = auto()
+    P_MIN = auto()
+    HAS_OBJ = auto()
+    K_F = auto()
+    D_F = auto()
+    MU_S = auto()
+    MU_D = auto()
+    V_STICK = auto()
+    K_T = auto()
+    C_T = auto()
+    INV_M = auto()
+    G_X = auto()
+    G_Y = auto()
+    SUP_N = auto()
+    SUP_MU_S = auto()
+    SUP_MU_D = auto()
+    MASS = auto()
+    PALM_ON = auto()
+    PALM_Y = auto()
+    RADIUS = auto()
+    SERIAL = auto()
+
+
+N_PJ = len(PJ)
+N_PS = len(PS)
 # rows of the per-joint workspace
 (W_PX, W_PY, W_EX, W_EY, W_RX, W_RY, W_NX, W_NY, W_DIST, W_DELTA, W_VX, W_VY, W_FX, W_FY, W_TAU, W_GT,
  W_FN, W_F, W_VT) = range(19)
@@ -72,31 +133,42 @@ N_CFG = 11
 
 
 def pack(plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(PJ, PS, links: kinematics.chain_bounds) of a plant."""
-    n = plant.n
+    """(pj, ps, links: kinematics.chain_bounds) of a plant, filled field by field by name (the object's
+    fields stay zero without an object)."""
     p = plant.params
     j = p.joint
     kin = plant.kin
-    pj = np.zeros((N_PJ, n))
-    pj[D], pj[INV_CA], pj[P_DEAD], pj[DPL2] = plant.D, plant.inv_C_A, plant.p_dead, plant.dpl2
-    pj[M0], pj[K_EL], pj[B], pj[INV_J] = plant.M0, plant.k_el, plant.b, plant.inv_J
-    pj[LO], pj[HI], pj[S], pj[L] = plant.lo, plant.hi, kin.s, j.link_length_m
-    pj[BX], pj[BY], pj[INV_L2] = j.base_x_m, j.base_y_m, plant.inv_L2
-    pj[V0], pj[C_A], pj[J_], pj[KV] = plant.V0, plant.C_A, plant.J, plant.Kv
-    ps = np.zeros(N_PS)
-    ps[VB0], ps[INV_CVB], ps[C_VB] = plant.VB0, plant.inv_C_VB, plant.C_VB
-    ps[Q_MAX], ps[P_MAX], ps[P_MIN] = p.pump.max_flow_m3_per_s, p.pump.max_pressure_Pa, p.pump.min_pressure_Pa
-    ps[SERIAL] = kin.serial
+    joint: dict[PJ, Any] = {
+        PJ.D: plant.D, PJ.INV_CA: plant.inv_C_A, PJ.P_DEAD: plant.p_dead, PJ.DPL2: plant.dpl2,
+        PJ.M0: plant.M0, PJ.K_EL: plant.k_el, PJ.B: plant.b, PJ.INV_J: plant.inv_J,
+        PJ.LO: plant.lo, PJ.HI: plant.hi, PJ.S: kin.s, PJ.L: j.link_length_m,
+        PJ.BX: j.base_x_m, PJ.BY: j.base_y_m, PJ.INV_L2: plant.inv_L2,
+        PJ.V0: plant.V0, PJ.C_A: plant.C_A, PJ.J_: plant.J, PJ.KV: plant.Kv,
+    }
+    scalar: dict[PS, Any] = {
+        PS.VB0: plant.VB0, PS.INV_CVB: plant.inv_C_VB, PS.C_VB: plant.C_VB,
+        PS.Q_MAX: p.pump.max_flow_m3_per_s, PS.P_MAX: p.pump.max_pressure_Pa,
+        PS.P_MIN: p.pump.min_pressure_Pa,
+        PS.SERIAL: kin.serial,
+    }
     if plant.obj is not None:
-        pj[R_EFF] = plant.r_eff
         law, sl = plant.law, plant.support_law
-        ps[HAS_OBJ], ps[K_F], ps[D_F] = 1.0, plant.k_F, plant.d_F
-        ps[MU_S], ps[MU_D], ps[V_STICK] = law.mu_static, law.mu_dynamic, law.stick_velocity_m_per_s
-        ps[K_T], ps[C_T], ps[INV_M], ps[G_X], ps[G_Y] = (law.stiffness_N_per_m, law.damping_N_s_per_m,
-                                                         plant.inv_m, plant.g_x, plant.g_y)
-        ps[SUP_N], ps[SUP_MU_S], ps[SUP_MU_D] = plant.support_normal, sl.mu_static, sl.mu_dynamic
-        ps[MASS] = plant.obj.mass_kg
-        ps[PALM_ON], ps[PALM_Y], ps[RADIUS] = plant.palm_enabled, plant.palm_y, plant.obj.radius_m
+        joint[PJ.R_EFF] = plant.r_eff
+        scalar.update({
+            PS.HAS_OBJ: 1.0, PS.K_F: plant.k_F, PS.D_F: plant.d_F,
+            PS.MU_S: law.mu_static, PS.MU_D: law.mu_dynamic, PS.V_STICK: law.stick_velocity_m_per_s,
+            PS.K_T: law.stiffness_N_per_m, PS.C_T: law.damping_N_s_per_m,
+            PS.INV_M: plant.inv_m, PS.G_X: plant.g_x, PS.G_Y: plant.g_y,
+            PS.SUP_N: plant.support_normal, PS.SUP_MU_S: sl.mu_static, PS.SUP_MU_D: sl.mu_dynamic,
+            PS.MASS: plant.obj.mass_kg,
+            PS.PALM_ON: plant.palm_enabled, PS.PALM_Y: plant.palm_y, PS.RADIUS: plant.obj.radius_m,
+        })
+    pj = np.zeros((N_PJ, plant.n))
+    for row, values in joint.items():
+        pj[row] = values
+    ps = np.zeros(N_PS)
+    for field, value in scalar.items():
+        ps[field] = value
     return pj, ps, chain_bounds(np.asarray(p.chain))
 
 
@@ -114,30 +186,32 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     i_obj = i_vb + 2
     i_sf = i_vb + 6
     i_ss = 4 * n + 6
-    p_VB = block_pressure_kernel(x[i_vb], ps[VB0], ps[INV_CVB])  # eq. 16
+    p_VB = block_pressure_kernel(x[i_vb], ps[PS.VB0], ps[PS.INV_CVB])  # eq. 16
     q_valves = 0.0
     tau = w[W_TAU]
     for j in range(n):
         phi = x[j]
-        p_A = chamber_pressure_kernel(x[2 * n + j], phi, pj[D, j], pj[INV_CA, j], pj[P_DEAD, j])  # eq. 16
-        q = valve_flow_kernel(g_V[j], p_VB - p_A, pj[DPL2, j])  # eq. 15
+        p_A = chamber_pressure_kernel(x[2 * n + j], phi, pj[PJ.D, j], pj[PJ.INV_CA, j],
+                                      pj[PJ.P_DEAD, j])  # eq. 16
+        q = valve_flow_kernel(g_V[j], p_VB - p_A, pj[PJ.DPL2, j])  # eq. 15
         out[2 * n + j] = q
         q_valves += q
-        tau[j] = p_A * pj[D, j] - pj[M0, j] - pj[K_EL, j] * phi - pj[B, j] * x[n + j]  # eq. 13, no contact
-    q_pump = pump_flow_kernel(u_P, p_VB, ps[Q_MAX], ps[P_MAX], ps[P_MIN])  # eq. 14
+        # eq. 13, no contact
+        tau[j] = p_A * pj[PJ.D, j] - pj[PJ.M0, j] - pj[PJ.K_EL, j] * phi - pj[PJ.B, j] * x[n + j]
+    q_pump = pump_flow_kernel(u_P, p_VB, ps[PS.Q_MAX], ps[PS.P_MAX], ps[PS.P_MIN])  # eq. 14
     touching = False
-    if ps[HAS_OBJ] != 0.0:
-        serial = ps[SERIAL] != 0.0
+    if ps[PS.HAS_OBJ] != 0.0:
+        serial = ps[PS.SERIAL] != 0.0
         ox, oy, vx, vy = x[i_obj], x[i_obj + 1], x[i_obj + 2], x[i_obj + 3]
-        frames_kernel(x[:n], pj[S], pj[L], pj[BX], pj[BY], links, serial, w[W_PX], w[W_PY], w[W_EX],
-                      w[W_EY])
-        deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[INV_L2], pj[R_EFF], ox, oy,
-                                         w[W_RX], w[W_RY], w[W_NX], w[W_NY], w[W_DIST], w[W_DELTA])
+        frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W_PX], w[W_PY],
+                      w[W_EX], w[W_EY])
+        deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[PJ.INV_L2], pj[PJ.R_EFF], ox,
+                                         oy, w[W_RX], w[W_RY], w[W_NX], w[W_NY], w[W_DIST], w[W_DELTA])
         fx = 0.0
         fy = 0.0
         if deepest > 0.0:
             touching = True
-            point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[S], links, serial,
+            point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[PJ.S], links, serial,
                                   w[W_VX], w[W_VY])
             for lk in range(n):
                 if w[W_DELTA, lk] <= 0.0:  # no force, and a contact without F_n cannot slip
@@ -146,12 +220,12 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
                     continue
                 Fx, Fy, Fn, f, vt, ds = contact_force_kernel(
                     w[W_NX, lk], w[W_NY, lk], w[W_DIST, lk], w[W_DELTA, lk], vx - w[W_VX, lk],
-                    vy - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[K_F], ps[D_F], ps[K_T], ps[C_T])
+                    vy - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T], ps[PS.C_T])
                 w[W_FX, lk], w[W_FY, lk], w[W_FN, lk], w[W_F, lk], w[W_VT, lk] = Fx, Fy, Fn, f, vt
                 out[i_sf + lk] = ds
                 fx += Fx
                 fy += Fy
-            generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[S], links,
+            generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[PJ.S], links,
                                       serial, w[W_GT])
             for j in range(n):
                 tau[j] -= w[W_GT, j]  # the object's reaction on the finger
@@ -160,23 +234,23 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
                 out[i_sf + lk] = 0.0
                 w[W_FN, lk] = w[W_F, lk] = w[W_VT, lk] = 0.0
         out[i_ss] = out[i_ss + 1] = 0.0  # the slip distance grows in advance, after the step
-        if ps[PALM_ON] != 0.0:
-            fy += palm_force_kernel(oy, vy, ps[RADIUS], ps[PALM_Y], ps[K_F], ps[D_F])
+        if ps[PS.PALM_ON] != 0.0:
+            fy += palm_force_kernel(oy, vy, ps[PS.RADIUS], ps[PS.PALM_Y], ps[PS.K_F], ps[PS.D_F])
         push = 0.0
         sfx = sfy = 0.0
-        ax = fx * ps[INV_M] + ps[G_X]
-        ay = fy * ps[INV_M] + ps[G_Y]
-        pfx = fx + ps[G_X] * ps[MASS]
-        pfy = fy + ps[G_Y] * ps[MASS]
+        ax = fx * ps[PS.INV_M] + ps[PS.G_X]
+        ay = fy * ps[PS.INV_M] + ps[PS.G_Y]
+        pfx = fx + ps[PS.G_X] * ps[PS.MASS]
+        pfy = fy + ps[PS.G_Y] * ps[PS.MASS]
         slip_sup = sup[0] != 0.0
-        if ps[SUP_N] > 0.0:
-            sfx, sfy, push = support_friction_kernel(pfx, pfy, sup[3], sup[4], slip_sup, ps[SUP_N],
-                                                     ps[SUP_MU_S], ps[SUP_MU_D])
-            if not slip_sup and push <= ps[SUP_MU_S] * ps[SUP_N]:
+        if ps[PS.SUP_N] > 0.0:
+            sfx, sfy, push = support_friction_kernel(pfx, pfy, sup[3], sup[4], slip_sup, ps[PS.SUP_N],
+                                                     ps[PS.SUP_MU_S], ps[PS.SUP_MU_D])
+            if not slip_sup and push <= ps[PS.SUP_MU_S] * ps[PS.SUP_N]:
                 ax = ay = 0.0  # held in place
             else:
-                ax = (fx + sfx) * ps[INV_M] + ps[G_X]
-                ay = (fy + sfy) * ps[INV_M] + ps[G_Y]
+                ax = (fx + sfx) * ps[PS.INV_M] + ps[PS.G_X]
+                ay = (fy + sfy) * ps[PS.INV_M] + ps[PS.G_Y]
         out[i_obj] = vx
         out[i_obj + 1] = vy
         out[i_obj + 2] = ax
@@ -194,7 +268,7 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
             out[i] = 0.0
     for j in range(n):
         out[j] = x[n + j]
-        out[n + j] = stop_reaction_kernel(tau[j] * pj[INV_J, j], at_lo[j], at_hi[j])  # eq. 13
+        out[n + j] = stop_reaction_kernel(tau[j] * pj[PJ.INV_J, j], at_lo[j], at_hi[j])  # eq. 13
     out[i_vb] = q_pump - q_valves  # eq. 14
     out[i_vb + 1] = q_pump  # pump bookkeeping
     return touching
@@ -210,29 +284,29 @@ def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, 
     changed = False
     sup[1] = aux[2]
     sup[2] = aux[3]
-    if ps[SUP_N] > 0.0 and sup[0] == 0.0 and (aux[0] > ps[SUP_MU_S] * ps[SUP_N] or aux[1] > 0.0):
+    if ps[PS.SUP_N] > 0.0 and sup[0] == 0.0 and (aux[0] > ps[PS.SUP_MU_S] * ps[PS.SUP_N] or aux[1] > 0.0):
         sup[0] = 1.0
         changed = True
     if sup[0] != 0.0:  # the direction for this step: friction is constant over it
         sup[3], sup[4] = slip_direction_kernel(aux[4], aux[5], aux[6], aux[7])
-        cap = ps[SUP_MU_D] * ps[SUP_N]
+        cap = ps[PS.SUP_MU_D] * ps[PS.SUP_N]
         sup[1] = -cap * sup[3]
         sup[2] = -cap * sup[4]
         changed = True
-    if ps[HAS_OBJ] == 0.0:
+    if ps[PS.HAS_OBJ] == 0.0:
         return changed
     i_sf = 3 * slip_f.size + 6
     for lk in range(slip_f.size):
         Fn = w[W_FN, lk] if touching else 0.0
         if touching:
-            new = update_slip_kernel(slip_f[lk], Fn, w[W_F, lk], w[W_VT, lk], ps[MU_S], ps[V_STICK])
+            new = update_slip_kernel(slip_f[lk], Fn, w[W_F, lk], w[W_VT, lk], ps[PS.MU_S], ps[PS.V_STICK])
         else:
             new = False  # no contact: sticking
         if new != slip_f[lk]:
             slip_f[lk] = new
-            mu_f[lk] = ps[MU_D] if new else ps[MU_S]
+            mu_f[lk] = ps[PS.MU_D] if new else ps[PS.MU_S]
             changed = True
-        s = reanchor_kernel(x[i_sf + lk], Fn, mu_f[lk], ps[K_T])
+        s = reanchor_kernel(x[i_sf + lk], Fn, mu_f[lk], ps[PS.K_T])
         if s != x[i_sf + lk]:
             x[i_sf + lk] = s
             changed = True
@@ -249,7 +323,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
     finite and within the runaway bounds (|omega| <= omega_max, object speeds <= speed_max)."""
     n = pj.shape[1]
     size = x.size
-    lo, hi = pj[LO], pj[HI]
+    lo, hi = pj[PJ.LO], pj[PJ.HI]
     w = np.empty((N_W, n))
     k = np.empty((5, size))
     k1, k2, k3, k4, xt = k[0], k[1], k[2], k[3], k[4]
@@ -260,7 +334,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
     i_obj = 3 * n + 2
     i_ss = 4 * n + 6
     aux = np.zeros(8)
-    support = ps[HAS_OBJ] != 0.0 and ps[SUP_N] > 0.0
+    support = ps[PS.HAS_OBJ] != 0.0 and ps[PS.SUP_N] > 0.0
     for _ in range(n_sub):
         resting_on_stops_kernel(x[:n], lo, hi, at_lo, at_hi)
         ox0, oy0, vx0, vy0 = x[i_obj], x[i_obj + 1], x[i_obj + 2], x[i_obj + 3]
@@ -281,7 +355,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
             x[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i])
         if support:  # Plant.support_stop
             vx1, vy1 = x[i_obj + 2], x[i_obj + 3]
-            if slip_sup and aux[0] <= ps[SUP_MU_S] * ps[SUP_N]:
+            if slip_sup and aux[0] <= ps[PS.SUP_MU_S] * ps[PS.SUP_N]:
                 s0 = vx0 * sup[3] + vy0 * sup[4]
                 s1 = vx1 * sup[3] + vy1 * sup[4]
                 if s0 > 0.0 and s1 < 0.0:
@@ -291,7 +365,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
                     x[i_obj + 2] = 0.0
                     x[i_obj + 3] = 0.0
                     sup[0] = 0.0
-                elif math.hypot(vx1, vy1) < ps[V_STICK]:
+                elif math.hypot(vx1, vy1) < ps[PS.V_STICK]:
                     x[i_obj + 2] = 0.0
                     x[i_obj + 3] = 0.0
                     sup[0] = 0.0
@@ -315,39 +389,42 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
              ) -> None:
     """Plant.sample_boundary(x, reset_springs=True) into torque, joint_contact, Fn and Ft (zero on
     entry)."""
-    if ps[HAS_OBJ] == 0.0:
+    if ps[PS.HAS_OBJ] == 0.0:
         return
     n = pj.shape[1]
-    serial = ps[SERIAL] != 0.0
+    serial = ps[PS.SERIAL] != 0.0
     i_obj = 3 * n + 2
     i_sf = 3 * n + 6
     w = np.empty((N_W, n))
-    frames_kernel(x[:n], pj[S], pj[L], pj[BX], pj[BY], links, serial, w[W_PX], w[W_PY], w[W_EX], w[W_EY])
-    deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[INV_L2], pj[R_EFF], x[i_obj],
-                                     x[i_obj + 1], w[W_RX], w[W_RY], w[W_NX], w[W_NY], w[W_DIST], w[W_DELTA])
+    frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W_PX], w[W_PY], w[W_EX],
+                  w[W_EY])
+    deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[PJ.INV_L2], pj[PJ.R_EFF],
+                                     x[i_obj], x[i_obj + 1], w[W_RX], w[W_RY], w[W_NX], w[W_NY], w[W_DIST],
+                                     w[W_DELTA])
     delta = w[W_DELTA]
     for lk in range(n):  # relax the springs of links not in contact, limit the others to mu_s F_n
         if delta[lk] > 0.0:
-            s_max = ps[MU_S] * ps[K_F] * delta[lk] / ps[K_T]
+            s_max = ps[PS.MU_S] * ps[PS.K_F] * delta[lk] / ps[PS.K_T]
             x[i_sf + lk] = min(max(x[i_sf + lk], -s_max), s_max)
         else:
             x[i_sf + lk] = 0.0
             if slip_f[lk]:
                 slip_f[lk] = False
-                mu_f[lk] = ps[MU_S]
+                mu_f[lk] = ps[PS.MU_S]
     if deepest <= 0.0:
         return
-    point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[S], links, serial, w[W_VX],
+    point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[PJ.S], links, serial, w[W_VX],
                           w[W_VY])
     for lk in range(n):
         Fx, Fy, fn, f, _vt, _ds = contact_force_kernel(
             w[W_NX, lk], w[W_NY, lk], w[W_DIST, lk], delta[lk], x[i_obj + 2] - w[W_VX, lk],
-            x[i_obj + 3] - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[K_F], ps[D_F], ps[K_T], ps[C_T])
+            x[i_obj + 3] - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T],
+            ps[PS.C_T])
         w[W_FX, lk], w[W_FY, lk] = Fx, Fy
         Fn[lk] = fn
         cap = mu_f[lk] * fn
         Ft[lk] = min(max(f, -cap), cap)
-    generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[S], links, serial,
+    generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[PJ.S], links, serial,
                               torque)
     for j in range(n):  # a joint is in contact when its link or one downstream of it touches
         for lk in range(n):
@@ -376,27 +453,28 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
             return 1, 0.0, 0.0
     u_V = fo[F_VALVE]
     demand = np.empty(n)
-    u_P = command_kernel(x[:n], M_est, contact, phi_ref, M_ref, pj[LO], pj[HI], c, st[5:7], u_V, bo[B_MODE],
-                         demand)
+    u_P = command_kernel(x[:n], M_est, contact, phi_ref, M_ref, pj[PJ.LO], pj[PJ.HI], c, st[5:7], u_V,
+                         bo[B_MODE], demand)
     g_V = np.empty(n)
     for j in range(n):
-        g_V[j] = u_V[j] * pj[KV, j]
+        g_V[j] = u_V[j] * pj[PJ.KV, j]
     if not advance(x, u_P, g_V, int(cfg[CFG_N_SUB]), cfg[CFG_H], pj, ps, links, slip_f, mu_f, st[0:5],
                    cfg[CFG_OMEGA_MAX], cfg[CFG_SPEED_MAX]):
         return 2, u_P, 0.0
     boundary(x, pj, ps, links, slip_f, mu_f, fo[F_TORQUE], bo[B_TRUE], fo[F_FORCE], fo[F_FRICTION])
     p_A = fo[F_P_A]
     for j in range(n):
-        p_A[j] = actuator_pressure_kernel(x[2 * n + j], x[j], pj[V0, j], pj[D, j], pj[C_A, j])  # eq. 16
-    p_VB = valve_block_pressure_kernel(x[3 * n], ps[VB0], ps[C_VB])  # eq. 16
+        p_A[j] = actuator_pressure_kernel(x[2 * n + j], x[j], pj[PJ.V0, j], pj[PJ.D, j],
+                                          pj[PJ.C_A, j])  # eq. 16
+    p_VB = valve_block_pressure_kernel(x[3 * n], ps[PS.VB0], ps[PS.C_VB])  # eq. 16
     if cfg[CFG_IDEAL] != 0.0:  # ideal sensing: the true contact and torque
         for j in range(n):
             contact[j] = bo[B_TRUE, j]
             M_est[j] = fo[F_TORQUE, j]
     else:
-        detect_kernel(x[:n], p_A, pj[D], pj[M0], pj[K_EL], pj[B], pj[J_], pj[HI], cfg[CFG_ON], cfg[CFG_OFF],
-                      int(cfg[CFG_DEBOUNCE]), cfg[CFG_MARGIN], cfg[CFG_T_A], det_contact, count, phi_prev,
-                      w_prev, G_prev, M_est)
+        detect_kernel(x[:n], p_A, pj[PJ.D], pj[PJ.M0], pj[PJ.K_EL], pj[PJ.B], pj[PJ.J_], pj[PJ.HI],
+                      cfg[CFG_ON], cfg[CFG_OFF], int(cfg[CFG_DEBOUNCE]), cfg[CFG_MARGIN], cfg[CFG_T_A],
+                      det_contact, count, phi_prev, w_prev, G_prev, M_est)
         if cfg[CFG_PER_FINGER] != 0.0:
             finger_contact_kernel(det_contact, finger, contact)
         else:

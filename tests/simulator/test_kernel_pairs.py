@@ -361,3 +361,19 @@ def test_the_kernels_are_the_modules_twins() -> None:
     assert dynamics.palm_force is contact_object.palm_force
     assert jit.law_of(contact_object.palm_force_kernel) is contact_object.palm_force
     assert jit.law_of(pump.pump_flow_kernel) is pump.pump_delivery
+
+
+def test_the_packed_parameters_are_named_fields() -> None:
+    """pj's rows and ps's entries are named (kernel.PJ, kernel.PS): one name per row, rows 0..n-1, and a
+    plant's packed arrays have exactly those rows, each field read by name."""
+    from simulator import kernel
+
+    for fields, size in ((kernel.PJ, kernel.N_PJ), (kernel.PS, kernel.N_PS)):
+        assert sorted(int(f) for f in fields) == list(range(size))
+        assert len({f.name for f in fields}) == size
+    g = load_gripper("two-finger", obj=simulator.ObjectSpec.from_cm(1.5, 0.0, 4.75), kernel="numpy")
+    pj, ps, _links = kernel.pack(g.plant)
+    assert pj.shape == (kernel.N_PJ, g.plant.n) and ps.shape == (kernel.N_PS,)
+    assert np.array_equal(pj[kernel.PJ.D], g.plant.D) and np.array_equal(pj[kernel.PJ.KV], g.plant.Kv)
+    assert ps[kernel.PS.HAS_OBJ] == 1.0 and ps[kernel.PS.RADIUS] == g.plant.obj.radius_m
+    assert ps[kernel.PS.SERIAL] == g.plant.kin.serial and ps[kernel.PS.C_VB] == g.plant.C_VB
