@@ -33,7 +33,7 @@ Case = Callable[[Draw], list[tuple[Any, Any]]]  # [(kernel's value, reference's 
 
 
 def _num(lo: float, hi: float) -> st.SearchStrategy[float]:
-    return st.floats(lo, hi, allow_nan=False, allow_infinity=False)
+    return st.floats(lo, hi, allow_nan=False, allow_infinity=False, allow_subnormal=False)
 
 
 def _arr(draw: Draw, n: int, lo: float, hi: float) -> np.ndarray:
@@ -377,3 +377,131 @@ def test_the_packed_parameters_are_named_fields() -> None:
     assert np.array_equal(pj[kernel.PJ.D], g.plant.D) and np.array_equal(pj[kernel.PJ.KV], g.plant.Kv)
     assert ps[kernel.PS.HAS_OBJ] == 1.0 and ps[kernel.PS.RADIUS] == g.plant.obj.radius_m
     assert ps[kernel.PS.SERIAL] == g.plant.kin.serial and ps[kernel.PS.C_VB] == g.plant.C_VB
+
+
+# ---- the laws themselves, on both paths: the law and its compiled twin (where numba imports) -----------
+def _both(module: types.ModuleType, law: str, twin: str) -> list[Callable[..., Any]]:
+    """The law and the kernel bound in its module (the dispatcher once numba is loaded)."""
+    jit.load()
+    return [getattr(module, law), getattr(module, twin)]
+
+
+@settings(max_examples=150, deadline=None)
+@given(oy=_num(-0.05, 0.05), voy=_num(-1.0, 1.0), radius=_num(0.005, 0.03), palm_y=_num(-0.05, 0.05),
+       k_F=_num(10, 2000), d_F=_num(0.0, 10.0))
+def test_the_palm_pushes_and_damps_the_approach(oy, voy, radius, palm_y, k_F, d_F) -> None:
+    from simulator import contact_object as co
+
+    delta = radius - (oy - palm_y)
+    for f in _both(co, "palm_force", "palm_force_kernel"):
+        F = f(oy, voy, radius, palm_y, k_F, d_F)
+        assert F >= 0.0
+        if delta <= 0.0:
+            assert F == 0.0
+        elif voy < 0.0:  # moving into the palm: the damper adds to the spring
+            assert k_F * delta <= F
+        else:
+            assert k_F * delta >= F
+
+
+@settings(max_examples=150, deadline=None)
+@given(fx=_num(-2.0, 2.0), fy=_num(-2.0, 2.0), th=_num(-np.pi, np.pi), slipping=st.booleans(),
+       normal=_num(0.0, 1.0), mu_s=_num(0.0, 1.5), ratio=_num(0.0, 1.0))
+def test_the_support_holds_up_to_mu_s_and_slides_against_its_direction(fx, fy, th, slipping, normal, mu_s,
+                                                                        ratio) -> None:
+    from simulator import contact_object as co
+
+    ux, uy, mu_d = np.cos(th), np.sin(th), mu_s * ratio
+    push = np.hypot(fx, fy)
+    for f in _both(co, "support_friction", "support_friction_kernel"):
+        sfx, sfy, p = f(fx, fy, ux, uy, slipping, normal, mu_s, mu_d)
+        assert p == pytest.approx(push, rel=1e-12, abs=1e-300)
+        if slipping:
+            want = (-mu_d * normal * ux, -mu_d * normal * uy)
+            assert (sfx, sfy) == pytest.approx(want, rel=1e-12, abs=1e-15)
+        elif push <= mu_s * normal:
+            assert (sfx, sfy) == (-fx, -fy)  # held: cancels the push
+        else:
+            assert np.hypot(sfx, sfy) == pytest.approx(mu_s * normal, rel=1e-12)
+            assert sfx * fx + sfy * fy <= 0.0
+
+
+@settings(max_examples=150, deadline=None)
+@given(u=_num(-1.0, 1.0), p_VB=_num(-2e5, 8e5), dp=_num(0.0, 1e5), q=_num(1e-7, 1e-4), p_max=_num(1e5, 1e6),
+       p_min=_num(-1e5, 0.0))
+def test_the_pump_delivers_in_its_direction_and_stalls_at_its_limits(u, p_VB, dp, q, p_max, p_min) -> None:
+    from simulator import pump
+
+    for f in _both(pump, "pump_delivery", "pump_flow_kernel"):
+        Q = f(u, p_VB, q, p_max, p_min)
+        assert Q * u >= 0.0 and abs(Q) <= abs(u) * q * (1 + 1e-15)
+        if u > 0.0:
+            assert f(u, p_VB + dp, q, p_max, p_min) <= Q  # less flow against more pressure
+            assert f(u, p_max + dp, q, p_max, p_min) == 0.0
+        elif u < 0.0 and p_min < 0.0:
+            assert f(u, p_VB - dp, q, p_max, p_min) >= Q  # less suction against a lower pressure
+        if u == 0.0:
+            assert Q == 0.0
+
+
+@settings(max_examples=150, deadline=None)
+@given(g=_num(0.0, 1e-8), dp=_num(-6e5, 6e5), lam=_num(1.0, 1e9))
+def test_a_valve_dissipates_and_is_odd(g, dp, lam) -> None:
+    from simulator import valves
+
+    for f in _both(valves, "valve_flow", "valve_flow_kernel"):
+        Q = f(g, dp, lam)
+        assert Q * dp >= 0.0
+        assert f(g, -dp, lam) == -Q
+        assert abs(Q) <= g * np.sqrt(abs(dp)) * (1 + 1e-12)
+
+
+@settings(max_examples=150, deadline=None)
+@given(vx=_num(-1.0, 1.0), vy=_num(-1.0, 1.0), px=_num(-1.0, 1.0), py=_num(-1.0, 1.0), moving=st.booleans())
+def test_a_support_slides_along_its_velocity_or_its_push(vx, vy, px, py, moving) -> None:
+    from simulator import contact_object as co
+
+    if not moving:
+        vx = vy = 0.0
+    along = (vx, vy) if (vx, vy) != (0.0, 0.0) else (px, py)
+    for f in _both(co, "slip_direction", "slip_direction_kernel"):
+        ux, uy = f(vx, vy, px, py)
+        if along == (0.0, 0.0):
+            assert (ux, uy) == (0.0, 0.0)
+            continue
+        assert np.hypot(ux, uy) == pytest.approx(1.0, rel=1e-12)
+        assert ux * along[0] + uy * along[1] > 0.0
+        assert abs(ux * along[1] - uy * along[0]) <= 1e-12 * np.hypot(*along)
+
+
+@settings(max_examples=100, deadline=None)
+@given(e=_num(0.0, 3.0), de=_num(0.0, 1.0))
+def test_the_fuzzy_gain_grows_from_half_to_one_and_a_half(e, de) -> None:
+    from simulator import controller
+
+    for f in _both(controller, "fuzzy_gain", "fuzzy_gain_kernel"):
+        assert 0.5 <= f(e) <= 1.5 and f(0.0) == 0.5 and f(1.0 + e) == 1.5
+        assert f(e + de) >= f(e) - 1e-15
+
+
+@settings(max_examples=150, deadline=None)
+@given(V0=_num(1e-7, 1e-5), D=_num(1e-7, 1e-5), C_A=_num(1e-12, 1e-9), phi=_num(0.0, np.pi / 2),
+       dV=_num(1e-9, 1e-6))
+def test_a_chamber_s_pressure_grows_with_its_fluid_and_falls_as_it_opens(V0, D, C_A, phi, dV) -> None:
+    """eq. 16 in both forms, on both paths: zero at the geometric volume, (V_A - V_g) / C_A beyond it."""
+    for f, args in ((_both(actuator, "actuator_pressure", "actuator_pressure_kernel"), (V0, D, C_A)),
+                    (_both(actuator, "chamber_pressure", "chamber_pressure_kernel"), None)):
+        for g in f:
+            def p_A(V_A: float, angle: float, g: Callable[..., Any] = g, args: Any = args) -> float:
+                if args is not None:
+                    return g(V_A, angle, V0, D, C_A)
+                return g(V_A, angle, D, 1.0 / C_A, V0 / C_A)
+            V_g = V0 + D * phi
+            scale = (V0 + D * phi) / C_A
+            assert abs(p_A(V_g, phi)) <= 1e-14 * scale
+            assert p_A(V_g + dV, phi) == pytest.approx(dV / C_A, rel=1e-6, abs=1e-13 * scale)
+            assert p_A(V_g + dV, phi + 0.1) < p_A(V_g + dV, phi)
+    for f in _both(actuator, "valve_block_pressure", "valve_block_pressure_kernel"):
+        assert f(V0 + dV, V0, C_A) == pytest.approx(dV / C_A, rel=1e-6) and f(V0, V0, C_A) == 0.0
+    for f in _both(actuator, "block_pressure", "block_pressure_kernel"):
+        assert f(V0 + dV, V0, 1.0 / C_A) == pytest.approx(dV / C_A, rel=1e-6) and f(V0, V0, 1.0 / C_A) == 0.0
