@@ -28,10 +28,11 @@ for the group (the flow is averaged over the PWM period).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import auto
 
 import numpy as np
 
-from .jit import kernel_of, njit, njit_law
+from .jit import Fields, kernel_of, njit, njit_law
 from .params import ControllerParams
 
 POSITION = "position"
@@ -71,17 +72,17 @@ class Controller:
         self.direction = 0
 
     def packed(self) -> np.ndarray:
-        """The parameters as ``command_kernel`` reads them (indices C_*)."""
+        """The parameters as ``command_kernel`` reads them (fields CP)."""
         p = self.p
         c = np.zeros(N_C)
-        c[C_POS_BAND] = p.position_deadband_rad / p.position_error_scale_rad
-        c[C_TRQ_BAND] = p.torque_deadband_Nm / p.torque_error_scale_Nm
-        c[C_POS_SCALE], c[C_TRQ_SCALE] = p.position_error_scale_rad, p.torque_error_scale_Nm
-        c[C_U_MIN], c[C_K_P] = p.pump_min_command, p.pump_proportional_gain
-        c[C_K_I], c[C_I_MAX] = p.pump_integral_gain_per_s, p.pump_integral_limit
-        c[C_E_FULL] = p.pwm_full_scale_demand
-        c[C_FUZZY], c[C_PULL_AWAY] = p.fuzzy_adaptation, p.pull_away_opens_only
-        c[C_PWM], c[C_T_A] = self.pwm, self.t_a
+        c[CP.POS_BAND] = p.position_deadband_rad / p.position_error_scale_rad
+        c[CP.TRQ_BAND] = p.torque_deadband_Nm / p.torque_error_scale_Nm
+        c[CP.POS_SCALE], c[CP.TRQ_SCALE] = p.position_error_scale_rad, p.torque_error_scale_Nm
+        c[CP.U_MIN], c[CP.K_P] = p.pump_min_command, p.pump_proportional_gain
+        c[CP.K_I], c[CP.I_MAX] = p.pump_integral_gain_per_s, p.pump_integral_limit
+        c[CP.E_FULL] = p.pwm_full_scale_demand
+        c[CP.FUZZY], c[CP.PULL_AWAY] = p.fuzzy_adaptation, p.pull_away_opens_only
+        c[CP.PWM], c[CP.T_A] = self.pwm, self.t_a
         return c
 
     def command(self, phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_ref: np.ndarray,
@@ -123,9 +124,25 @@ class Controller:
 
 
 # ---- compiled kernel ----------------------------------------------------------------------------------
-(C_POS_BAND, C_TRQ_BAND, C_POS_SCALE, C_TRQ_SCALE, C_U_MIN, C_K_P, C_K_I, C_I_MAX, C_E_FULL, C_FUZZY,
- C_PULL_AWAY, C_PWM, C_T_A) = range(13)
-N_C = 13
+class CP(Fields):
+    """Entries of the packed controller parameters ``c`` (``Controller.packed``)."""
+
+    POS_BAND = auto()
+    TRQ_BAND = auto()
+    POS_SCALE = auto()
+    TRQ_SCALE = auto()
+    U_MIN = auto()
+    K_P = auto()
+    K_I = auto()
+    I_MAX = auto()
+    E_FULL = auto()
+    FUZZY = auto()
+    PULL_AWAY = auto()
+    PWM = auto()
+    T_A = auto()
+
+
+N_C = len(CP)
 
 
 fuzzy_gain_kernel = njit_law(fuzzy_gain)
@@ -145,13 +162,13 @@ def command_kernel(phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_
         tm = contact[j] and M_ref[j] != 0.0
         torque_mode[j] = tm
         if tm:
-            d = (M_ref[j] - M_est[j]) / c[C_TRQ_SCALE]
-            band = c[C_TRQ_BAND]
+            d = (M_ref[j] - M_est[j]) / c[CP.TRQ_SCALE]
+            band = c[CP.TRQ_BAND]
         else:
-            d = (phi_ref[j] - phi[j]) / c[C_POS_SCALE]
-            if c[C_PULL_AWAY] != 0.0 and M_ref[j] < 0.0:
+            d = (phi_ref[j] - phi[j]) / c[CP.POS_SCALE]
+            if c[CP.PULL_AWAY] != 0.0 and M_ref[j] < 0.0:
                 d = min(d, 0.0)
-            band = c[C_POS_BAND]
+            band = c[CP.POS_BAND]
         demand[j] = d
         # a joint on a stop cannot follow a reference beyond it: no point pumping for it
         on_stop = (phi[j] <= lo[j] and d < 0.0) or (phi[j] >= hi[j] and d > 0.0)
@@ -182,10 +199,10 @@ def command_kernel(phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_
     if direction != state[1]:
         state[0] = 0.0
         state[1] = direction
-    state[0] = min(c[C_I_MAX], state[0] + c[C_K_I] * e_g * c[C_T_A])
-    kp = c[C_K_P] * (fuzzy_gain_kernel(e_g) if c[C_FUZZY] != 0.0 else 1.0)
-    u = min(1.0, c[C_U_MIN] + kp * e_g + state[0])
+    state[0] = min(c[CP.I_MAX], state[0] + c[CP.K_I] * e_g * c[CP.T_A])
+    kp = c[CP.K_P] * (fuzzy_gain_kernel(e_g) if c[CP.FUZZY] != 0.0 else 1.0)
+    u = min(1.0, c[CP.U_MIN] + kp * e_g + state[0])
     for j in range(n):
         if wants[j] and np.sign(demand[j]) == direction:
-            u_V[j] = min(max(abs(demand[j]) / c[C_E_FULL], 0.05), 1.0) if c[C_PWM] != 0.0 else 1.0
+            u_V[j] = min(max(abs(demand[j]) / c[CP.E_FULL], 0.05), 1.0) if c[CP.PWM] != 0.0 else 1.0
     return direction * u

@@ -24,22 +24,7 @@ from .dynamics import Plant
 from .errors import ParameterError, SimulationError
 from .integrator import RUNAWAY_OMEGA_RAD_S, RUNAWAY_SPEED_M_S, Integrator
 from .jit import plant_work, resolve_kernel
-from .kernel import (
-    B_CONTACT,
-    B_MODE,
-    B_TRUE,
-    F_FORCE,
-    F_FRICTION,
-    F_M_EST,
-    F_M_REF,
-    F_OMEGA,
-    F_P_A,
-    F_PHI,
-    F_PHI_REF,
-    F_TORQUE,
-    F_VALVE,
-    CompiledSampler,
-)
+from .kernel import BO, FO, CompiledSampler
 from .params import GripperParams, check_number, load_params
 from .validity import RunGeometry, run_geometry, torque_capacity_Nm
 
@@ -343,13 +328,14 @@ class Gripper:
         # costs a fifth of a compiled step
         s = _new(Sample)
         s.__dict__.update(
-            k=self.k, t_s=self.k * t_a, phi_rad=fo[F_PHI], omega_rad_per_s=fo[F_OMEGA],
-            torque_Nm=fo[F_TORQUE], torque_est_Nm=fo[F_M_EST], contact=bo[B_CONTACT], contact_true=bo[B_TRUE],
-            contact_force_N=fo[F_FORCE], valve=fo[F_VALVE], pump=float(u_P), pressure_Pa=fo[F_P_A],
-            pressure_vb_Pa=float(p_VB),
-            object_xy_m=_ro(x[i:i + 2].copy()), mode=_ro(self._mode_names[bo[B_MODE].view(np.uint8)]),
-            phi_ref_rad=fo[F_PHI_REF], torque_ref_Nm=fo[F_M_REF], volume_pumped_m3=float(x[self.plant.i_VP]),
-            friction_force_N=fo[F_FRICTION], **self._support(x),
+            k=self.k, t_s=self.k * t_a, phi_rad=fo[FO.PHI], omega_rad_per_s=fo[FO.OMEGA],
+            torque_Nm=fo[FO.TORQUE], torque_est_Nm=fo[FO.M_EST], contact=bo[BO.CONTACT],
+            contact_true=bo[BO.TRUE], contact_force_N=fo[FO.FORCE], valve=fo[FO.VALVE], pump=float(u_P),
+            pressure_Pa=fo[FO.P_A], pressure_vb_Pa=float(p_VB),
+            object_xy_m=_ro(x[i:i + 2].copy()), mode=_ro(self._mode_names[bo[BO.MODE].view(np.uint8)]),
+            phi_ref_rad=fo[FO.PHI_REF], torque_ref_Nm=fo[FO.M_REF],
+            volume_pumped_m3=float(x[self.plant.i_VP]),
+            friction_force_N=fo[FO.FRICTION], **self._support(x),
         )
         self._last = s
         return self._last

@@ -29,6 +29,7 @@ import os
 import sys
 import types
 from collections.abc import Callable
+from enum import IntEnum
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -46,6 +47,16 @@ _HERE = Path(__file__).resolve().parent
 KERNEL_SOURCES = ("jit.py", "pump.py", "valves.py", "actuator.py", "mechanics.py", "kinematics.py",
                   "contact_object.py", "controller.py", "detection.py", "kernel.py")
 SOURCE_DIGEST = hashlib.sha256(b"".join((_HERE / f).read_bytes() for f in KERNEL_SOURCES)).hexdigest()
+
+
+class Fields(IntEnum):
+    """Named rows of a packed array that kernels read (parameters, workspace, outputs): code indexes them
+    by name only (a member's value is its position, so adding a name moves no reader or writer onto
+    another's row); numba takes the members as integer constants. Members are ``auto()``."""
+
+    @staticmethod
+    def _generate_next_value_(name: str, start: int, count: int, last_values: list[Any]) -> int:
+        return count
 
 
 def _writable(path: str) -> bool:

@@ -16,7 +16,7 @@ one state and one reset.
 from __future__ import annotations
 
 import math
-from enum import IntEnum, auto
+from enum import auto
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -38,7 +38,7 @@ from .contact_object import (
 )
 from .controller import command_kernel
 from .detection import detect_kernel, finger_contact_kernel
-from .jit import SOURCE_DIGEST, composed, njit
+from .jit import SOURCE_DIGEST, Fields, composed, njit
 from .kinematics import chain_bounds, frames_kernel, generalized_torque_kernel, point_velocity_kernel
 from .mechanics import project_limits_kernel, resting_on_stops_kernel, stop_reaction_kernel
 from .pump import pump_flow_kernel
@@ -49,15 +49,6 @@ if TYPE_CHECKING:
     from .detection import ContactDetector
     from .dynamics import Plant
     from .integrator import Integrator
-
-
-class Fields(IntEnum):
-    """Named rows of a packed parameter array: code reads and writes them by name only (a member's value
-    is its position, so adding a name moves no reader or writer onto another's row)."""
-
-    @staticmethod
-    def _generate_next_value_(name: str, start: int, count: int, last_values: list[Any]) -> int:
-        return count
 
 
 class PJ(Fields):
@@ -117,19 +108,73 @@ class PS(Fields):
 
 N_PJ = len(PJ)
 N_PS = len(PS)
-# rows of the per-joint workspace
-(W_PX, W_PY, W_EX, W_EY, W_RX, W_RY, W_NX, W_NY, W_DIST, W_DELTA, W_VX, W_VY, W_FX, W_FY, W_TAU, W_GT,
- W_FN, W_F, W_VT) = range(19)
-N_W = 19
-# rows of gripper_step's outputs: floats fo, booleans bo
-F_PHI, F_OMEGA, F_TORQUE, F_M_EST, F_VALVE, F_P_A, F_PHI_REF, F_M_REF, F_FORCE, F_FRICTION = range(10)
-N_FO = 10
-B_CONTACT, B_TRUE, B_MODE = range(3)
-N_BO = 3
-# gripper_step's constants
-(CFG_IDEAL, CFG_ON, CFG_OFF, CFG_DEBOUNCE, CFG_MARGIN, CFG_T_A, CFG_N_SUB, CFG_H, CFG_OMEGA_MAX,
- CFG_SPEED_MAX, CFG_PER_FINGER) = range(11)
-N_CFG = 11
+class W(Fields):
+    """Rows of the per-joint workspace ``w``."""
+
+    PX = auto()
+    PY = auto()
+    EX = auto()
+    EY = auto()
+    RX = auto()
+    RY = auto()
+    NX = auto()
+    NY = auto()
+    DIST = auto()
+    DELTA = auto()
+    VX = auto()
+    VY = auto()
+    FX = auto()
+    FY = auto()
+    TAU = auto()
+    GT = auto()
+    FN = auto()
+    F = auto()
+    VT = auto()
+
+
+class FO(Fields):
+    """Rows of gripper_step's float outputs ``fo``."""
+
+    PHI = auto()
+    OMEGA = auto()
+    TORQUE = auto()
+    M_EST = auto()
+    VALVE = auto()
+    P_A = auto()
+    PHI_REF = auto()
+    M_REF = auto()
+    FORCE = auto()
+    FRICTION = auto()
+
+
+class BO(Fields):
+    """Rows of gripper_step's boolean outputs ``bo``."""
+
+    CONTACT = auto()
+    TRUE = auto()
+    MODE = auto()
+
+
+class CFG(Fields):
+    """Entries of gripper_step's constants ``cfg``."""
+
+    IDEAL = auto()
+    ON = auto()
+    OFF = auto()
+    DEBOUNCE = auto()
+    MARGIN = auto()
+    T_A = auto()
+    N_SUB = auto()
+    H = auto()
+    OMEGA_MAX = auto()
+    SPEED_MAX = auto()
+    PER_FINGER = auto()
+
+
+N_W = len(W)
+N_FO = len(FO)
+N_BO = len(BO)
+N_CFG = len(CFG)
 
 
 def pack(plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -188,7 +233,7 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     i_ss = 4 * n + 6
     p_VB = block_pressure_kernel(x[i_vb], ps[PS.VB0], ps[PS.INV_CVB])  # eq. 16
     q_valves = 0.0
-    tau = w[W_TAU]
+    tau = w[W.TAU]
     for j in range(n):
         phi = x[j]
         p_A = chamber_pressure_kernel(x[2 * n + j], phi, pj[PJ.D, j], pj[PJ.INV_CA, j],
@@ -203,36 +248,36 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     if ps[PS.HAS_OBJ] != 0.0:
         serial = ps[PS.SERIAL] != 0.0
         ox, oy, vx, vy = x[i_obj], x[i_obj + 1], x[i_obj + 2], x[i_obj + 3]
-        frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W_PX], w[W_PY],
-                      w[W_EX], w[W_EY])
-        deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[PJ.INV_L2], pj[PJ.R_EFF], ox,
-                                         oy, w[W_RX], w[W_RY], w[W_NX], w[W_NY], w[W_DIST], w[W_DELTA])
+        frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W.PX], w[W.PY],
+                      w[W.EX], w[W.EY])
+        deepest = finger_contacts_kernel(w[W.PX], w[W.PY], w[W.EX], w[W.EY], pj[PJ.INV_L2], pj[PJ.R_EFF], ox,
+                                         oy, w[W.RX], w[W.RY], w[W.NX], w[W.NY], w[W.DIST], w[W.DELTA])
         fx = 0.0
         fy = 0.0
         if deepest > 0.0:
             touching = True
-            point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[PJ.S], links, serial,
-                                  w[W_VX], w[W_VY])
+            point_velocity_kernel(w[W.RX], w[W.RY], x[n:2 * n], w[W.PX], w[W.PY], pj[PJ.S], links, serial,
+                                  w[W.VX], w[W.VY])
             for lk in range(n):
-                if w[W_DELTA, lk] <= 0.0:  # no force, and a contact without F_n cannot slip
-                    w[W_FX, lk] = w[W_FY, lk] = w[W_FN, lk] = w[W_F, lk] = w[W_VT, lk] = 0.0
+                if w[W.DELTA, lk] <= 0.0:  # no force, and a contact without F_n cannot slip
+                    w[W.FX, lk] = w[W.FY, lk] = w[W.FN, lk] = w[W.F, lk] = w[W.VT, lk] = 0.0
                     out[i_sf + lk] = 0.0
                     continue
                 Fx, Fy, Fn, f, vt, ds = contact_force_kernel(
-                    w[W_NX, lk], w[W_NY, lk], w[W_DIST, lk], w[W_DELTA, lk], vx - w[W_VX, lk],
-                    vy - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T], ps[PS.C_T])
-                w[W_FX, lk], w[W_FY, lk], w[W_FN, lk], w[W_F, lk], w[W_VT, lk] = Fx, Fy, Fn, f, vt
+                    w[W.NX, lk], w[W.NY, lk], w[W.DIST, lk], w[W.DELTA, lk], vx - w[W.VX, lk],
+                    vy - w[W.VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T], ps[PS.C_T])
+                w[W.FX, lk], w[W.FY, lk], w[W.FN, lk], w[W.F, lk], w[W.VT, lk] = Fx, Fy, Fn, f, vt
                 out[i_sf + lk] = ds
                 fx += Fx
                 fy += Fy
-            generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[PJ.S], links,
-                                      serial, w[W_GT])
+            generalized_torque_kernel(w[W.FX], w[W.FY], w[W.RX], w[W.RY], w[W.PX], w[W.PY], pj[PJ.S], links,
+                                      serial, w[W.GT])
             for j in range(n):
-                tau[j] -= w[W_GT, j]  # the object's reaction on the finger
+                tau[j] -= w[W.GT, j]  # the object's reaction on the finger
         else:
             for lk in range(n):
                 out[i_sf + lk] = 0.0
-                w[W_FN, lk] = w[W_F, lk] = w[W_VT, lk] = 0.0
+                w[W.FN, lk] = w[W.F, lk] = w[W.VT, lk] = 0.0
         out[i_ss] = out[i_ss + 1] = 0.0  # the slip distance grows in advance, after the step
         if ps[PS.PALM_ON] != 0.0:
             fy += palm_force_kernel(oy, vy, ps[PS.RADIUS], ps[PS.PALM_Y], ps[PS.K_F], ps[PS.D_F])
@@ -297,9 +342,9 @@ def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, 
         return changed
     i_sf = 3 * slip_f.size + 6
     for lk in range(slip_f.size):
-        Fn = w[W_FN, lk] if touching else 0.0
+        Fn = w[W.FN, lk] if touching else 0.0
         if touching:
-            new = update_slip_kernel(slip_f[lk], Fn, w[W_F, lk], w[W_VT, lk], ps[PS.MU_S], ps[PS.V_STICK])
+            new = update_slip_kernel(slip_f[lk], Fn, w[W.F, lk], w[W.VT, lk], ps[PS.MU_S], ps[PS.V_STICK])
         else:
             new = False  # no contact: sticking
         if new != slip_f[lk]:
@@ -396,12 +441,12 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
     i_obj = 3 * n + 2
     i_sf = 3 * n + 6
     w = np.empty((N_W, n))
-    frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W_PX], w[W_PY], w[W_EX],
-                  w[W_EY])
-    deepest = finger_contacts_kernel(w[W_PX], w[W_PY], w[W_EX], w[W_EY], pj[PJ.INV_L2], pj[PJ.R_EFF],
-                                     x[i_obj], x[i_obj + 1], w[W_RX], w[W_RY], w[W_NX], w[W_NY], w[W_DIST],
-                                     w[W_DELTA])
-    delta = w[W_DELTA]
+    frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W.PX], w[W.PY], w[W.EX],
+                  w[W.EY])
+    deepest = finger_contacts_kernel(w[W.PX], w[W.PY], w[W.EX], w[W.EY], pj[PJ.INV_L2], pj[PJ.R_EFF],
+                                     x[i_obj], x[i_obj + 1], w[W.RX], w[W.RY], w[W.NX], w[W.NY], w[W.DIST],
+                                     w[W.DELTA])
+    delta = w[W.DELTA]
     for lk in range(n):  # relax the springs of links not in contact, limit the others to mu_s F_n
         if delta[lk] > 0.0:
             s_max = ps[PS.MU_S] * ps[PS.K_F] * delta[lk] / ps[PS.K_T]
@@ -413,18 +458,18 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
                 mu_f[lk] = ps[PS.MU_S]
     if deepest <= 0.0:
         return
-    point_velocity_kernel(w[W_RX], w[W_RY], x[n:2 * n], w[W_PX], w[W_PY], pj[PJ.S], links, serial, w[W_VX],
-                          w[W_VY])
+    point_velocity_kernel(w[W.RX], w[W.RY], x[n:2 * n], w[W.PX], w[W.PY], pj[PJ.S], links, serial, w[W.VX],
+                          w[W.VY])
     for lk in range(n):
         Fx, Fy, fn, f, _vt, _ds = contact_force_kernel(
-            w[W_NX, lk], w[W_NY, lk], w[W_DIST, lk], delta[lk], x[i_obj + 2] - w[W_VX, lk],
-            x[i_obj + 3] - w[W_VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T],
+            w[W.NX, lk], w[W.NY, lk], w[W.DIST, lk], delta[lk], x[i_obj + 2] - w[W.VX, lk],
+            x[i_obj + 3] - w[W.VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T],
             ps[PS.C_T])
-        w[W_FX, lk], w[W_FY, lk] = Fx, Fy
+        w[W.FX, lk], w[W.FY, lk] = Fx, Fy
         Fn[lk] = fn
         cap = mu_f[lk] * fn
         Ft[lk] = min(max(f, -cap), cap)
-    generalized_torque_kernel(w[W_FX], w[W_FY], w[W_RX], w[W_RY], w[W_PX], w[W_PY], pj[PJ.S], links, serial,
+    generalized_torque_kernel(w[W.FX], w[W.FY], w[W.RX], w[W.RY], w[W.PX], w[W.PY], pj[PJ.S], links, serial,
                               torque)
     for j in range(n):  # a joint is in contact when its link or one downstream of it touches
         for lk in range(n):
@@ -444,49 +489,49 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
     slip direction x, y, controller integral, pump direction]; the detector state (det_contact, count,
     phi_prev, w_prev, G_prev); M_est and contact (the controller's inputs, then the new measurement:
     with per-finger detection each joint reports its finger's contact, ``finger`` the finger index per
-    joint). cfg holds the constants (CFG_*).
-    Fills the rows F_* of fo and B_* of bo (zero on entry) and returns (status, u_P, p_VB): status 0, or
+    joint). cfg holds the constants (fields CFG).
+    Fills the rows FO of fo and BO of bo (zero on entry) and returns (status, u_P, p_VB): status 0, or
     1 for a non-finite reference (nothing changed), 2 for a state that failed the finite/runaway check."""
     n = pj.shape[1]
     for j in range(n):
         if not (math.isfinite(phi_ref[j]) and math.isfinite(M_ref[j])):
             return 1, 0.0, 0.0
-    u_V = fo[F_VALVE]
+    u_V = fo[FO.VALVE]
     demand = np.empty(n)
     u_P = command_kernel(x[:n], M_est, contact, phi_ref, M_ref, pj[PJ.LO], pj[PJ.HI], c, st[5:7], u_V,
-                         bo[B_MODE], demand)
+                         bo[BO.MODE], demand)
     g_V = np.empty(n)
     for j in range(n):
         g_V[j] = u_V[j] * pj[PJ.KV, j]
-    if not advance(x, u_P, g_V, int(cfg[CFG_N_SUB]), cfg[CFG_H], pj, ps, links, slip_f, mu_f, st[0:5],
-                   cfg[CFG_OMEGA_MAX], cfg[CFG_SPEED_MAX]):
+    if not advance(x, u_P, g_V, int(cfg[CFG.N_SUB]), cfg[CFG.H], pj, ps, links, slip_f, mu_f, st[0:5],
+                   cfg[CFG.OMEGA_MAX], cfg[CFG.SPEED_MAX]):
         return 2, u_P, 0.0
-    boundary(x, pj, ps, links, slip_f, mu_f, fo[F_TORQUE], bo[B_TRUE], fo[F_FORCE], fo[F_FRICTION])
-    p_A = fo[F_P_A]
+    boundary(x, pj, ps, links, slip_f, mu_f, fo[FO.TORQUE], bo[BO.TRUE], fo[FO.FORCE], fo[FO.FRICTION])
+    p_A = fo[FO.P_A]
     for j in range(n):
         p_A[j] = actuator_pressure_kernel(x[2 * n + j], x[j], pj[PJ.V0, j], pj[PJ.D, j],
                                           pj[PJ.C_A, j])  # eq. 16
     p_VB = valve_block_pressure_kernel(x[3 * n], ps[PS.VB0], ps[PS.C_VB])  # eq. 16
-    if cfg[CFG_IDEAL] != 0.0:  # ideal sensing: the true contact and torque
+    if cfg[CFG.IDEAL] != 0.0:  # ideal sensing: the true contact and torque
         for j in range(n):
-            contact[j] = bo[B_TRUE, j]
-            M_est[j] = fo[F_TORQUE, j]
+            contact[j] = bo[BO.TRUE, j]
+            M_est[j] = fo[FO.TORQUE, j]
     else:
         detect_kernel(x[:n], p_A, pj[PJ.D], pj[PJ.M0], pj[PJ.K_EL], pj[PJ.B], pj[PJ.J_], pj[PJ.HI],
-                      cfg[CFG_ON], cfg[CFG_OFF], int(cfg[CFG_DEBOUNCE]), cfg[CFG_MARGIN], cfg[CFG_T_A],
+                      cfg[CFG.ON], cfg[CFG.OFF], int(cfg[CFG.DEBOUNCE]), cfg[CFG.MARGIN], cfg[CFG.T_A],
                       det_contact, count, phi_prev, w_prev, G_prev, M_est)
-        if cfg[CFG_PER_FINGER] != 0.0:
+        if cfg[CFG.PER_FINGER] != 0.0:
             finger_contact_kernel(det_contact, finger, contact)
         else:
             for j in range(n):
                 contact[j] = det_contact[j]
     for j in range(n):
-        fo[F_PHI, j] = x[j]
-        fo[F_OMEGA, j] = x[n + j]
-        fo[F_M_EST, j] = M_est[j]
-        fo[F_PHI_REF, j] = phi_ref[j]
-        fo[F_M_REF, j] = M_ref[j]
-        bo[B_CONTACT, j] = contact[j]
+        fo[FO.PHI, j] = x[j]
+        fo[FO.OMEGA, j] = x[n + j]
+        fo[FO.M_EST, j] = M_est[j]
+        fo[FO.PHI_REF, j] = phi_ref[j]
+        fo[FO.M_REF, j] = M_ref[j]
+        bo[BO.CONTACT, j] = contact[j]
     return 0, u_P, p_VB
 
 
@@ -580,11 +625,11 @@ class CompiledSampler:
         self.c = controller.packed()
         d = detector.p
         cfg = np.zeros(N_CFG)
-        cfg[CFG_IDEAL], cfg[CFG_ON], cfg[CFG_OFF] = ideal, d.on_threshold_Nm, d.off_threshold_Nm
-        cfg[CFG_DEBOUNCE], cfg[CFG_MARGIN] = d.debounce_samples, d.limit_margin_rad
-        cfg[CFG_T_A], cfg[CFG_PER_FINGER] = detector.t_a, d.per_finger
-        cfg[CFG_N_SUB], cfg[CFG_H] = integrator.n_sub, integrator.h
-        cfg[CFG_OMEGA_MAX], cfg[CFG_SPEED_MAX] = omega_max, speed_max
+        cfg[CFG.IDEAL], cfg[CFG.ON], cfg[CFG.OFF] = ideal, d.on_threshold_Nm, d.off_threshold_Nm
+        cfg[CFG.DEBOUNCE], cfg[CFG.MARGIN] = d.debounce_samples, d.limit_margin_rad
+        cfg[CFG.T_A], cfg[CFG.PER_FINGER] = detector.t_a, d.per_finger
+        cfg[CFG.N_SUB], cfg[CFG.H] = integrator.n_sub, integrator.h
+        cfg[CFG.OMEGA_MAX], cfg[CFG.SPEED_MAX] = omega_max, speed_max
         self.cfg = cfg
         self.st = np.zeros(7)
         self.n = compiled.plant.n

@@ -364,11 +364,15 @@ def test_the_kernels_are_the_modules_twins() -> None:
 
 
 def test_the_packed_parameters_are_named_fields() -> None:
-    """pj's rows and ps's entries are named (kernel.PJ, kernel.PS): one name per row, rows 0..n-1, and a
-    plant's packed arrays have exactly those rows, each field read by name."""
-    from simulator import kernel
+    """pj's rows and ps's entries are named (kernel.PJ, kernel.PS), as are the workspace, the outputs, the
+    step's constants and the controller's parameters: one name per row, rows 0..n-1; a plant's packed
+    arrays have exactly those rows, each field read by name."""
+    from simulator import controller, kernel
 
-    for fields, size in ((kernel.PJ, kernel.N_PJ), (kernel.PS, kernel.N_PS)):
+    for fields, size in ((kernel.PJ, kernel.N_PJ), (kernel.PS, kernel.N_PS), (kernel.W, kernel.N_W),
+                         (kernel.FO, kernel.N_FO), (kernel.BO, kernel.N_BO), (kernel.CFG, kernel.N_CFG),
+                         (controller.CP, controller.N_C)):
+        assert issubclass(fields, jit.Fields)
         assert sorted(int(f) for f in fields) == list(range(size))
         assert len({f.name for f in fields}) == size
     g = load_gripper("two-finger", obj=simulator.ObjectSpec.from_cm(1.5, 0.0, 4.75), kernel="numpy")
