@@ -1,7 +1,11 @@
 """The compiled path's switch: numba's ``njit`` with its on-disk cache, loaded only when a plant needs it.
 
-Each component module defines its compiled kernel beside its numpy code with ``@njit``; ``kernel.py``
-composes them into the right-hand side and the RK4 step over a whole sample. Until a gripper asks for the
+Each component module defines its compiled kernels beside its numpy code, each with one source: a law
+that computes the same on floats as on arrays is one plain-Python body, and its kernel is its compiled
+twin (``njit_law``); a kernel that restates a vectorised reference in scalar loops is an ``@njit``
+function registered with that reference (``@kernel_of``, checked on drawn inputs); ``kernel.py``
+composes them (``@composed``) into the right-hand side and the RK4 step over a whole sample.
+``unregistered`` names any compiled function that is none of these. Until a gripper asks for the
 compiled plant, ``njit`` only records the function and numba is not imported: its import (about 0.55 s)
 and first cached load (about 0.35 s) cost more than a whole numpy run of a two-finger grasp. ``load``
 imports numba once and puts each kernel's dispatcher where the plain function was bound in the
@@ -162,6 +166,11 @@ def composed(kernel: F) -> F:
     kernels (kernel.py), checked against the numpy path on whole samples (tests/simulator/test_kernel.py)."""
     _composed.add(id(plain(kernel)))
     return kernel
+
+
+def recorded() -> tuple[Callable[..., Any], ...]:
+    """Every plain function given to ``njit`` so far (law twins, registered and composed kernels)."""
+    return tuple(_compiled)
 
 
 def law_of(kernel: Callable[..., Any]) -> Callable[..., Any] | None:

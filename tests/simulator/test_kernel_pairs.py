@@ -308,11 +308,11 @@ def test_every_registered_pair_has_drawn_inputs() -> None:
 def test_every_compiled_function_has_one_source() -> None:
     """Each ``njit`` function of the simulator is a law's twin, a composed kernel or a registered pair."""
     assert jit.unregistered() == []
-    for fn in jit._compiled:
+    for fn in jit.recorded():
         law = jit.law_of(fn)
         if law is not None:  # the twin runs the law's own code: one body
             assert fn is not law and fn.__code__ is law.__code__
-    assert sum(jit.law_of(fn) is not None for fn in jit._compiled) >= 10
+    assert sum(jit.law_of(fn) is not None for fn in jit.recorded()) >= 10
     # and nothing escapes the record: every @njit or njit_law(...) in the package's source was recorded
     in_source = set()
     for path in (ROOT / "simulator").glob("*.py"):
@@ -322,7 +322,7 @@ def test_every_compiled_function_has_one_source() -> None:
                 in_source.add(f"{path.stem}.{node.name}")
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "njit_law":
                 in_source.add(f"{path.stem}.{ast.unparse(node.args[0])}")
-    recorded = {f"{fn.__module__.rpartition('.')[2]}.{fn.__name__}" for fn in jit._compiled}
+    recorded = {f"{fn.__module__.rpartition('.')[2]}.{fn.__name__}" for fn in jit.recorded()}
     assert in_source <= recorded
     assert len(in_source) >= 30
 
