@@ -1,7 +1,11 @@
 """The compiled path's switch: numba's ``njit`` with its on-disk cache, loaded only when a plant needs it.
 
-Each component module defines its compiled kernel beside its numpy code with ``@njit``; ``kernel.py``
-composes them into the right-hand side and the RK4 step over a whole sample. Until a gripper asks for the
+Each component module defines its compiled kernels beside its numpy code, each with one source: a law
+that computes the same on floats as on arrays is one plain-Python body, and its kernel is its compiled
+twin (``njit_law``); a kernel that restates a vectorised reference in scalar loops is an ``@njit``
+function registered with that reference (``@kernel_of``, checked on drawn inputs); ``kernel.py``
+composes them (``@composed``) into the right-hand side and the RK4 step over a whole sample.
+``unregistered`` names any compiled function that is none of these. Until a gripper asks for the
 compiled plant, ``njit`` only records the function and numba is not imported: its import (about 0.55 s)
 and first cached load (about 0.35 s) cost more than a whole numpy run of a two-finger grasp. ``load``
 imports numba once and puts each kernel's dispatcher where the plain function was bound in the
@@ -27,9 +31,11 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+import types
 from collections.abc import Callable
+from enum import IntEnum
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 from .errors import ParameterError
 
@@ -45,6 +51,16 @@ _HERE = Path(__file__).resolve().parent
 KERNEL_SOURCES = ("jit.py", "pump.py", "valves.py", "actuator.py", "mechanics.py", "kinematics.py",
                   "contact_object.py", "controller.py", "detection.py", "kernel.py")
 SOURCE_DIGEST = hashlib.sha256(b"".join((_HERE / f).read_bytes() for f in KERNEL_SOURCES)).hexdigest()
+
+
+class Fields(IntEnum):
+    """Named rows of a packed array that kernels read (parameters, workspace, outputs): code indexes them
+    by name only (a member's value is its position, so adding a name moves no reader or writer onto
+    another's row); numba takes the members as integer constants. Members are ``auto()``."""
+
+    @staticmethod
+    def _generate_next_value_(name: str, start: int, count: int, last_values: list[Any]) -> int:
+        return count
 
 
 def _writable(path: str) -> bool:
@@ -97,6 +113,16 @@ _tried = False
 UNAVAILABLE: str | None = None  # why numba did not load, once ``load`` has failed
 _pending: list[Callable[..., Any]] = []  # kernels defined before numba was loaded
 _notified = False
+_compiled: list[Callable[..., Any]] = []  # every plain function ``njit`` was given, in order
+_laws: dict[int, Callable[..., Any]] = {}  # id of a law's compiled twin -> the law
+_composed: set[int] = set()  # ids of the composed kernels
+PAIRS: list[tuple[Callable[..., Any], Callable[..., Any]]] = []  # (kernel, numpy reference), plain functions
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def plain(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """The plain Python function of a kernel, compiled (its dispatcher's ``py_func``) or not."""
+    return getattr(fn, "py_func", fn)
 
 
 def _dispatcher(fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -108,10 +134,55 @@ def _dispatcher(fn: Callable[..., Any]) -> Callable[..., Any]:
 def njit(fn: Callable[..., Any]) -> Callable[..., Any]:
     """numba.njit, cached on disk where possible, once numba is loaded; until then ``fn`` itself,
     recorded for ``load``. Either way the kernel runs (as plain Python before ``load``)."""
+    _compiled.append(fn)
     if _numba is not None:
         return _dispatcher(fn)
     _pending.append(fn)
     return fn
+
+
+def njit_law(law: F) -> F:
+    """The compiled twin of a plain-Python law: one body for both paths. ``njit`` gets a second function
+    object with the law's code, globals and name, so ``load`` binds the dispatcher where the twin is bound
+    (the ``*_kernel`` name) and the numpy path keeps calling the law itself."""
+    twin = types.FunctionType(law.__code__, law.__globals__, law.__name__, law.__defaults__, law.__closure__)
+    twin.__qualname__, twin.__doc__, twin.__kwdefaults__ = law.__qualname__, law.__doc__, law.__kwdefaults__
+    _laws[id(twin)] = law
+    return njit(twin)  # type: ignore[return-value]
+
+
+def kernel_of(reference: Callable[..., Any]) -> Callable[[F], F]:
+    """Registers the decorated kernel (applied above ``@njit``) as the compiled counterpart of the numpy
+    ``reference`` it restates in scalar loops; tests/simulator/test_kernel_pairs.py checks every pair on
+    drawn inputs."""
+    def register(kernel: F) -> F:
+        PAIRS.append((plain(kernel), reference))
+        return kernel
+    return register
+
+
+def composed(kernel: F) -> F:
+    """Marks the decorated kernel (applied above ``@njit``) as a composition of laws and registered
+    kernels (kernel.py), checked against the numpy path on whole samples (tests/simulator/test_kernel.py)."""
+    _composed.add(id(plain(kernel)))
+    return kernel
+
+
+def recorded() -> tuple[Callable[..., Any], ...]:
+    """Every plain function given to ``njit`` so far (law twins, registered and composed kernels)."""
+    return tuple(_compiled)
+
+
+def law_of(kernel: Callable[..., Any]) -> Callable[..., Any] | None:
+    """The law a compiled twin (``njit_law``) was made of, or None."""
+    return _laws.get(id(plain(kernel)))
+
+
+def unregistered() -> list[str]:
+    """Every function given to ``njit`` that is neither a law's twin nor a registered pair's kernel nor a
+    composed kernel, as module.qualname."""
+    known = set(_laws) | {id(k) for k, _ in PAIRS} | _composed
+    return [f"{fn.__module__}.{fn.__qualname__}" for fn in _compiled if id(fn) not in known]
 
 
 def load() -> bool:
