@@ -18,6 +18,7 @@ from petrigrasp.model.expr import SignalRef
 from petrigrasp.model.net import Marking, Net, Place, Signal
 from petrigrasp.model.semantics import fire_sequence
 from tests.paths import MCC
+from tests.strategies import nets
 
 
 # -- helpers (independent of the code under test) -----------------------------------------------------
@@ -274,21 +275,12 @@ def test_time_budget():
 
 
 # -- random monotone nets against a capped BFS --------------------------------------------------------
-@st.composite
-def monotone_net(draw):
-    n = draw(st.integers(1, 5))
-    m = draw(st.integers(1, 5))
-    places = [(f"p{i}", draw(st.integers(0, 3))) for i in range(n)]
-    names = [p for p, _ in places]
-    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=2)
-    trans = [{"name": f"t{j}", "inputs": draw(arcs), "outputs": draw(arcs),
-              "reads": draw(st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=1))}
-             for j in range(m)]
-    return Net.build("rand", places, trans)
+MONOTONE_NETS = nets(places=(1, 5), transitions=(1, 5), net_name="rand", tokens=st.integers(0, 3),
+                     weights=st.integers(1, 2), inputs=(0, 2), outputs=2, reads=1)
 
 
 @settings(max_examples=200, deadline=None)
-@given(monotone_net())
+@given(MONOTONE_NETS)
 def test_random_monotone_nets(net: Net):
     try:
         r = karp_miller(net, max_nodes=2_000)

@@ -29,6 +29,7 @@ from petrigrasp.analysis.invariants import (
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.net import Net
 from tests.paths import MCC
+from tests.strategies import nets
 
 
 # -- helpers (independent of the code under test) -----------------------------------------------------
@@ -372,22 +373,13 @@ def minimal_supports_by_subsets(c: np.ndarray) -> set[tuple[int, ...]]:
     return out
 
 
-@st.composite
-def token_moving_net(draw):
-    """Up to 7 places and 6 transitions that mostly move tokens (weights 1..3): rich in semiflows."""
-    n = draw(st.integers(2, 7))
-    m = draw(st.integers(1, 6))
-    places = [f"p{i}" for i in range(n)]
-    trans = []
-    for j in range(m):
-        ins = draw(st.dictionaries(st.sampled_from(places), st.integers(1, 3), min_size=1, max_size=2))
-        outs = draw(st.dictionaries(st.sampled_from(places), st.integers(1, 3), min_size=0, max_size=2))
-        trans.append({"name": f"t{j}", "inputs": ins, "outputs": outs})
-    return Net.build("moving", places, trans)
+# Up to 7 places and 6 transitions that mostly move tokens (weights 1..3): rich in semiflows.
+TOKEN_MOVING_NETS = nets(places=(2, 7), transitions=(1, 6), net_name="moving", tokens=st.just(0),
+                         weights=st.integers(1, 3), inputs=(1, 2), outputs=2)
 
 
 @settings(max_examples=200, deadline=None)
-@given(token_moving_net())
+@given(TOKEN_MOVING_NETS)
 def test_random_nets_against_subset_kernels(net: Net):
     c = np.asarray(net.incidence)
     got_p = {tuple(vec(net, f, "p").tolist()) for f in p_semiflows(net)}

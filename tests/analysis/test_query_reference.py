@@ -37,7 +37,7 @@ from petrigrasp.model.formula import (
 )
 from petrigrasp.model.net import Net
 from tests.analysis.explorer_reference import explore_reference, firings
-from tests.analysis.test_statespace_reference import nets
+from tests.strategies import reference_nets
 
 Marking = tuple[int, ...]
 SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -133,7 +133,7 @@ def ctl(net: Net) -> st.SearchStrategy[Expr]:
 
 @st.composite
 def net_and_formulas(draw, logic: str = "ctl"):
-    net = draw(nets(plain=False, max_places=3, max_transitions=4))
+    net = draw(reference_nets(plain=False, max_places=3, max_transitions=4))
     ref = explore_reference(net, max_states=300)
     assume(ref is not None)
     if logic == "ctl":

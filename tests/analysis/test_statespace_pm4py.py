@@ -11,15 +11,14 @@ successor): the same as our edges counted per firing. We compare the marking set
 
 from __future__ import annotations
 
-import string
-
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from petrigrasp.analysis.statespace import explore
 from petrigrasp.errors import BudgetExceeded
-from petrigrasp.model.net import Net, Place, Transition
+from petrigrasp.model.net import Net
+from tests.strategies import letter_names, nets
 
 pm4py = pytest.importorskip("pm4py")
 from pm4py.objects.petri_net.obj import Marking, PetriNet  # noqa: E402
@@ -29,22 +28,10 @@ from pm4py.objects.petri_net.utils.reachability_graph import (  # noqa: E402
     marking_flow_petri,
 )
 
-LETTERS = string.ascii_lowercase
-
-
-@st.composite
-def plain_nets(draw) -> Net:
-    n_p = draw(st.integers(1, 5))
-    n_t = draw(st.integers(1, 5))
-    places = [Place("p" + LETTERS[i], draw(st.sampled_from([0, 1, 1, 2, 3]))) for i in range(n_p)]
-    w = st.sampled_from([1, 1, 2, 3])
-    transitions = []
-    for j in range(n_t):
-        ins = draw(st.dictionaries(st.integers(0, n_p - 1), w, min_size=1, max_size=2))
-        outs = draw(st.dictionaries(st.integers(0, n_p - 1), w, max_size=2))
-        transitions.append(Transition("t" + LETTERS[j], tuple(sorted(ins.items())),
-                                      tuple(sorted(outs.items()))))
-    return Net("plain", tuple(places), tuple(transitions))
+# Letters for names (see above): ``pa``, ``ta``, ...
+PLAIN_NETS = nets(places=(1, 5), transitions=(1, 5), name_of=letter_names, net_name="plain",
+                  tokens=st.sampled_from([0, 1, 1, 2, 3]), weights=st.sampled_from([1, 1, 2, 3]),
+                  inputs=(1, 2), outputs=2)
 
 
 def to_pm4py(net: Net) -> tuple[PetriNet, Marking, list]:
@@ -69,7 +56,7 @@ def to_pm4py(net: Net) -> tuple[PetriNet, Marking, list]:
 
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(plain_nets())
+@given(PLAIN_NETS)
 def test_same_reachability_graph_as_pm4py(net: Net) -> None:
     try:
         space = explore(net, max_states=300)

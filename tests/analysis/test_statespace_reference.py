@@ -26,34 +26,9 @@ from petrigrasp.model.net import Net, Place, Transition
 from petrigrasp.model.semantics import enabled_transitions, fire_sequence
 from tests.analysis.explorer_reference import explore_reference
 from tests.paths import MCC
+from tests.strategies import reference_nets
 
 MAX_STATES = 400
-
-
-@st.composite
-def nets(draw, *, plain: bool = False, max_places: int = 4, max_transitions: int = 5) -> Net:
-    n_p = draw(st.integers(1, max_places))
-    n_t = draw(st.integers(1, max_transitions))
-    places = []
-    for i in range(n_p):
-        cap = None if plain else draw(st.one_of(st.none(), st.integers(1, 4)))
-        init = draw(st.sampled_from([0, 1, 1, 2, 3]).filter(lambda v, c=cap: c is None or v <= c))
-        places.append(Place(f"p{i}", init, cap))
-    weight = st.sampled_from([1, 1, 1, 2, 3])
-    in_arcs = st.dictionaries(st.integers(0, n_p - 1), weight, min_size=1, max_size=min(n_p, 2))
-    out_arcs = st.dictionaries(st.integers(0, n_p - 1), weight, max_size=min(n_p, 2))
-    transitions = []
-    for j in range(n_t):
-        ins = draw(st.one_of(in_arcs, in_arcs, in_arcs, st.just({})))
-        outs = draw(out_arcs)
-        reads = {} if plain else draw(st.dictionaries(st.integers(0, n_p - 1), weight, max_size=1))
-        inhib = {} if plain else draw(st.dictionaries(st.integers(0, n_p - 1), weight, max_size=1))
-        resets = () if plain else tuple(sorted(draw(st.sets(st.integers(0, n_p - 1), max_size=1))))
-        prio = 0 if plain else draw(st.sampled_from([0, 0, 0, 1, 2]))
-        transitions.append(Transition(f"t{j}", tuple(sorted(ins.items())), tuple(sorted(outs.items())),
-                                      tuple(sorted(reads.items())), tuple(sorted(inhib.items())), resets,
-                                      priority=prio))
-    return Net("random", tuple(places), tuple(transitions))
 
 
 @st.composite
@@ -173,7 +148,7 @@ def _check(net: Net) -> None:
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets())
+@given(reference_nets())
 def test_against_reference_all_arc_kinds(net: Net) -> None:
     _check(net)
 
@@ -185,7 +160,7 @@ def test_against_reference_conservative(net: Net) -> None:
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets(plain=True))
+@given(reference_nets(plain=True))
 def test_against_reference_plain(net: Net) -> None:
     _check(net)
 
@@ -321,7 +296,7 @@ def test_bound_hints_on_multiword_keys() -> None:
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets())
+@given(reference_nets())
 def test_large_level_code_paths_against_reference(net: Net) -> None:
     """Levels above ``SMALL_LEVEL`` elements test arcs and decode keys one place at a time; the small
     nets here would never reach that code, so the threshold is dropped to 0 for them, in every module
@@ -433,7 +408,7 @@ def test_state_budget_is_exact_on_every_path(mode: str) -> None:
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.one_of(nets(), conservative_nets()))
+@given(st.one_of(reference_nets(), conservative_nets()))
 def test_large_graph_properties_against_reference(net: Net) -> None:
     """Graphs of more than ``_LARGE_GRAPH`` edges answer "every state reaches this one" by scipy's BFS
     over the block-built transposition, and the SCC passes go in blocks of sources; the small nets

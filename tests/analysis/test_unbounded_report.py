@@ -19,11 +19,11 @@ from petrigrasp.analysis.statespace import explore
 from petrigrasp.dsl import loads as _net
 from petrigrasp.errors import BudgetExceeded
 from petrigrasp.model import Net
-from tests.analysis.test_statespace_reference import nets
+from tests.strategies import reference_nets
 
 
 @settings(max_examples=80, deadline=None)
-@given(nets(plain=True))
+@given(reference_nets(plain=True))
 def test_structural_answers_agree_with_the_explored_space(net: Net) -> None:
     """On bounded random nets: every reachable marking keeps the lower bounds, and a net that the
     structural argument calls deadlock-free has no dead reachable marking."""

@@ -15,8 +15,9 @@ from petrigrasp.io import pn
 from petrigrasp.io.pn import quote, to_pn, write_pn
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import Aggregate, Arith, BoolOp, Const, PlaceRef, SignalRef
-from petrigrasp.model.net import Net, Place, Signal, Transition
+from petrigrasp.model.net import Net, Place, Signal
 from tests.paths import MCC, NETS
+from tests.strategies import names, nets
 
 SHIPPED = sorted([*NETS.glob("*.pn"), *(NETS / "variants").glob("*.pn")])
 CONTEST = sorted(MCC.glob("*.pnml"))
@@ -141,30 +142,13 @@ def test_write_names_the_file(tmp_path: Path) -> None:
 
 
 # Names of every sort but line breaks; places and transitions share the language's one namespace.
-_names = st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=6)
-
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    names = draw(st.lists(_names, min_size=2, max_size=8, unique=True))
-    cut = draw(st.integers(1, len(names) - 1))
-    pnames, tnames = names[:cut], names[cut:]
-    places = [Place(n, m, draw(st.none() | st.integers(max(m, 1), 6)))
-              for n in pnames for m in [draw(st.integers(0, 4))]]
-    idx = st.integers(0, len(pnames) - 1)
-
-    def arcs() -> tuple[tuple[int, int], ...]:
-        return tuple(sorted(draw(st.dictionaries(idx, st.integers(1, 5), max_size=3)).items()))
-
-    def resets() -> tuple[int, ...]:
-        return tuple(sorted(draw(st.sets(idx, max_size=2))))
-
-    transitions = [Transition(n, arcs(), arcs(), arcs(), arcs(), resets(), priority=draw(st.integers(-2, 2)))
-                   for n in tnames]
-    return Net(draw(_names), tuple(places), tuple(transitions))
+_names = names(exclude_categories=("Cs", "Cc"), max_size=6)
+PN_NETS = nets(places=(1, 7), transitions=(1, 7), names=_names, one_namespace=True, max_nodes=8,
+               net_name=_names, tokens=st.integers(0, 4), max_capacity=6, weights=st.integers(1, 5),
+               inputs=(0, 3), outputs=3, reads=3, inhibitors=3, resets=2, priorities=st.integers(-2, 2))
 
 
 @settings(max_examples=60, deadline=None)
-@given(nets())
+@given(PN_NETS)
 def test_round_trip_any_net(net: Net) -> None:
     assert loads(to_pn(net)) == net

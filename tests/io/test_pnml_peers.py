@@ -21,6 +21,7 @@ from petrigrasp.errors import InterchangeError
 from petrigrasp.io.pnml import read_pnml, to_pnml
 from petrigrasp.model.net import Net, Place
 from tests.paths import MCC
+from tests.strategies import nets
 
 pm4py = pytest.importorskip("pm4py")
 from pm4py.objects.petri_net.importer.variants.pnml import import_net_from_string  # noqa: E402
@@ -118,25 +119,13 @@ def test_pm4py_reads_our_contest_nets_with_the_oracle_counts(model: str) -> None
     assert theirs == our_markings(net)
 
 
-@st.composite
-def nonincreasing_nets(draw: st.DrawFn) -> Net:
-    """Weighted, read and weight-1 inhibitor arcs; no transition adds tokens, so every net is bounded."""
-    n = draw(st.integers(1, 4))
-    names = [f"p{i}" for i in range(n)]
-    places = [Place(p, draw(st.integers(0, 3))) for p in names]
-    weights = st.dictionaries(st.sampled_from(names), st.integers(1, 3), max_size=2)
-    transitions = []
-    for k in range(draw(st.integers(1, 4))):
-        inputs = draw(weights)
-        budget = sum(inputs.values())
-        outputs = {p: w for p, w in draw(weights).items() if (budget := budget - w) >= 0}
-        inhibited = draw(st.sets(st.sampled_from(names), max_size=1))
-        transitions.append({"name": f"t{k}", "inputs": inputs, "outputs": outputs, "reads": draw(weights),
-                            "inhibitors": dict.fromkeys(inhibited, 1)})
-    return Net.build("random", places, transitions)
+# Weighted, read and weight-1 inhibitor arcs; no transition adds tokens, so every net is bounded.
+NONINCREASING_NETS = nets(places=(1, 4), transitions=(1, 4), tokens=st.integers(0, 3),
+                          weights=st.integers(1, 3), inputs=(0, 2), outputs=2, nonincreasing=True,
+                          reads=2, inhibitors=1, inhibitor_weights=st.just(1))
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nonincreasing_nets())
+@given(NONINCREASING_NETS)
 def test_pm4py_agrees_on_random_nets(net: Net) -> None:
     assert pm4py_markings(to_pnml(net)) == our_markings(net)

@@ -13,7 +13,8 @@ from hypothesis import strategies as st
 from petrigrasp.errors import InterchangeError
 from petrigrasp.io.pnml import INHIBITOR_TYPE, PTNET_TYPE, parse_pnml, read_pnml, to_pnml, write_pnml
 from petrigrasp.model.expr import SignalRef
-from petrigrasp.model.net import Net, Place, Signal, Transition
+from petrigrasp.model.net import Net, Place, Signal
+from tests.strategies import names, nets
 
 NS = "{http://www.pnml.org/version-2009/grammar/pnml}"
 NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9._-]*")
@@ -138,28 +139,17 @@ def test_file_round_trip(tmp_path) -> None:
     assert read_pnml(tmp_path / "f.pnml") == net
 
 
-# Names: any text XML 1.0 can hold (no control characters, no surrogates).
-_names = st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=8)
-_weights = st.integers(1, 5)
-
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    """What PNML carries exactly: weights, read arcs, inhibitor arcs of weight 1, any names."""
-    pnames = draw(st.lists(_names, min_size=1, max_size=5, unique=True))
-    tnames = draw(st.lists(_names, max_size=5, unique=True))  # may share names with places
-    places = [Place(n, draw(st.integers(0, 4))) for n in pnames]
-    idx = st.integers(0, len(pnames) - 1)
-
-    def arcs(weights: st.SearchStrategy[int] = _weights) -> tuple[tuple[int, int], ...]:
-        return tuple(sorted(draw(st.dictionaries(idx, weights, max_size=3)).items()))
-
-    transitions = [Transition(n, arcs(), arcs(), arcs(), arcs(st.just(1))) for n in tnames]
-    # The net name travels in <name><text>, read with surrounding whitespace stripped.
-    return Net(draw(_names.filter(lambda n: n == n.strip() and n != "")), tuple(places), tuple(transitions))
+# What PNML carries exactly: weights, read arcs, inhibitor arcs of weight 1, any names (any text XML 1.0
+# can hold: no control characters, no surrogates); transitions may share names with places. The net
+# name travels in <name><text>, read with surrounding whitespace stripped.
+_names = names(exclude_categories=("Cs", "Cc"), max_size=8)
+PNML_NETS = nets(places=(1, 5), transitions=(0, 5), names=_names,
+                 net_name=_names.filter(lambda n: n == n.strip() and n != ""), tokens=st.integers(0, 4),
+                 weights=st.integers(1, 5), inputs=(0, 3), outputs=3, reads=3, inhibitors=3,
+                 inhibitor_weights=st.just(1))
 
 
 @settings(max_examples=80, deadline=None)
-@given(nets())
+@given(PNML_NETS)
 def test_round_trip_any_net(net: Net) -> None:
     assert parse_pnml(to_pnml(net)) == net

@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 from petrigrasp.errors import InputError, InterchangeError
 from petrigrasp.io.tina import parse_tina, quote, read_tina, to_tina, write_tina
-from petrigrasp.model.net import Net, Place, Transition
+from petrigrasp.model.net import Net, Place
+from tests.strategies import names, nets
 
 
 def sample() -> Net:
@@ -133,31 +134,15 @@ def test_missing_file(tmp_path) -> None:
         read_tina(tmp_path / "none.net")
 
 
-_names = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\n\r"), min_size=1,
-                 max_size=6)
-
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    pnames = draw(st.lists(_names, min_size=1, max_size=5, unique=True))
-    tnames = draw(st.lists(_names, max_size=5, unique=True))
-    idx = st.integers(0, len(pnames) - 1)
-
-    def arcs() -> tuple[tuple[int, int], ...]:
-        return tuple(sorted(draw(st.dictionaries(idx, st.integers(1, 5), max_size=3)).items()))
-
-    levels = draw(st.integers(0, 2))
-    transitions = [Transition(n, arcs(), arcs(), arcs(), arcs(), priority=draw(st.integers(0, levels)))
-                   for n in tnames]
-    # Only the order of priorities survives; make them dense 0..k so the round trip is exact.
-    dense = {v: i for i, v in enumerate(sorted({t.priority for t in transitions}))}
-    transitions = [Transition(t.name, t.inputs, t.outputs, t.reads, t.inhibitors, priority=dense[t.priority])
-                   for t in transitions]
-    places = [Place(n, draw(st.integers(0, 3))) for n in pnames]
-    return Net(draw(_names), tuple(places), tuple(transitions))
+# Names of any text but surrogates and line breaks. Only the order of priorities survives; they are
+# made dense 0..k so the round trip is exact.
+_names = names(exclude_categories=("Cs",), exclude_characters="\n\r", min_size=1, max_size=6)
+TINA_NETS = nets(places=(1, 5), transitions=(0, 5), names=_names, net_name=_names, tokens=st.integers(0, 3),
+                 weights=st.integers(1, 5), inputs=(0, 3), outputs=3, reads=3, inhibitors=3,
+                 priorities=st.integers(0, 2), dense_priorities=True)
 
 
 @settings(max_examples=60, deadline=None)
-@given(nets())
+@given(TINA_NETS)
 def test_round_trip_any_net(net: Net) -> None:
     assert parse_tina(to_tina(net)) == net
