@@ -15,6 +15,7 @@ import string
 from collections.abc import Callable
 
 from hypothesis import strategies as st
+from hypothesis.internal.charmap import CategoriesTuple
 
 from petrigrasp.model.net import Net, Place, Transition
 
@@ -33,7 +34,7 @@ def letter_names(kind: str, i: int) -> str:
     return kind + string.ascii_lowercase[i]
 
 
-def names(*, exclude_categories: tuple[str, ...] = ("Cs", "Cc"), exclude_characters: str = "",
+def names(*, exclude_categories: CategoriesTuple = ("Cs", "Cc"), exclude_characters: str = "",
           min_size: int = 0, max_size: int = 8) -> st.SearchStrategy[str]:
     """Names of any text, identifiers or not; by default any XML 1.0 can hold (no surrogates, no
     control characters)."""

@@ -27,7 +27,7 @@ def test_every_documented_name_resolves() -> None:
     for name in pg.__all__:
         assert getattr(pg, name) is not None, name
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
-        _ = pg.nope  # type: ignore[attr-defined]
+        _ = pg.nope
 
 
 def test_load_explore_and_check_agree_with_the_contest_oracle() -> None:

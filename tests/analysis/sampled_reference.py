@@ -78,6 +78,12 @@ def _allowed(net: Net, state: State) -> list[tuple[Value, ...]]:
     return list(itertools.product(*choices))
 
 
+class _Livelock(LivelockError):
+    """A livelock with the samples that reach it, one line each."""
+
+    witness: tuple[str, ...] = ()
+
+
 def explore_sampled(net: Net, max_states: int = DEFAULT_MAX_STATES) -> SampledGraph:
     """Breadth-first exploration of the sampled semantics; ``BudgetExceeded`` beyond ``max_states``."""
     initial_sig = tuple(s.initial for s in net.signals)
@@ -97,7 +103,7 @@ def explore_sampled(net: Net, max_states: int = DEFAULT_MAX_STATES) -> SampledGr
                 m = step(net, states[i][0], dict(zip(sig_names, sig, strict=True))).marking
             except LivelockError as exc:
                 path = _path_text(states, parent, i, net)
-                err = LivelockError(f"{exc.message}; reached after {len(path)} sample(s)")
+                err = _Livelock(f"{exc.message}; reached after {len(path)} sample(s)")
                 err.witness = (*path, "signals {" + ", ".join(
                     n for n, v in zip(sig_names, sig, strict=True) if v is True) + "} -> no stable marking")
                 raise err from None
@@ -190,8 +196,8 @@ def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
         bad = [(j, [f for f in families if m.counts[cells[(f, j)]] > 0]) for j in joints]
         bad = [(j, fs) for j, fs in bad if len(fs) != 1]
         if bad:
-            j, fs = bad[0]
-            violations.append(Violation("phases", f"joint '{j}' is in {len(fs)} phases "
+            joint, fs = bad[0]
+            violations.append(Violation("phases", f"joint '{joint}' is in {len(fs)} phases "
                                         f"({', '.join(fs) or 'none'})", _witness(g, i, bfs_parent)))
             break
 
@@ -228,10 +234,11 @@ def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
         for marker in sorted(needs.get(family, ())):
             if marker not in events:
                 continue  # a plan marker: defined by the plan once its own inputs are (checked through them)
-            for j in joints:
-                inst = j if events[marker].scope == "joint" else None
+            for joint in joints:
+                inst = joint if events[marker].scope == "joint" else None
                 undef = undefined_states(marker, inst)
-                hit = next((i for i in sorted(undef) if g.states[i][0].counts[cells[(family, j)]] > 0), None)
+                cell = cells[(family, joint)]
+                hit = next((i for i in sorted(undef) if g.states[i][0].counts[cell] > 0), None)
                 if hit is None or (family, marker) in reported:
                     continue
                 reported.add((family, marker))
@@ -240,7 +247,7 @@ def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
                 violations.append(Violation(
                     "marker", f"phase '{family}' reads marker '{marker}'"
                     f"{'' if inst is None else f' of joint {inst!r}'}, which {what} on this path to a "
-                    f"marking with '{family}[{j}]'", _witness(g, hit, undef)))
+                    f"marking with '{family}[{joint}]'", _witness(g, hit, undef)))
 
     # the declared final markings are reachable, from every reachable state
     if net.final is not None:

@@ -15,7 +15,7 @@ from petrigrasp.analysis.coverability import OMEGA, CoverabilityBudgetExceeded, 
 from petrigrasp.errors import BudgetExceeded, InputError
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import SignalRef
-from petrigrasp.model.net import Marking, Net, Place, Signal
+from petrigrasp.model.net import Marking, Net, Place, Signal, TransitionSpec
 from petrigrasp.model.semantics import fire_sequence
 from tests.paths import MCC
 from tests.strategies import nets
@@ -165,6 +165,7 @@ def test_read_arcs_are_monotone():
     ])
     r = karp_miller(net)
     assert r.unbounded_places == ("out",) and r.place_bounds["switch"] == 1
+    assert r.witness is not None
     check_witness(net, r.witness)
 
 
@@ -239,8 +240,8 @@ def counter_net(k: int) -> Net:
     """k independent 2-state switches: 2**k reachable markings, bounded."""
     places = [n for i in range(k) for n in ((f"off{i}", 1), f"on{i}")]
     trans = [t for i in range(k) for t in (
-        {"name": f"up{i}", "inputs": {f"off{i}": 1}, "outputs": {f"on{i}": 1}},
-        {"name": f"down{i}", "inputs": {f"on{i}": 1}, "outputs": {f"off{i}": 1}})]
+        TransitionSpec(name=f"up{i}", inputs={f"off{i}": 1}, outputs={f"on{i}": 1}),
+        TransitionSpec(name=f"down{i}", inputs={f"on{i}": 1}, outputs={f"off{i}": 1}))]
     return Net.build(f"switches{k}", places, trans)
 
 
@@ -259,8 +260,8 @@ def test_budget_keeps_what_was_found():
     base = counter_net(12)
     net = Net.build("mixed", [*base.places, ("g", 1), "q"], [
         {"name": "gen", "inputs": {"g": 1}, "outputs": {"g": 1, "q": 1}},
-        *({"name": t.name, "inputs": [(base.places[p].name, w) for p, w in t.inputs],
-           "outputs": [(base.places[p].name, w) for p, w in t.outputs]} for t in base.transitions),
+        *(TransitionSpec(name=t.name, inputs=[(base.places[p].name, w) for p, w in t.inputs],
+                         outputs=[(base.places[p].name, w) for p, w in t.outputs]) for t in base.transitions),
     ])
     with pytest.raises(CoverabilityBudgetExceeded, match="already known to be unbounded: q") as info:
         karp_miller(net, max_nodes=500)
@@ -288,10 +289,10 @@ def test_random_monotone_nets(net: Net):
         assume(False)
         return
     if r.bounded:
-        seen, edges = bfs(net, cap=5_000)
-        assert rows(r) == seen
+        reached, edges = bfs(net, cap=5_000)
+        assert rows(r) == reached
         assert len(r.edges) == edges
-        assert r.place_bounds == bounds_of(net, seen)
+        assert r.place_bounds == bounds_of(net, reached)
         assert r.witness is None
         return
     cap = 300

@@ -27,7 +27,7 @@ from petrigrasp.analysis.invariants import (
     verify,
 )
 from petrigrasp.io.pnml import read_pnml
-from petrigrasp.model.net import Net
+from petrigrasp.model.net import Net, TransitionSpec
 from tests.paths import MCC
 from tests.strategies import nets
 
@@ -111,7 +111,7 @@ def test_producer_consumer():
     Unbounded buffer: only the two cycle invariants; the buffer is in no semiflow. The T-semiflow fires
     each transition once (produce, deliver, take, consume). With a bounded buffer (place ``free``,
     k = 3 slots) buffer + free = 3 is a third invariant."""
-    spec = [
+    spec: list[TransitionSpec] = [
         {"name": "produce", "inputs": {"ready_p": 1}, "outputs": {"produced": 1}},
         {"name": "deliver", "inputs": {"produced": 1}, "outputs": {"ready_p": 1, "buffer": 1}},
         {"name": "take", "inputs": {"buffer": 1, "ready_c": 1}, "outputs": {"consumed": 1}},
@@ -175,7 +175,7 @@ def choice_chain(k: int) -> Net:
     branch per stage and the back transition once; minimal ones choose exactly one branch per stage,
     so there are 2**k of them."""
     places = [("s0", 1)] + [n for i in range(1, k + 1) for n in (f"x{i}", f"y{i}", f"s{i}")]
-    trans = []
+    trans: list[TransitionSpec] = []
     for i in range(1, k + 1):
         trans += [{"name": f"u{i}", "inputs": {f"s{i - 1}": 1}, "outputs": {f"x{i}": 1}},
                   {"name": f"u2_{i}", "inputs": {f"x{i}": 1}, "outputs": {f"s{i}": 1}},
@@ -287,8 +287,9 @@ def small_matrix(draw):
     pre = draw(st.lists(st.lists(st.integers(0, 2), min_size=n, max_size=n), min_size=m, max_size=m))
     post = draw(st.lists(st.lists(st.integers(0, 2), min_size=n, max_size=n), min_size=m, max_size=m))
     places = [f"p{i}" for i in range(n)]
-    trans = [{"name": f"t{j}", "inputs": {places[i]: w for i, w in enumerate(pre[j]) if w},
-              "outputs": {places[i]: w for i, w in enumerate(post[j]) if w}} for j in range(m)]
+    trans: list[TransitionSpec] = [
+        {"name": f"t{j}", "inputs": {places[i]: w for i, w in enumerate(pre[j]) if w},
+         "outputs": {places[i]: w for i, w in enumerate(post[j]) if w}} for j in range(m)]
     return Net.build("rand", places, trans)
 
 
@@ -364,11 +365,11 @@ def minimal_supports_by_subsets(c: np.ndarray) -> set[tuple[int, ...]]:
                 den = den * v.denominator // gcd(den, v.denominator)
             ints = [abs(int(v * den)) for v in x]
             g = 0
-            for v in ints:
-                g = gcd(g, v)
+            for val in ints:
+                g = gcd(g, val)
             y = [0] * n
-            for i, v in zip(subset, ints, strict=True):
-                y[i] = v // g
+            for i, val in zip(subset, ints, strict=True):
+                y[i] = val // g
             out.add(tuple(y))
     return out
 
@@ -478,10 +479,14 @@ def test_bridge_t_semiflows_same_with_either_adjacency_test(monkeypatch):
     import petrigrasp.analysis.invariants as invariants
 
     net = read_pnml(MCC / "BridgeAndVehicles-PT-V04P05N02.pnml")
-    calls = []
+    calls: list[int] = []
     real = invariants._adjacent_sliced
-    monkeypatch.setattr(invariants, "_adjacent_sliced",
-                        lambda old, new, deadline=None: calls.append(1) or real(old, new, deadline))
+
+    def counting(old: np.ndarray, new: np.ndarray, deadline: float | None = None) -> np.ndarray:
+        calls.append(1)
+        return real(old, new, deadline)
+
+    monkeypatch.setattr(invariants, "_adjacent_sliced", counting)
     sliced = t_semiflows(net)
     assert calls == [1]  # the last elimination step, 485 rows x 36,960 pairs
     monkeypatch.setattr(invariants, "_SLICED_ABOVE", 10**18)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from petrigrasp.analysis.properties import ALL_PROPERTIES, analyse, backward_reachable
-from petrigrasp.analysis.statespace import explore
+from petrigrasp.analysis.statespace import StateSpace, explore
 from petrigrasp.errors import ModelError
 from petrigrasp.model.net import Net
 from petrigrasp.model.semantics import fire_sequence
@@ -34,6 +34,7 @@ def test_two_bottom_sccs() -> None:
     assert (space.n_states, space.n_edges) == (5, 6)
     assert props.deadlock is False and props.dead_markings == 0
     assert props.quasi_live is True and props.dead_transitions == ()
+    assert props.non_live is not None
     assert props.live is False and set(props.non_live) == {t.name for t in net.transitions}
     assert props.reversible is False and props.home_state is False and props.bottom_sccs == 2
     # 'lf' can never fire again after 'right': the witness is a state of the right cycle, one step away
@@ -53,6 +54,7 @@ def test_home_state_without_reversibility() -> None:
     ])
     props = analyse(net, explore(net))
     assert props.reversible is False and props.home_state is True and props.bottom_sccs == 1
+    assert props.home_witness is not None and props.non_live is not None
     assert props.home_witness.marking == {"a": 1} and props.home_witness.sequence == ("go",)
     assert props.live is False and set(props.non_live) == {"go"}
 
@@ -68,6 +70,7 @@ def test_deadlock_witness_is_shortest_and_stable_places() -> None:
     space = explore(net)
     props = analyse(net, space)
     assert props.deadlock and props.dead_markings == 1
+    assert props.deadlock_witness is not None and props.unsafe_witness is not None
     assert props.deadlock_witness.sequence == ("short",)
     assert props.stable_marking and props.stable_places == ("const",)
     assert props.one_safe is False and props.unsafe_witness.sequence == ()  # const holds 2 from the start
@@ -90,6 +93,7 @@ def test_backward_reachable() -> None:
     net = two_traps()
     space = explore(net)
     target = space.find(net.marking({"l2": 1}).counts)
+    assert target is not None
     reach = backward_reachable(space, [target])
     names = {net.format_marking(space.marking(s)) for s in range(space.n_states) if reach[s]}
     assert names == {"{s}", "{l1}", "{l2}"}
@@ -116,8 +120,11 @@ def test_reverse_graph_is_the_transposition(read_net, mcc_dir, monkeypatch, larg
     monkeypatch.setattr(properties, "_LARGE_GRAPH", 0 if large else 10**12)
     compiled = properties._compiled_transpose
     calls: list[bool] = []
-    monkeypatch.setattr(properties, "_compiled_transpose",
-                        lambda space: calls.append(True) or compiled(space))
+    def recording(space: StateSpace) -> object:
+        calls.append(True)
+        return compiled(space)
+
+    monkeypatch.setattr(properties, "_compiled_transpose", recording)
     space = explore(read_net(mcc_dir / "SwimmingPool-PT-01.pnml"))
     assert space.n_states > 1 << 16
     rev = properties.reverse_csr(space)
@@ -155,8 +162,11 @@ def test_deep_graphs_are_searched_by_scipy(monkeypatch, deep: bool) -> None:
     monkeypatch.setattr(properties, "_DEEP_GRAPH", 1000 if deep else 10**12)
     counts: list[int | None] = []
     scipy_count = properties._scipy_bfs_count
-    monkeypatch.setattr(properties, "_scipy_bfs_count",
-                        lambda rev, start, n: counts.append(scipy_count(rev, start, n)) or counts[-1])
+    def recording(rev: object, start: int, n: int) -> int | None:
+        counts.append(scipy_count(rev, start, n))  # type: ignore[arg-type]
+        return counts[-1]
+
+    monkeypatch.setattr(properties, "_scipy_bfs_count", recording)
     one_way = explore(Net.build("chain", [("a", 2000), "b"],
                                 [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}]))
     assert one_way.max_depth == 2000

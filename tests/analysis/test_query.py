@@ -105,11 +105,13 @@ def test_witnesses_counterexamples_and_lassos_replay() -> None:
             assert a.witness is None
             continue
         role, seq, loop = expected
+        assert a.witness is not None
         assert (a.role, a.witness.sequence, a.loop) == (role, seq, loop), text
         end = fire_sequence(net, net.initial_marking, a.witness.sequence)
         assert net.marking_dict(end) == a.witness.marking
     # a finite maximal path: EG not right ends in the dead s1, and says so
     a = ev.answer(Query("eg", _formula(net, "EG not right")))
+    assert a.witness is not None and a.note is not None
     assert a.value is True and a.witness.sequence == ("go_left",) and a.loop is None
     assert "dead marking" in a.note
 
@@ -120,6 +122,7 @@ def test_bounds_and_their_witness() -> None:
 
     ev = Q.Evaluator(Q.graph_of(explore(net)))
     a = ev.answer(Query("b", Bound(TokenSum(("q",)))))
+    assert a.witness is not None
     assert a.value == 3 and a.witness.marking == {"q": 3} and a.witness.sequence == ("t",)
     assert ev.answer(Query("c", Bound(TokenSum(("p", "q"))))).value == 3
 
@@ -133,9 +136,11 @@ def test_on_the_fly_stops_at_the_witness_of_an_infinite_net() -> None:
     answers, space = Q.answer(net, queries, max_states=1000)
     assert space is not None and not space.complete and space.n_states == 4
     assert [a.value for a in answers] == [True, False]
-    assert all(a.witness.sequence == ("t", "t", "t") and "on the fly" in a.note for a in answers)
+    assert all(a.witness is not None and a.witness.sequence == ("t", "t", "t")
+               and a.note is not None and "on the fly" in a.note for a in answers)
     # a query that needs the whole space is left undecided when the budget runs out
     answers, _ = Q.answer(net, [Query("never", _formula(net, "EF q < 0", PUMP))], max_states=50)
+    assert answers[0].note is not None
     assert answers[0].value is None and "not decided" in answers[0].note
 
 
@@ -174,5 +179,6 @@ def test_sampled_semantics_by_hand() -> None:
     r = run_check(loads(SAMPLED))
     answers = {a.id: a for a in r.properties}
     assert answers["gripped"].value is False and answers["gripped"].loop == ("signals {}: nothing fires",)
-    assert answers["gripped"].witness.sequence == ()
+    gripped = answers["gripped"].witness
+    assert gripped is not None and gripped.sequence == ()
     assert answers["may_grip"].value is True and answers["contact_first"].value is True

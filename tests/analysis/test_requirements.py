@@ -98,5 +98,6 @@ def test_a_sampled_check_out_of_time_spends_no_more_on_semiflows() -> None:
     net, _ = load_grasp(NETS / "grasp.pn", 2)
     r = run_check(net, CheckOptions(time_budget_s=1e-6))
     assert r.budget_message is not None and "time budget" in r.budget_message
+    assert r.semiflows is not None
     assert r.semiflows.p is None and r.semiflows.t is None
     assert r.semiflows.note is not None and r.semiflows.note.count("no time left") == 2

@@ -13,7 +13,7 @@ import pytest
 from petrigrasp.analysis.statespace import explore, explorer, memory
 from petrigrasp.errors import BudgetExceeded
 from petrigrasp.io.pnml import read_pnml
-from petrigrasp.model.net import Net
+from petrigrasp.model.net import Net, TransitionSpec
 from tests.analysis.explorer_reference import explore_reference
 from tests.paths import MCC
 
@@ -24,7 +24,8 @@ FIELDS = ("keys", "dst", "transition", "indptr", "parent", "parent_transition", 
 def _walkers(n: int = 70) -> Net:
     """Two tokens walking a chain of 70 places: keys of 3 words, fields that widen during the run."""
     places = [(f"p{i}", 2 if i == 0 else 0) for i in range(n)]
-    trans = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(n - 1)]
+    trans: list[TransitionSpec] = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}}
+                                   for i in range(n - 1)]
     return Net.build("walkers", places, trans)
 
 

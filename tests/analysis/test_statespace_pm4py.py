@@ -44,10 +44,10 @@ def to_pm4py(net: Net) -> tuple[PetriNet, Marking, list]:
     for t in net.transitions:
         tr = PetriNet.Transition(t.name, t.name)
         pn.transitions.add(tr)
-        for p, wt in t.inputs:
-            petri_utils.add_arc_from_to(places[p], tr, pn, weight=wt)
-        for p, wt in t.outputs:
-            petri_utils.add_arc_from_to(tr, places[p], pn, weight=wt)
+        for i, wt in t.inputs:
+            petri_utils.add_arc_from_to(places[i], tr, pn, weight=wt)
+        for i, wt in t.outputs:
+            petri_utils.add_arc_from_to(tr, places[i], pn, weight=wt)
     m0 = Marking()
     for pl, p in zip(places, net.places, strict=True):
         if p.initial:

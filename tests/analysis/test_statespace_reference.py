@@ -10,9 +10,10 @@ from __future__ import annotations
 import importlib
 import pkgutil
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ from hypothesis import strategies as st
 from petrigrasp.analysis.properties import analyse
 from petrigrasp.analysis.statespace import StateSpace, UnboundedNet, explore
 from petrigrasp.errors import BudgetExceeded
-from petrigrasp.model.net import Net, Place, Transition
+from petrigrasp.model.net import Net, Place, Transition, TransitionSpec
 from petrigrasp.model.semantics import enabled_transitions, fire_sequence
 from tests.analysis.explorer_reference import explore_reference
 from tests.paths import MCC
@@ -119,6 +120,7 @@ def _check(net: Net) -> None:
     assert props.quasi_live == all(ref.quasi_live())
     live = ref.live()
     assert props.live == all(live)
+    assert props.non_live is not None and props.dead_transitions is not None
     assert set(props.non_live) == {net.transitions[t].name for t, ok in enumerate(live) if not ok}
     assert props.reversible == ref.reversible()
     assert props.home_state == ref.has_home_state()
@@ -180,7 +182,8 @@ def test_multiword_keys() -> None:
     """Two tokens walking a chain of 70 places: 70 fields that widen to 2 bits, so keys span 3 words."""
     n = 70
     places = [(f"p{i}", 2 if i == 0 else 0) for i in range(n)]
-    trans = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(n - 1)]
+    trans: list[TransitionSpec] = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}}
+                                   for i in range(n - 1)]
     net = Net.build("chain", places, trans)
     ref = explore_reference(net, 100_000)
     assert ref is not None and len(ref.states) == n * (n + 1) // 2
@@ -301,16 +304,17 @@ def test_large_level_code_paths_against_reference(net: Net) -> None:
     """Levels above ``SMALL_LEVEL`` elements test arcs and decode keys one place at a time; the small
     nets here would never reach that code, so the threshold is dropped to 0 for them, in every module
     that reads it (``keys`` owns it; ``arcs`` imports it by name)."""
-    readers = _modules_reading("SMALL_LEVEL")
+    threshold = "SMALL_LEVEL"
+    readers = _modules_reading(threshold)
     assert {"keys", "arcs"} <= {m.__name__.rsplit(".", 1)[1] for m in readers}
-    saved = [m.SMALL_LEVEL for m in readers]
+    saved = [getattr(m, threshold) for m in readers]
     for m in readers:
-        m.SMALL_LEVEL = 0
+        setattr(m, threshold, 0)
     try:
         _check(net)
     finally:
         for m, value in zip(readers, saved, strict=True):
-            m.SMALL_LEVEL = value
+            setattr(m, threshold, value)
 
 
 def _modules_reading(name: str) -> list[ModuleType]:
@@ -332,9 +336,13 @@ def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypat
     path = MCC / "BridgeAndVehicles-PT-V04P05N02.pnml"
     net = read_pnml(path)
     by_name = semiflow_bounds(net, p_semiflows(net))
-    layouts: list[object] = []
+    layouts: list[list[int]] = []
     make = keys.Layout.make
-    monkeypatch.setattr(keys.Layout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
+    def recording(r: list[int]) -> keys.Layout:
+        layouts.append(r)
+        return make(r)
+
+    monkeypatch.setattr(keys.Layout, "make", staticmethod(recording))
     plain = explore(net)
     assert len(layouts) == 12
     layouts.clear()
@@ -377,11 +385,16 @@ def test_each_path_runs(monkeypatch) -> None:
     modes take the path they name (the array path only when it is forced)."""
     from petrigrasp.analysis.statespace import explorer
 
-    calls: Counter = Counter()
+    calls: Counter[str] = Counter()
+
+    def counted(method: Callable[..., Any], name: str) -> Callable[..., Any]:
+        def run(self: object, *a: object) -> Any:
+            calls.update([name])
+            return method(self, *a)
+        return run
+
     for name in ("_array_level", "_scalar_levels", "_ray_levels"):
-        method = getattr(explorer._Explorer, name)
-        monkeypatch.setattr(explorer._Explorer, name,
-                            lambda self, *a, _m=method, _n=name: calls.update([_n]) or _m(self, *a))
+        monkeypatch.setattr(explorer._Explorer, name, counted(getattr(explorer._Explorer, name), name))
     net = Net.build("chain", [("a", 5000), "b"], [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}])
     space = explore(net, bounds=[5000, 5000])
     assert space.n_states == 5001 and space.max_depth == 5000

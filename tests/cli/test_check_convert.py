@@ -156,4 +156,5 @@ def test_one_command_parser_reads_its_arguments_as_the_whole_one(argv: list[str]
     assert vars(build_parser(argv[0]).parse_args(argv)) == vars(build_parser().parse_args(argv))
     full = build_parser()
     commands = next(a for a in full._actions if a.dest == "command").choices
+    assert commands is not None
     assert sorted(commands) == sorted(COMMANDS)

@@ -22,7 +22,7 @@ print(len(net.places), rules.name, "lark" in sys.modules)
 """
 
 
-def _fresh(tmp: Path, *args: str) -> str:
+def _fresh(tmp: Path, *args: str) -> list[str]:
     env = {**os.environ, "PETRIGRASP_CACHE_DIR": str(tmp)}
     return subprocess.run([sys.executable, "-c", SNIPPET, *args], env=env, capture_output=True, text=True,
                           check=True).stdout.split()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from petrigrasp.dsl import loads
-from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, PetrigraspError
 
 T = "net a over J = (thumb, fore)\n"  # a template header, one line
 
@@ -61,8 +61,8 @@ CASES = [
 
 @pytest.mark.parametrize(("label", "source", "cls", "fragment", "line", "column"), CASES,
                          ids=[c[0] for c in CASES])
-def test_bad_input_is_reported_with_position(label: str, source: str, cls: type, fragment: str, line: int,
-                                             column: int) -> None:
+def test_bad_input_is_reported_with_position(label: str, source: str, cls: type[PetrigraspError],
+                                             fragment: str, line: int, column: int) -> None:
     with pytest.raises(cls) as info:
         loads(source, "bad.pn")
     err = info.value

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from petrigrasp.dsl import loads
-from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, PetrigraspError
 from petrigrasp.model.expr import BoolOp, Compare, Const, Not, PlaceRef
 from petrigrasp.model.formula import (
     Deadlock,
@@ -43,7 +43,10 @@ def test_operators_and_their_precedence() -> None:
     left, right = f.left, f.right
     assert isinstance(left, BoolOp) and left.op == "and"
     ag, dl = left.operands
-    assert ag == PathQuantifier("A", Globally(PathQuantifier("E", Finally(ag.path.operand.path.operand))))
+    assert isinstance(ag, PathQuantifier) and isinstance(ag.path, Globally)
+    inner = ag.path.operand
+    assert isinstance(inner, PathQuantifier) and isinstance(inner.path, Finally)
+    assert ag == PathQuantifier("A", Globally(PathQuantifier("E", Finally(inner.path.operand))))
     assert dl == Not(Deadlock())
     assert isinstance(right, PathQuantifier) and isinstance(right.path, Until)
     assert right.path.right == Fireable(("t[thumb]", "t[fore]"))  # a family: any of its members
@@ -92,7 +95,8 @@ CASES = [
 
 
 @pytest.mark.parametrize("label, text, cls, fragment, column", CASES, ids=[c[0] for c in CASES])
-def test_labelled_errors(label: str, text: str | None, cls: type, fragment: str, column: int | None) -> None:
+def test_labelled_errors(label: str, text: str | None, cls: type[PetrigraspError], fragment: str,
+                         column: int | None) -> None:
     if text is None:
         source = NET.replace("when C[j]", "when AG C[j]") + "end\n"
         line = 5

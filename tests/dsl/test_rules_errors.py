@@ -8,7 +8,7 @@ from __future__ import annotations
 import pytest
 
 from petrigrasp.dsl import loads_document
-from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, PetrigraspError
 
 NET = """net g over J = (a, b)
   signal C[j in J]: bool
@@ -124,7 +124,8 @@ def _position(source: str) -> tuple[str, int, int]:
 
 
 @pytest.mark.parametrize(("label", "source", "cls", "fragment"), CASES, ids=[c[0] for c in CASES])
-def test_bad_rules_are_reported_with_position(label: str, source: str, cls: type, fragment: str) -> None:
+def test_bad_rules_are_reported_with_position(label: str, source: str, cls: type[PetrigraspError],
+                                              fragment: str) -> None:
     text, line, column = _position(source)
     with pytest.raises(cls) as info:
         loads_document(text, "bad.pn")

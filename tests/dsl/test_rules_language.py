@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from petrigrasp.dsl import load_grasp, loads_document, loads_rules
+from petrigrasp.dsl import Document, load_grasp, loads_document, loads_rules
 from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
 from petrigrasp.model import Scope
 from petrigrasp.model.rules import Context, marker_events, marker_requirements
@@ -29,7 +29,7 @@ end
 """
 
 
-def doc(body: str, phases: str | None = None) -> object:
+def doc(body: str, phases: str | None = None) -> Document:
     phases = phases or "  phase approach: phi = phi_r[k]; M = 0 Nm\n  phase grasp: phi = phi_r[k]; M = 0 Nm\n"
     return loads_document(NET + "rules r for g\n" + body + phases + "end\n")
 
@@ -181,6 +181,7 @@ def test_scaled_units_are_converted_to_the_rules_si_units() -> None:
     text = grasp.replace("param M_hold = 0.02 Nm, M_release = -0.01 Nm",
                          "param M_hold = 12 mNm, M_release = -10 mNm, a = 5 mrad, b = 1.5 deg, c = 250 ms")
     _, rules = loads_grasp(text, "g.pn")
+    assert rules is not None
     values = rules.param_values()
     assert math.isclose(values["M_hold"], 0.012) and math.isclose(values["M_release"], -0.010)
     assert math.isclose(values["a"], 0.005) and math.isclose(values["b"], math.radians(1.5))

@@ -452,7 +452,8 @@ def special_files() -> Iterator[Case]:
         yield Case(f"bom-{ext}", check(f"b.{ext}"), {f"b.{ext}": text.encode()}, frozenset({0}))
     # scenario files and what they name: the same rules
     simulate_s = ("simulate", "scenarios/s.yaml")
-    where = (  # case id prefix, command, the file that is special, the other files, what stderr names
+    # case id prefix, command, the file that is special, the other files, what stderr names
+    where: tuple[tuple[str, tuple[str, ...], str, dict[str, str], str | None], ...] = (
         ("scenario", ("simulate", "s.yaml"), "s.yaml", {}, None),
         ("include", simulate_s, "scenarios/x.yaml", {"scenarios/s.yaml": including("x.yaml")}, r"x\.yaml"),
         ("gripper-file", simulate_s, "scenarios/g.yaml",

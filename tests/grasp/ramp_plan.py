@@ -9,6 +9,7 @@ M_hold = 0.5, M_release = -0.25, t_a = 0.1 s, t_wait = 1.0 s = 10 samples.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +50,6 @@ def make(net: Net, rules: Rules, joints: tuple[str, ...] | None = None, **kw: ob
     return Coordinator(net, rules, phi, M, joints, 0.1, kw.pop("params", PARAMS), **kw)  # type: ignore[arg-type]
 
 
-def run(c: Coordinator, contact: callable) -> list:  # type: ignore[valid-type]
+def run(c: Coordinator, contact: Callable[[int], tuple[bool, ...]]) -> list:
     """Drive k = 1..K_MAX with contact(k) -> tuple of bools; return the References."""
     return [c.step(contact(k)) for k in range(1, K_MAX + 1)]

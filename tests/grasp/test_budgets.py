@@ -20,6 +20,7 @@ def test_a_stiff_light_object_is_refused_before_the_run_naming_its_keys() -> Non
     sc = load_scenario(SCENARIO)
     stiff = sc.with_object(mass_kg=1e-6, k_F_N_per_m=1e7)
     cost = check_budget(stiff, None)
+    assert sc.sample_time_s is not None
     # RK4 is stable to h * lambda ~ 2.8 and the contact mode is lambda = sqrt(k / m): at least this many steps
     assert cost.steps_per_sample >= sc.sample_time_s * math.sqrt(1e7 / 1e-6) / 2.8
     assert cost.steps_per_sample > 100 * check_budget(sc, None).steps_per_sample

@@ -3,6 +3,7 @@ an object at a fixed angle; the baseline observer reads Table IV as docs/design.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -94,8 +95,10 @@ def test_closed_loop_checks_joints_and_sample_time(grasp) -> None:
         closed_loop(c, ToyPlant((3.0, 7.0), joints=("a", "b")))
 
 
-def _baseline(contact: callable, m_z: callable) -> tuple[int, ...]:  # type: ignore[valid-type]
+def _baseline(contact: Callable[[int], tuple[bool, ...]],
+              m_z: Callable[[int], Sequence[float]]) -> tuple[int, ...]:
     net, rules = load_grasp(ROOT / "nets/uncoordinated.pn")
+    assert rules is not None
     phi, M = plan(2)
     c = Coordinator(net, rules, phi, M, net.joints, 0.1)
     for k in range(1, K_MAX + 1):

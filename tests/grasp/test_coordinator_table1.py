@@ -6,6 +6,8 @@ Joint order: (thumb, forefinger).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -16,6 +18,11 @@ from petrigrasp.grasp.checks import check_coordination
 from petrigrasp.model.rules import RuleEvaluationError
 from tests.grasp.ramp_plan import K_MAX, PARAMS, make, plan, ramp_M, ramp_phi, run
 from tests.paths import DATA
+
+
+def _replay(contact: list[tuple[bool, ...]]) -> Callable[[int], tuple[bool, ...]]:
+    """contact(k) for k = 1.., from a list of samples."""
+    return lambda k: contact[k - 1]
 
 
 def test_early_contact_of_one_finger_waits_then_grasps_and_releases(grasp) -> None:
@@ -214,8 +221,8 @@ def test_remembered_net_steps_fire_as_the_net_does(grasp) -> None:
         remembered, afresh = make(*grasp), make(*grasp)
         afresh._step_memo = None  # the reference: step_ready on every sample
         contact = [tuple(row) for row in pattern.tolist()]
-        run(remembered, lambda k, contact=contact: contact[k - 1])
-        run(afresh, lambda k, contact=contact: contact[k - 1])
+        run(remembered, _replay(contact))
+        run(afresh, _replay(contact))
         assert remembered._step_memo, "the paper's net reads only signals and marking: steps are remembered"
         a, b = remembered.finish(), afresh.finish()
         assert [(r.fired, r.marking, r.phi_s, r.M_s) for r in a.records] == \

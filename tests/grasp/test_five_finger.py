@@ -34,15 +34,19 @@ def test_a_short_coordinated_five_finger_run() -> None:
     """The 15-joint net passes its checks (the run refuses it otherwise), every finger touches and waits
     for the others, all 15 joints enter phase 3 together; about 1.1 s of the grasp."""
     s = load_scenario(SCEN / "five-finger-1.yaml")
+    assert s.coordination is not None
     net, rules = load_net_ref(s.coordination)
     assert len(net.joints) == 15 and checked(net, rules).exit_code == 0
     r = run(s, True, k_max=110)
     assert r.metrics.phases == (1, 2, 3) and not r.metrics.phase3_not_reached
     k_rc = r.trace.markers["k_RC"]
+    assert isinstance(k_rc, tuple)
     for finger, js in r.fingers.items():  # a joint reports its finger's contact: one k_RC per finger
         assert len({k_rc[r.trace.net_joints.index(j)] for j in js}) == 1, finger
     k_sp3 = r.trace.markers["k_SP3"]
-    assert k_sp3 == max(k_rc) and all(p == 3 for p in r.trace.records[k_sp3 - 1].phases)
+    assert isinstance(k_sp3, int) and None not in k_rc
+    assert k_sp3 == max(k for k in k_rc if k is not None)
+    assert all(p == 3 for p in r.trace.records[k_sp3 - 1].phases)
     import matplotlib.pyplot as plt
 
     from petrigrasp.report.plots import figure_run

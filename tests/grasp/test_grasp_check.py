@@ -66,6 +66,7 @@ def test_flawed_nets_are_rejected_with_a_witness(name: str, kind: str) -> None:
 
 def test_flawed_phase_witness_shows_a_joint_in_two_phases() -> None:
     net, rules = load_grasp(ROOT / "tests" / "data" / "flawed_grasp.pn")
+    assert rules is not None
     v = next(v for v in run_check(net, rules).violations if v.requirement == "phases")
     families = [p.family for p in rules.phases]
     assert v.witness is not None
@@ -79,6 +80,7 @@ def test_verdicts_agree_with_the_independent_explorer(path: Path) -> None:
     # sampled_reference.py explores the sampled semantics without symmetry and tracks markers by its own
     # backward search; the kinds of violation must be the same
     net, rules = load_grasp(path, joints=3)
+    assert rules is not None
     ours = {v.requirement for v in run_check(net, rules).violations} & {"phases", "markers", "final"}
     kinds = {"marker": "markers"}  # its name for the same finding
     theirs = {kinds.get(v.kind, v.kind) for v in check_rules(net, rules).violations} & {"phases", "markers",
@@ -91,6 +93,7 @@ def test_symmetric_and_exact_explorations_agree_on_four_joints() -> None:
     from petrigrasp.grasp.checks import monitors
 
     net, rules = load_grasp(ROOT / "nets" / "grasp.pn", joints=4)
+    assert rules is not None
     mons = monitors(net, rules)
     exact = explore_sampled(net, symmetry=False, monitors=mons)
     sym = explore_sampled(net, symmetry=True, monitors=mons)
@@ -134,6 +137,7 @@ def test_marker_requirements_of_table_I_by_hand() -> None:
     from petrigrasp.model.rules import marker_events, marker_requirements
 
     _, rules = load_grasp(ROOT / "nets" / "grasp.pn")
+    assert rules is not None
     assert marker_requirements(rules) == {
         "approach": frozenset(), "wait_contact": {"k_RC"}, "grasp": {"k_RC", "k_PC", "k_SP3"},
         "wait_release": {"k_RC"}, "disengage": {"k_EQ", "k_SP5", "k_PDE", "k_RC"}}

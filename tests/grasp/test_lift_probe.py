@@ -40,12 +40,15 @@ def test_the_lift_probe_fails_above_the_grip_capacity(scenario_1: Scenario) -> N
     light = run(sc, True)
     m_max = _capacity_kg(light)
     assert 0.1 < m_max < 0.2  # about 3x the 50 g object
+    assert light.metrics.lift is not None
     assert light.metrics.lift.held and light.metrics.grasped
     for factor, holds in ((0.85, True), (1.15, False)):
         r = run(sc.with_object(mass_kg=round(factor * m_max, 4)), True)
         assert _capacity_kg(r) == pytest.approx(m_max, rel=0.02)  # the grip does not depend on the mass
         lift = r.metrics.lift
+        assert lift is not None
         assert lift.held is holds, (factor, lift)
+        assert lift.slip_mm is not None
         assert r.metrics.grasped is holds
         if holds:
             assert lift.slip_mm < r.scenario.outcome.lift_max_slip_mm
@@ -62,5 +65,6 @@ def test_the_hold_criterion_weighs_the_object(scenario_1: Scenario) -> None:
     assert MU_S * F.max() < 0.2 * G  # by hand: friction cannot carry the weight at any sample
     assert F.max() > scenario_1.outcome.min_force_N  # though the fixed force threshold alone is met
     assert r.metrics.held_s == 0.0 and not r.metrics.grasped
+    assert r.metrics.lift is not None
     assert not r.metrics.lift.held and r.metrics.lift.slip_mm is None
     assert math.isclose(r.to_dict()["outcome"]["load_margin"], 1.0)

@@ -77,7 +77,7 @@ def test_fig3_of_a_coordinated_run(run_6) -> None:
                                                          "valve $u_V$"]
         titles = {ax.get_title() for ax in fig.axes if ax.get_title()}
         assert {"thumb", "forefinger"} <= titles
-        per_joint = {}
+        per_joint: dict[int, set[str]] = {}
         for ax in fig.axes:
             for line in ax.lines:
                 gid = line.get_gid() or ""

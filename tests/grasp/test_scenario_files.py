@@ -176,6 +176,7 @@ def test_a_net_over_the_five_finger_hand(tmp_path: Path) -> None:
                  encoding="utf-8")
     s = load_scenario(f)
     assert s.coordination is not None and len(s.coordination.joints or ()) == 15
+    assert s.coordination.joints is not None
     assert s.coordination.joints[:4] == ("thumb_1", "thumb_2", "thumb_3", "forefinger_1")
     assert s.baseline.joints == ("thumb_1", "thumb_2", "thumb_3", "little_1")
     from petrigrasp.grasp.scenario import load_net_ref

@@ -35,7 +35,9 @@ def test_short_horizon_end_to_end() -> None:
     r = run(s, True, k_max=90)
     assert len(r.trace) == 90
     assert r.metrics.phases == (1, 2, 3)  # the forefinger touched first and waited; both in phase 3 by k = 90
-    assert r.trace.marker("k_RC", "forefinger") < r.trace.marker("k_RC", "thumb") == r.trace.markers["k_SP3"]
+    fore, thumb = r.trace.marker("k_RC", "forefinger"), r.trace.marker("k_RC", "thumb")
+    assert fore is not None and thumb is not None
+    assert fore < thumb == r.trace.markers["k_SP3"]
     d = r.to_dict()
     for key in ("scenario", "coordination", "phases", "complete", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e",
                 "duration_s"):
@@ -147,7 +149,7 @@ def test_vary_grid() -> None:
 def test_sweep_in_parallel(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                            capsys: pytest.CaptureFixture) -> None:
     rows = sweep(SCEN / "scenario-1.yaml", [parse_vary("object.x_cm=0:0.3:2")], [True, False], jobs=2,
-                 progress=False)
+                 progress=None)
     assert [(r["vary"]["object.x_cm"], r["coordination"]) for r in rows] == [
         (0.0, True), (0.0, False), (0.3, True), (0.3, False)]
     assert all(r["error"] is None for r in rows)

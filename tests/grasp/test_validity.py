@@ -60,7 +60,8 @@ def test_softened_object_is_invalid(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert "invalid run" in capsys.readouterr().err
     assert d["valid"] is False and "penetrates the object" in d["invalid_reason"]
     r = run(load_scenario(soft), True)
-    deepest = max(_penetration(f, float(rec.plant.phi_rad[f]), *map(float, rec.plant.object_xy_m), 0.015)
+    deepest = max(_penetration(f, float(rec.plant.phi_rad[f]), float(rec.plant.object_xy_m[0]),
+                               float(rec.plant.object_xy_m[1]), 0.015)
                   for rec in r.trace.records for f in (0, 1))
     assert deepest / 0.015 > 0.3  # by hand: a finger goes more than 0.3 radii into the object
     assert r.validity is not None

@@ -52,6 +52,7 @@ def test_variant_takes_the_scenarios_params_its_rules_declare() -> None:
     sc = load_scenario(SCENARIOS / "scenario-1.yaml")  # coordination.params: M_hold 0.01 (common.yaml)
     nowait = apply_variant(sc, VariantSpec("n", NOWAIT, None))  # declares M_hold (0.02 in its file)
     lead = apply_variant(sc, VariantSpec("l", LEAD, None))  # declares no M_hold
+    assert nowait.coordination is not None and lead.coordination is not None
     assert nowait.coordination.params_dict == {"M_hold": 0.01} and nowait.variant == "n"
     assert lead.coordination.params_dict == {}
     assert nowait.plan_timing == sc.plan_timing and nowait.object == sc.object  # same physics and plan
@@ -173,6 +174,7 @@ def test_every_key_family_reaches_the_run() -> None:
     params = sc.gripper_source
     assert params.controller.pump_proportional_gain == 1.5 and params.detection.debounce_samples == 3
     assert np.all(params.valves.laminar_pressure_Pa == 3.0e4)
+    assert sc.coordination is not None
     assert sc.object.mass_kg == 0.1 and sc.coordination.params_dict["M_hold"] == 0.012
     assert sc.sample_time_s == 0.02 and sc.outcome.min_hold_s == 0.5
     # plan timing: a longer hold lengthens the plan by exactly that many samples of t_a = 0.01 s
@@ -230,16 +232,20 @@ def _scenario(tmp_path: Path, body: str) -> Path:
 
 def test_a_switch_of_rules_starts_from_their_own_defaults(tmp_path: Path) -> None:
     sc = load_scenario(_scenario(tmp_path, f"coordination:\n  net: {LEAD}\n"))  # common.yaml: M_hold 0.01
+    assert sc.coordination is not None
     assert sc.coordination.rules is None and sc.coordination.params == ()
     sc = load_scenario(_scenario(tmp_path, f"coordination:\n  net: {NOWAIT}\n  params: {{t_wait: 0.5}}\n"))
+    assert sc.coordination is not None
     assert sc.coordination.params_dict == {"t_wait": 0.5}  # M_hold is not inherited from other rules
 
 
 def test_same_rules_merge_params_and_empty_params_clear_them(tmp_path: Path) -> None:
     sc = load_scenario(_scenario(tmp_path, "coordination:\n  params: {t_wait: 0.5}\n"))
+    assert sc.coordination is not None
     assert sc.coordination.params_dict == {"M_hold": 0.01, "t_wait": 0.5}
     for empty in ("{}", "null"):
         sc = load_scenario(_scenario(tmp_path, f"coordination:\n  params: {empty}\n"))
+        assert sc.coordination is not None
         assert sc.coordination.params == ()
 
 

@@ -94,6 +94,7 @@ def test_bad_files_are_positioned(label: str, text: str, fragment: str, line: in
     err = info.value
     assert fragment in err.message, err.format()
     column = text.splitlines()[line - 1].index(at) + 1
+    assert err.span is not None
     assert (err.span.file, err.span.line, err.span.column) == ("f.xml", line, column), err.format()
 
 

@@ -59,7 +59,9 @@ def test_awkward_ids_get_safe_ids_and_keep_labels_and_graphics(tmp_path: Path) -
     convert(AWKWARD, out)
     written = out.read_text(encoding="utf-8")
     root = ET.fromstring(written)
-    assert root.find(f"{NS}net").get("id") == "net_1", "an id that is no NCName is made one"
+    element = root.find(f"{NS}net")
+    assert element is not None
+    assert element.get("id") == "net_1", "an id that is no NCName is made one"
     assert read_pnml(out) == net, "reading maps back to the original names"
     theirs, ours = drawing(AWKWARD), drawing(written)
     assert ours["nodes"] == theirs["nodes"] and ours["arcs"] == theirs["arcs"]

@@ -46,7 +46,7 @@ def pm4py_markings(text: str) -> set[frozenset[tuple[str, int]]]:
 
 def our_markings(net: Net) -> set[frozenset[tuple[str, int]]]:
     space = explore(net)
-    return {frozenset((net.places[i].name, c) for i, c in enumerate(space.marking(s)) if c)
+    return {frozenset((net.places[i].name, c) for i, c in enumerate(space.marking(s).counts) if c)
             for s in range(space.n_states)}
 
 

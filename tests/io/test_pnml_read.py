@@ -170,7 +170,8 @@ def test_bad_inputs(text: str, fragment: str, line: int) -> None:
     with pytest.raises(InterchangeError) as info:
         parse_pnml(text, "bad.pnml")
     err = info.value
-    assert isinstance(err, InputError) and err.exit_code == EXIT_BAD_INPUT
+    # the class hierarchy is under test here, though mypy knows it statically
+    assert isinstance(err, InputError) and err.exit_code == EXIT_BAD_INPUT  # type: ignore[redundant-expr]
     assert fragment in err.message
     assert err.span is not None and err.span.file == "bad.pnml" and err.span.line == line
     shown = str(err)

@@ -20,7 +20,7 @@ NS = "{http://www.pnml.org/version-2009/grammar/pnml}"
 NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9._-]*")
 
 
-def arcs_of(text: str) -> list[tuple[str, str, int, str]]:
+def arcs_of(text: str) -> list[tuple[str | None, str | None, int, str]]:
     """(source label, target label, weight, kind) of every <arc>, read as a plain P/T reader would."""
     root = ET.fromstring(text)
     label = {el.get("id"): el.findtext(f"{NS}name/{NS}text") for el in root.iter()
@@ -41,7 +41,9 @@ def test_read_arcs_are_input_and_output_arcs() -> None:
     text = to_pnml(net)
     assert arcs_of(text) == [("p", "t", 2, "normal"), ("q", "t", 1, "normal"), ("t", "p", 4, "normal"),
                              ("t", "q", 1, "normal")]
-    assert ET.fromstring(text).find(f"{NS}net").get("type") == PTNET_TYPE
+    element = ET.fromstring(text).find(f"{NS}net")
+    assert element is not None
+    assert element.get("type") == PTNET_TYPE
     assert parse_pnml(text) == net, "our note gives the read arcs back"
 
 
@@ -49,7 +51,9 @@ def test_inhibitor_arcs_of_weight_one_under_the_extension_type() -> None:
     net = Net.build("z", [("p", 1), "q"], [{"name": "t", "inputs": {"p": 1}, "inhibitors": {"q": 1},
                                             "outputs": {"q": 1}}])
     text = to_pnml(net)
-    assert ET.fromstring(text).find(f"{NS}net").get("type") == INHIBITOR_TYPE
+    element = ET.fromstring(text).find(f"{NS}net")
+    assert element is not None
+    assert element.get("type") == INHIBITOR_TYPE
     assert arcs_of(text) == [("p", "t", 1, "normal"), ("q", "t", 1, "inhibitor"), ("t", "q", 1, "normal")]
     assert parse_pnml(text) == net
 
@@ -93,7 +97,7 @@ def test_ids_are_ncnames_and_names_come_back(names: list[str]) -> None:
                     [{"name": n, "inputs": {n: 1}, "outputs": {names[0]: 1}} for n in names])
     text = to_pnml(net)
     root = ET.fromstring(text)
-    ids = [el.get("id") for el in root.iter() if el.get("id") is not None]
+    ids = [i for el in root.iter() if (i := el.get("id")) is not None]
     assert all(NCNAME.fullmatch(i) for i in ids) and len(ids) == len(set(ids))
     labels = [el.findtext(f"{NS}name/{NS}text") for el in root.iter(f"{NS}place")]
     assert labels == names, "the original name stays in <name>"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 from simulator import ObjectSpec, ParameterError, SimulationError, load_gripper, load_params
@@ -20,7 +21,7 @@ def test_bundled_files_load() -> None:
     g = load_gripper("five-finger", obj=ObjectSpec.from_cm(1.5, 0.0, 4.75))
     s = g.reset()
     for _ in range(20):
-        s = g.step([0.3] * 15, [0.0] * 15)
+        s = g.step(np.full(15, 0.3), np.zeros(15))
     assert all(math.isfinite(v) for v in s.phi_rad)
 
 
