@@ -12,14 +12,16 @@ from tests.paths import MCC, NETS, ROOT
 
 def test_the_package_docstring_examples_run() -> None:
     failed, attempted = doctest.testmod(pg, optionflags=doctest.ELLIPSIS)
-    assert attempted >= 10 and failed == 0
+    assert attempted >= 10
+    assert failed == 0
 
 
 def test_the_readme_examples_run(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)  # the examples name files relative to the checkout
     failed, attempted = doctest.testfile(str(ROOT / "README.md"), module_relative=False,
                                          optionflags=doctest.ELLIPSIS)
-    assert attempted >= 10 and failed == 0
+    assert attempted >= 10
+    assert failed == 0
 
 
 def test_every_documented_name_resolves() -> None:
@@ -34,7 +36,9 @@ def test_load_explore_and_check_agree_with_the_contest_oracle() -> None:
     net = pg.load(MCC / "Philosophers-PT-000005.pnml")
     assert pg.explore(net).n_states == 243  # oracle.csv
     result = pg.check(net, require=["deadlock-free"])
-    assert result.exit_code == 1 and result.deadlock is not None and result.deadlock.dead_markings == 2
+    assert result.exit_code == 1
+    assert result.deadlock is not None
+    assert result.deadlock.dead_markings == 2
 
 
 def test_to_networkx_views(tmp_path) -> None:
@@ -44,7 +48,8 @@ def test_to_networkx_views(tmp_path) -> None:
     assert g.number_of_edges() == net.arc_count
     sampled = pg.explore_sampled(net)
     sg = pg.to_networkx(sampled)
-    assert sg.number_of_nodes() == sampled.n_states and sg.number_of_edges() == sampled.n_edges
+    assert sg.number_of_nodes() == sampled.n_states
+    assert sg.number_of_edges() == sampled.n_edges
     with pytest.raises(TypeError, match="takes a Net"):
         pg.to_networkx("grasp.pn")  # type: ignore[arg-type]
 

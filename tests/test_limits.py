@@ -21,9 +21,10 @@ def test_integers_beyond_the_cap_are_refused(text: str) -> None:
 
 def test_a_number_of_thousands_of_digits_is_refused_by_its_length_and_shown_short() -> None:
     text = "7" * 100_000  # int() refuses beyond 4300 digits too, but with its own 142-character message
-    with pytest.raises(ValueError) as info:
+    with pytest.raises(ValueError, match="of 100000 digits") as info:
         integer(text, "marking")
-    assert "of 100000 digits" in str(info.value) and len(str(info.value)) < 100
+    assert "of 100000 digits" in str(info.value)
+    assert len(str(info.value)) < 100
 
 
 def test_leading_zeros_do_not_count_as_digits() -> None:

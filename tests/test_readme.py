@@ -28,7 +28,8 @@ def test_readme_rules_block_matches_the_shipped_net() -> None:
     net_text = grasp[:grasp.index("rules table_I")]
     for block in RULES:
         _, rules = loads_grasp(net_text + block, "README.md")
-        assert rules is not None and rules.name == "table_I"
+        assert rules is not None
+        assert rules.name == "table_I"
 
 
 def test_readme_error_example_is_what_the_code_prints() -> None:
@@ -82,7 +83,8 @@ def _shown_in(shown: list[str], actual: list[str]) -> bool:
 
 
 def test_the_readme_has_console_examples() -> None:
-    assert len(CONSOLE) >= 2 and all(_sessions(b) for b in CONSOLE)
+    assert len(CONSOLE) >= 2
+    assert all(_sessions(b) for b in CONSOLE)
 
 
 @pytest.mark.parametrize("block", CONSOLE, ids=lambda b: b.split("\n", 1)[0][2:42])

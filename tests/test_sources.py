@@ -25,7 +25,8 @@ def test_a_non_utf8_byte_is_reported_at_its_line_and_column(tmp_path: Path) -> N
     f.write_bytes("net n\n  place \u00e4 = 1,".encode() + b" \xe4x\nend\n")  # 15 characters, then 0xe4
     with pytest.raises(SourceError) as info:
         load(f)
-    assert str(info.value.span) == f"{f}:2:16" and "0xe4 is not UTF-8" in info.value.message
+    assert str(info.value.span) == f"{f}:2:16"
+    assert "0xe4 is not UTF-8" in info.value.message
 
 
 @pytest.mark.parametrize("kind", ["directory", "missing", "fifo", "device"])

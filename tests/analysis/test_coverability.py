@@ -64,7 +64,8 @@ def check_witness(net: Net, w: Witness, times: int = 3) -> None:
     token anywhere, and strictly gains on exactly the pumped places."""
     m = fire_sequence(net, net.initial_marking, list(w.prefix))
     pumped = {net.place(p) for p in w.pumped}
-    assert pumped and w.repeat
+    assert pumped
+    assert w.repeat
     for _ in range(times):
         m2 = fire_sequence(net, m, list(w.repeat))
         for i in range(len(net.places)):
@@ -83,11 +84,14 @@ def test_doubling():
     assert r.unbounded_places == ("p",)
     assert r.place_bounds == {"p": None}
     assert rows(r) == {(1,), ("w",)}
-    assert r.nodes == 2 and len(r.edges) == 2
+    assert r.nodes == 2
+    assert len(r.edges) == 2
     assert r.witness == Witness(prefix=(), repeat=("t",), pumped=("p",))
     check_witness(net, r.witness)
-    assert r.max_tokens_in_place is None and r.max_tokens_per_marking is None
-    assert r.covers({"p": 10**9}) and r.covers(Marking((0,)))
+    assert r.max_tokens_in_place is None
+    assert r.max_tokens_per_marking is None
+    assert r.covers({"p": 10**9})
+    assert r.covers(Marking((0,)))
 
 
 def test_producer_without_consumer():
@@ -99,7 +103,8 @@ def test_producer_without_consumer():
         {"name": "deliver", "inputs": {"produced": 1}, "outputs": {"ready": 1, "buffer": 1}},
     ])
     r = karp_miller(net)
-    assert not r.bounded and r.unbounded_places == ("buffer",)
+    assert not r.bounded
+    assert r.unbounded_places == ("buffer",)
     assert r.place_bounds == {"ready": 1, "produced": 1, "buffer": None}
     assert rows(r) == {(1, 0, 0), (0, 1, 0), (1, 0, "w"), (0, 1, "w")}
     assert r.witness == Witness(prefix=(), repeat=("produce", "deliver"), pumped=("buffer",))
@@ -164,7 +169,8 @@ def test_read_arcs_are_monotone():
         {"name": "gen", "reads": {"switch": 1}, "outputs": {"out": 1}},
     ])
     r = karp_miller(net)
-    assert r.unbounded_places == ("out",) and r.place_bounds["switch"] == 1
+    assert r.unbounded_places == ("out",)
+    assert r.place_bounds["switch"] == 1
     assert r.witness is not None
     check_witness(net, r.witness)
 
@@ -176,9 +182,14 @@ def test_weights_and_no_transitions():
     assert karp_miller(net).unbounded_places == ("p",)
     net = Net.build("w", [("p", 1)], [{"name": "t", "inputs": {"p": 2}, "outputs": {"p": 3}}])
     r = karp_miller(net)
-    assert r.bounded and r.nodes == 1 and len(r.edges) == 0 and r.witness is None
+    assert r.bounded
+    assert r.nodes == 1
+    assert len(r.edges) == 0
+    assert r.witness is None
     r = karp_miller(Net.build("none", [("p", 3)], []))
-    assert r.bounded and r.place_bounds == {"p": 3} and r.max_tokens_per_marking == 3
+    assert r.bounded
+    assert r.place_bounds == {"p": 3}
+    assert r.max_tokens_per_marking == 3
 
 
 # -- bounded nets -------------------------------------------------------------------------------------
@@ -191,11 +202,15 @@ def test_bounded_mutex_matches_bfs():
         {"name": "exit2", "inputs": {"cs2": 1}, "outputs": {"idle2": 1, "mutex": 1}},
     ])
     r = karp_miller(net)
-    assert r.bounded and r.unbounded_places == () and r.witness is None
-    assert r.nodes == 3 and len(r.edges) == 4
+    assert r.bounded
+    assert r.unbounded_places == ()
+    assert r.witness is None
+    assert r.nodes == 3
+    assert len(r.edges) == 4
     assert r.place_bounds == {p.name: 1 for p in net.places}
     seen, edges = bfs(net)
-    assert rows(r) == seen and len(r.edges) == edges
+    assert rows(r) == seen
+    assert len(r.edges) == edges
 
 
 def load_oracle() -> dict[str, dict[str, str]]:
@@ -217,7 +232,7 @@ def test_bounded_mcc_nets_match_the_oracle(model: str):
 
 
 # -- refusals and budgets -----------------------------------------------------------------------------
-@pytest.mark.parametrize("feature,spec,places", [
+@pytest.mark.parametrize(("feature", "spec", "places"), [
     ("inhibitor arcs", {"inhibitors": {"p": 1}}, ["p"]),
     ("reset arcs", {"resets": ["p"]}, ["p"]),
     ("priorities", {"priority": 2}, ["p"]),
@@ -250,7 +265,8 @@ def test_node_budget():
     with pytest.raises(BudgetExceeded, match="budget of 1000 nodes") as info:
         karp_miller(counter_net(12), max_nodes=1000)
     assert isinstance(info.value, CoverabilityBudgetExceeded)
-    assert info.value.nodes == 1000 and info.value.unbounded_places == ()
+    assert info.value.nodes == 1000
+    assert info.value.unbounded_places == ()
     assert info.value.exit_code == 3
 
 

@@ -48,7 +48,8 @@ def check_semiflow_properties(net: Net, flows: list[dict[str, int]], kind: str) 
     supports = []
     for f in flows:
         v = vec(net, f, kind)
-        assert (v >= 0).all() and v.any()
+        assert (v >= 0).all()
+        assert v.any()
         assert all(w > 0 for w in f.values())
         g = 0
         for w in f.values():
@@ -101,7 +102,8 @@ def test_mutex():
     assert as_set(t_semiflows(net)) == as_set([{"enter1": 1, "exit1": 1}, {"enter2": 1, "exit2": 1}])
     check_semiflow_properties(net, ps, "p")
     assert verify(net, ps, markings=bfs_markings(net)) == []
-    assert covered_by_p_semiflows(net) and conservative(net)
+    assert covered_by_p_semiflows(net)
+    assert conservative(net)
     assert not strictly_conservative(net)  # enter1 takes two tokens and gives one
     assert semiflow_bounds(net) == {"idle1": 1, "cs1": 1, "idle2": 1, "cs2": 1, "mutex": 1}
 
@@ -210,7 +212,8 @@ def test_time_budget_cuts_the_computation():
     budget, and says how far it got."""
     with pytest.raises(SemiflowBudgetExceeded, match=r"rows after [\d.]+ s .*time budget 0.1 s") as info:
         t_semiflows(choice_chain(18), max_rows=10**7, time_budget_s=0.1)
-    assert info.value.rows > 0 and 0.1 <= info.value.elapsed_s < 5.0
+    assert info.value.rows > 0
+    assert 0.1 <= info.value.elapsed_s < 5.0
     assert info.value.reason == "time budget 0.1 s"
 
 
@@ -242,7 +245,8 @@ def test_resets():
     assert as_set(p_semiflows(net, ignore_resets=True)) == as_set([{"p": 1, "s": 1}, {"q": 1, "r": 1}])
     assert as_set(p_semiflows(net)) == as_set([{"p": 1, "s": 1}])
     problems = verify(net, [{"q": 1, "r": 1}])
-    assert len(problems) == 1 and "reset" in problems[0]
+    assert len(problems) == 1
+    assert "reset" in problems[0]
     assert verify(net, [{"q": 1, "r": 1}], ignore_resets=True) == []
     # T-semiflows: {t, u} contains the resetting t, so only {w, z} holds for the net with resets.
     assert as_set(t_semiflows(net, ignore_resets=True)) == as_set([{"t": 1, "u": 1}, {"w": 1, "z": 1}])
@@ -407,7 +411,8 @@ def test_mcc_p_semiflows_constant_over_reachable_markings(model: str):
     bounds = semiflow_bounds(net, ps)
     top = reach.max(axis=0)
     for i, p in enumerate(net.places):
-        assert bounds[p.name] is not None and bounds[p.name] >= top[i]
+        assert bounds[p.name] is not None
+        assert bounds[p.name] >= top[i]
 
 
 def test_philosophers_5_invariants():
@@ -439,7 +444,8 @@ def test_mcc_all_semiflows_check_against_incidence(model: str):
     net = read_pnml(MCC / f"{model}.pnml")
     ps = p_semiflows(net)
     ts = t_semiflows(net, max_rows=50_000)
-    assert ps and ts
+    assert ps
+    assert ts
     check_semiflow_properties(net, ps, "p")
     check_semiflow_properties(net, ts, "t")
 
@@ -491,4 +497,6 @@ def test_bridge_t_semiflows_same_with_either_adjacency_test(monkeypatch):
     assert calls == [1]  # the last elimination step, 485 rows x 36,960 pairs
     monkeypatch.setattr(invariants, "_SLICED_ABOVE", 10**18)
     direct = t_semiflows(net)
-    assert calls == [1] and len(sliced) == 688 and sliced == direct
+    assert calls == [1]
+    assert len(sliced) == 688
+    assert sliced == direct

@@ -32,16 +32,23 @@ def test_two_bottom_sccs() -> None:
     space = explore(net)
     props = analyse(net, space)
     assert (space.n_states, space.n_edges) == (5, 6)
-    assert props.deadlock is False and props.dead_markings == 0
-    assert props.quasi_live is True and props.dead_transitions == ()
+    assert props.deadlock is False
+    assert props.dead_markings == 0
+    assert props.quasi_live is True
+    assert props.dead_transitions == ()
     assert props.non_live is not None
-    assert props.live is False and set(props.non_live) == {t.name for t in net.transitions}
-    assert props.reversible is False and props.home_state is False and props.bottom_sccs == 2
+    assert props.live is False
+    assert set(props.non_live) == {t.name for t in net.transitions}
+    assert props.reversible is False
+    assert props.home_state is False
+    assert props.bottom_sccs == 2
     # 'lf' can never fire again after 'right': the witness is a state of the right cycle, one step away
     w = props.non_live["lf"]
-    assert w.sequence == ("right",) and w.marking == {"r1": 1}
+    assert w.sequence == ("right",)
+    assert w.marking == {"r1": 1}
     assert fire_sequence(net, net.initial_marking, w.sequence) == net.marking(w.marking)
-    assert props.one_safe and props.stable_marking is False
+    assert props.one_safe
+    assert props.stable_marking is False
     assert props.place_bounds == {"s": 1, "l1": 1, "l2": 1, "r1": 1, "r2": 1}
 
 
@@ -53,10 +60,15 @@ def test_home_state_without_reversibility() -> None:
         {"name": "ba", "inputs": {"b": 1}, "outputs": {"a": 1}},
     ])
     props = analyse(net, explore(net))
-    assert props.reversible is False and props.home_state is True and props.bottom_sccs == 1
-    assert props.home_witness is not None and props.non_live is not None
-    assert props.home_witness.marking == {"a": 1} and props.home_witness.sequence == ("go",)
-    assert props.live is False and set(props.non_live) == {"go"}
+    assert props.reversible is False
+    assert props.home_state is True
+    assert props.bottom_sccs == 1
+    assert props.home_witness is not None
+    assert props.non_live is not None
+    assert props.home_witness.marking == {"a": 1}
+    assert props.home_witness.sequence == ("go",)
+    assert props.live is False
+    assert set(props.non_live) == {"go"}
 
 
 def test_deadlock_witness_is_shortest_and_stable_places() -> None:
@@ -69,12 +81,17 @@ def test_deadlock_witness_is_shortest_and_stable_places() -> None:
     ])
     space = explore(net)
     props = analyse(net, space)
-    assert props.deadlock and props.dead_markings == 1
-    assert props.deadlock_witness is not None and props.unsafe_witness is not None
+    assert props.deadlock
+    assert props.dead_markings == 1
+    assert props.deadlock_witness is not None
+    assert props.unsafe_witness is not None
     assert props.deadlock_witness.sequence == ("short",)
-    assert props.stable_marking and props.stable_places == ("const",)
-    assert props.one_safe is False and props.unsafe_witness.sequence == ()  # const holds 2 from the start
-    assert props.reversible is False and props.home_state is True
+    assert props.stable_marking
+    assert props.stable_places == ("const",)
+    assert props.one_safe is False
+    assert props.unsafe_witness.sequence == ()  # const holds 2 from the start
+    assert props.reversible is False
+    assert props.home_state is True
     assert props.live is False
 
 
@@ -82,8 +99,11 @@ def test_selection_skips_work() -> None:
     net = two_traps()
     space = explore(net)
     props = analyse(net, space, properties={"deadlock", "bounds"})
-    assert props.deadlock is False and props.place_bounds is not None
-    assert props.live is None and props.reversible is None and props.quasi_live is None
+    assert props.deadlock is False
+    assert props.place_bounds is not None
+    assert props.live is None
+    assert props.reversible is None
+    assert props.quasi_live is None
     with pytest.raises(ModelError, match="unknown properties"):
         analyse(net, space, properties={"liveness"})
     assert "live" in ALL_PROPERTIES

@@ -65,7 +65,7 @@ BY_HAND = [
 ]
 
 
-@pytest.mark.parametrize("text, where", BY_HAND)
+@pytest.mark.parametrize(("text", "where"), BY_HAND)
 def test_maximal_paths_by_hand(text: str, where: set[str]) -> None:
     net, ev, ids = _three()
     got = ev.sat(_formula(net, text))
@@ -111,8 +111,11 @@ def test_witnesses_counterexamples_and_lassos_replay() -> None:
         assert net.marking_dict(end) == a.witness.marking
     # a finite maximal path: EG not right ends in the dead s1, and says so
     a = ev.answer(Query("eg", _formula(net, "EG not right")))
-    assert a.witness is not None and a.note is not None
-    assert a.value is True and a.witness.sequence == ("go_left",) and a.loop is None
+    assert a.witness is not None
+    assert a.note is not None
+    assert a.value is True
+    assert a.witness.sequence == ("go_left",)
+    assert a.loop is None
     assert "dead marking" in a.note
 
 
@@ -123,7 +126,9 @@ def test_bounds_and_their_witness() -> None:
     ev = Q.Evaluator(Q.graph_of(explore(net)))
     a = ev.answer(Query("b", Bound(TokenSum(("q",)))))
     assert a.witness is not None
-    assert a.value == 3 and a.witness.marking == {"q": 3} and a.witness.sequence == ("t",)
+    assert a.value == 3
+    assert a.witness.marking == {"q": 3}
+    assert a.witness.sequence == ("t",)
     assert ev.answer(Query("c", Bound(TokenSum(("p", "q"))))).value == 3
 
 
@@ -134,14 +139,17 @@ def test_on_the_fly_stops_at_the_witness_of_an_infinite_net() -> None:
     queries = [Query("ef", _formula(net, "EF q >= 3", PUMP)), Query("ag", _formula(net, "AG q < 3", PUMP))]
     assert Q.on_the_fly(net, queries)
     answers, space = Q.answer(net, queries, max_states=1000)
-    assert space is not None and not space.complete and space.n_states == 4
+    assert space is not None
+    assert not space.complete
+    assert space.n_states == 4
     assert [a.value for a in answers] == [True, False]
     assert all(a.witness is not None and a.witness.sequence == ("t", "t", "t")
                and a.note is not None and "on the fly" in a.note for a in answers)
     # a query that needs the whole space is left undecided when the budget runs out
     answers, _ = Q.answer(net, [Query("never", _formula(net, "EF q < 0", PUMP))], max_states=50)
     assert answers[0].note is not None
-    assert answers[0].value is None and "not decided" in answers[0].note
+    assert answers[0].value is None
+    assert "not decided" in answers[0].note
 
 
 PUMP = "net pump\n  place p = 1, q\n  trans t: p -> p, q\nend\n"
@@ -153,8 +161,10 @@ def test_check_requires_the_net_properties() -> None:
     bad = loads(THREE.replace("end\n", "  property stuck: AF left\nend\n"))
     r = run_check(bad)
     v = next(v for v in r.violations if v.requirement == "property stuck")
-    assert v.witness is not None and v.witness.sequence == ("go_right",)
-    assert "repeats forever: stay" in v.message and r.exit_code == 1
+    assert v.witness is not None
+    assert v.witness.sequence == ("go_right",)
+    assert "repeats forever: stay" in v.message
+    assert r.exit_code == 1
 
 
 SAMPLED = """
@@ -178,7 +188,10 @@ def test_sampled_semantics_by_hand() -> None:
     remembered, and true in (wait, 1)."""
     r = run_check(loads(SAMPLED))
     answers = {a.id: a for a in r.properties}
-    assert answers["gripped"].value is False and answers["gripped"].loop == ("signals {}: nothing fires",)
+    assert answers["gripped"].value is False
+    assert answers["gripped"].loop == ("signals {}: nothing fires",)
     gripped = answers["gripped"].witness
-    assert gripped is not None and gripped.sequence == ()
-    assert answers["may_grip"].value is True and answers["contact_first"].value is True
+    assert gripped is not None
+    assert gripped.sequence == ()
+    assert answers["may_grip"].value is True
+    assert answers["contact_first"].value is True

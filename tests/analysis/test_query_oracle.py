@@ -97,7 +97,8 @@ def _check_answers(model: str, category: str, *, decided: bool) -> None:
         want = _expected(oracle[q.name])
         if a.value is None:
             assert not decided, f"{q.name} undecided: {a.note}"
-            assert a.note and a.note.startswith("not decided"), a.note
+            assert a.note, a.note
+            assert a.note.startswith("not decided"), a.note
             continue
         assert a.value == want, f"{q.name}: {a.value}, the oracle says {want}"
         if a.witness is None:
@@ -105,7 +106,8 @@ def _check_answers(model: str, category: str, *, decided: bool) -> None:
         end = fire_sequence(net, net.initial_marking, a.witness.sequence)
         assert net.marking_dict(end) == dict(a.witness.marking)
         if a.loop is not None:
-            assert fire_sequence(net, end, a.loop) == end and a.loop
+            assert fire_sequence(net, end, a.loop) == end
+            assert a.loop
         e, flipped = q.formula, False
         while isinstance(e, Not):
             e, flipped = e.operand, not flipped

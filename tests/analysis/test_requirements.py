@@ -61,7 +61,8 @@ def test_a_violated_requirement_fails_the_check_with_its_witness(prop: str, path
 @pytest.mark.parametrize("path", ["pt", "sampled"])
 def test_a_requirement_that_holds_passes(prop: str, path: str) -> None:
     result = check(GOOD[0 if path == "pt" else 1], prop)
-    assert result.semantics == path and result.exit_code == 0, result.violations
+    assert result.semantics == path, result.violations
+    assert result.exit_code == 0, result.violations
     assert prop in result.required
 
 
@@ -78,7 +79,9 @@ def test_boundedness_of_a_net_with_signals_is_never_a_silent_pass() -> None:
     # sampled path decides boundedness only by exhausting the state space, so the budget runs out: exit 3
     text = "net u signal C: bool place a = 1, b, p trans t: a -> b, p when C trans u: b -> a when not C end"
     result = check(text, "bounded")
-    assert result.semantics == "sampled" and result.exit_code == 3 and result.bounded is None
+    assert result.semantics == "sampled"
+    assert result.exit_code == 3
+    assert result.bounded is None
     assert result.budget_message
 
 
@@ -97,7 +100,10 @@ def test_a_sampled_check_out_of_time_spends_no_more_on_semiflows() -> None:
 
     net, _ = load_grasp(NETS / "grasp.pn", 2)
     r = run_check(net, CheckOptions(time_budget_s=1e-6))
-    assert r.budget_message is not None and "time budget" in r.budget_message
+    assert r.budget_message is not None
+    assert "time budget" in r.budget_message
     assert r.semiflows is not None
-    assert r.semiflows.p is None and r.semiflows.t is None
-    assert r.semiflows.note is not None and r.semiflows.note.count("no time left") == 2
+    assert r.semiflows.p is None
+    assert r.semiflows.t is None
+    assert r.semiflows.note is not None
+    assert r.semiflows.note.count("no time left") == 2

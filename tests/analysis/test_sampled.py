@@ -38,12 +38,15 @@ def test_free_contact_by_hand() -> None:
     3 states, 6 edges; the only terminal marking is grasp, reached in 2 samples.
     """
     space = explore_sampled(one_joint(None))
-    assert space.n_states == 3 and space.n_edges == 6
+    assert space.n_states == 3
+    assert space.n_edges == 6
     assert space.remembered == ()
     props = analyse_sampled(space)
     assert [w.marking for w in props.terminal_markings] == [{"grasp": 1}]
     assert [s.signals for s in props.terminal_markings[0].samples] == [{"C": True}, {"C": False}]
-    assert props.quasi_live and props.one_safe and props.live is False
+    assert props.quasi_live
+    assert props.one_safe
+    assert props.live is False
 
 
 def test_persistent_contact_by_hand() -> None:
@@ -54,7 +57,8 @@ def test_persistent_contact_by_hand() -> None:
     2 states, 3 edges; the terminal marking is wait: grip is dead, grasp unreachable.
     """
     space = explore_sampled(one_joint(SignalRule("C", rise=None, fall=Const(False))))
-    assert space.n_states == 2 and space.n_edges == 3
+    assert space.n_states == 2
+    assert space.n_edges == 3
     props = analyse_sampled(space)
     assert [w.marking for w in props.terminal_markings] == [{"wait": 1}]
     assert props.dead_transitions == ("grip",)
@@ -71,7 +75,8 @@ def test_contact_rules_by_hand() -> None:
     """
     rule = SignalRule("C", rise=PlaceRef("approach"), fall=PlaceRef("wait"))
     space = explore_sampled(one_joint(rule))
-    assert space.n_states == 3 and space.n_edges == 5
+    assert space.n_states == 3
+    assert space.n_edges == 5
     assert sorted(zip(space.markings, space.memory, strict=True)) == [
         ((0, 0, 1), (False,)), ((0, 1, 0), (True,)), ((1, 0, 0), (False,))]
     props = analyse_sampled(space)
@@ -100,7 +105,8 @@ def test_livelock_is_a_finding() -> None:
     props = analyse_sampled(space)
     assert len(props.livelocks) == 1
     lock = props.livelocks[0]
-    assert lock.signals == {"C": True} and "go -> back" in lock.message
+    assert lock.signals == {"C": True}
+    assert "go -> back" in lock.message
     with pytest.raises(LivelockError):
         step(net, Marking((1, 0, 0)), lock.signals)
 
@@ -157,7 +163,8 @@ def test_two_joints_by_hand() -> None:
     props = analyse_sampled(space)
     assert [w.marking for w in props.terminal_markings] == [{"grasp[j0]": 1, "grasp[j1]": 1}]
     sym = explore_sampled(net, symmetry=True)
-    assert sym.symmetric and sym.n_states == 6
+    assert sym.symmetric
+    assert sym.n_states == 6
     _replays(net, analyse_sampled(sym).terminal_markings[0])
 
 
@@ -198,7 +205,8 @@ def test_symmetry_refused_when_the_order_matters() -> None:
     with pytest.raises(ModelError, match="order"):
         explore_sampled(net, symmetry=True)
     space = explore_sampled(net, symmetry="auto")  # falls back to the exact exploration
-    assert not space.symmetric and space.n_states == 2
+    assert not space.symmetric
+    assert space.n_states == 2
 
 
 def test_asymmetric_net_detected() -> None:
@@ -221,7 +229,9 @@ def test_shipped_grasp_net(joints: int) -> None:
     full = explore_sampled(net, symmetry=False)
     sym = explore_sampled(net, symmetry=True)
     props = analyse_sampled(full)
-    assert props.one_safe and props.quasi_live and not props.livelocks
+    assert props.one_safe
+    assert props.quasi_live
+    assert not props.livelocks
     finals = [w.marking for w in props.terminal_markings]
     assert all(all(m.get(f"disengage[{j}]") == 1 for j in net.joints) for m in finals)
     for w in props.terminal_markings + analyse_sampled(sym).terminal_markings:

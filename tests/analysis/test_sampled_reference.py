@@ -44,7 +44,8 @@ def test_flawed_nets_are_rejected_with_a_witness(path: str, kind: str, fragment:
     assert not report.ok
     [v] = [v for v in report.violations if v.kind == kind]
     assert fragment in v.message
-    assert len(v.witness) >= 2 and "VIOLATED" in report.format()
+    assert len(v.witness) >= 2
+    assert "VIOLATED" in report.format()
 
 
 def test_witness_of_the_marker_flaw_is_the_leader_grasping_alone() -> None:
@@ -88,5 +89,6 @@ def test_livelock_is_a_violation() -> None:
       end""")
     report = check_rules(doc.nets[0], doc.rules[0])
     [v] = report.violations
-    assert v.kind == "livelock" and "within one sample" in v.message
+    assert v.kind == "livelock"
+    assert "within one sample" in v.message
     assert v.witness[-1] == "signals {C[a]} -> no stable marking"

@@ -113,9 +113,11 @@ def test_mapped_buffers_grow_keep_their_rows_and_trim(monkeypatch, width: int | 
         if lo == 20_000:
             held = buf.view()[:10]  # a caller's view across the next growths
     assert buf._map is not None
-    assert held is not None and np.array_equal(held, expected[:10])
+    assert held is not None
+    assert np.array_equal(held, expected[:10])
     out = buf.final()
-    assert out.shape == expected.shape and np.array_equal(out, expected)
+    assert out.shape == expected.shape
+    assert np.array_equal(out, expected)
     empty = memory.Buffer(np.int64, width)
     assert empty.final().shape == shape(0)
 

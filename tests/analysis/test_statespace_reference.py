@@ -103,7 +103,8 @@ def _check(net: Net) -> None:
         return
     space = explore_each_way(net, max_states=MAX_STATES)["mixed"]
     ours = [tuple(int(c) for c in row) for row in space.markings]
-    assert set(ours) == ref.states and len(ours) == len(ref.states)
+    assert set(ours) == ref.states
+    assert len(ours) == len(ref.states)
     assert [ref.dist[m] for m in ours] == space.depth.tolist()
     assert ours[0] == tuple(p.initial for p in net.places)
     ours_edges = Counter((ours[s], int(t), ours[d])
@@ -116,11 +117,13 @@ def _check(net: Net) -> None:
 
     props = analyse(net, space)
     dead = ref.deadlocks()
-    assert props.deadlock == bool(dead) and props.dead_markings == len(dead)
+    assert props.deadlock == bool(dead)
+    assert props.dead_markings == len(dead)
     assert props.quasi_live == all(ref.quasi_live())
     live = ref.live()
     assert props.live == all(live)
-    assert props.non_live is not None and props.dead_transitions is not None
+    assert props.non_live is not None
+    assert props.dead_transitions is not None
     assert set(props.non_live) == {net.transitions[t].name for t, ok in enumerate(live) if not ok}
     assert props.reversible == ref.reversible()
     assert props.home_state == ref.has_home_state()
@@ -173,7 +176,8 @@ def test_wide_fields_and_widening() -> None:
         {"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
     ])
     space = explore(net)
-    assert space.n_states == 301 and space.max_tokens_place == 300
+    assert space.n_states == 301
+    assert space.max_tokens_place == 300
     assert space.markings.dtype.itemsize >= 2
     assert space.path_to(300) == [0] * 300
 
@@ -186,7 +190,8 @@ def test_multiword_keys() -> None:
                                    for i in range(n - 1)]
     net = Net.build("chain", places, trans)
     ref = explore_reference(net, 100_000)
-    assert ref is not None and len(ref.states) == n * (n + 1) // 2
+    assert ref is not None
+    assert len(ref.states) == n * (n + 1) // 2
     space = explore(net)
     assert {tuple(int(c) for c in r) for r in space.markings} == ref.states
     assert space.n_edges == len(ref.edges)
@@ -205,7 +210,8 @@ def test_budget_message() -> None:
     with pytest.raises(BudgetExceeded) as info:
         explore(_pump(), max_states=50)
     assert not isinstance(info.value, UnboundedNet)
-    assert "more than 50 states" in info.value.message and "depth" in info.value.message
+    assert "more than 50 states" in info.value.message
+    assert "depth" in info.value.message
     assert "--max-states" in (info.value.hint or "")
 
 
@@ -230,7 +236,8 @@ def test_a_transition_that_only_adds_tokens_stops_the_exploration(monkeypatch, w
         explore(net)
     exc = info.value
     assert [net.transitions[t].name for t in exc.prefix] == ["step"] * 3
-    assert net.transitions[exc.transition].name == "gen" and exc.pumped == (2,)
+    assert net.transitions[exc.transition].name == "gen"
+    assert exc.pumped == (2,)
     m = fire_sequence(net, net.initial_marking, [net.transitions[t].name for t in exc.prefix])
     for _ in range(3):  # the witness replays, and gen keeps firing from there
         m = fire_sequence(net, m, ["gen"])
@@ -247,11 +254,14 @@ def test_progress_and_networkx() -> None:
     ])
     calls = []
     space = explore(net, progress=lambda s, d: calls.append((s, d)))
-    assert calls and calls[-1][0] == 2
+    assert calls
+    assert calls[-1][0] == 2
     g = space.to_networkx()
-    assert g.number_of_nodes() == 2 and g.number_of_edges() == 2
+    assert g.number_of_nodes() == 2
+    assert g.number_of_edges() == 2
     assert space.marking(1).counts == (0, 1)
-    assert space.find((0, 1)) == 1 and space.find((1, 1)) is None
+    assert space.find((0, 1)) == 1
+    assert space.find((1, 1)) is None
 
 
 def _graph(space) -> tuple[Counter, dict]:
@@ -291,7 +301,8 @@ def test_bound_hints_on_multiword_keys() -> None:
     t_b = Transition("t_b", tuple((i, 1) for i in range(6, 12)), ((13, 1),))
     net = Net("two_sides", tuple(places), (t_a, t_b))
     plain = explore(net)
-    assert plain.n_states == (k + 1) ** 2 and plain.n_edges == 2 * k * (k + 1)
+    assert plain.n_states == (k + 1) ** 2
+    assert plain.n_edges == 2 * k * (k + 1)
     exact = [k] * 12 + [k, k]
     for bounds in (exact, [None] * 12 + [k, k], [2**30] * 14):
         space = explore(net, bounds=bounds)
@@ -348,7 +359,8 @@ def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypat
     layouts.clear()
     hinted = explore(net, bounds=[by_name[p.name] for p in net.places])
     assert len(layouts) == 2  # the default one, and the hinted one that replaces it
-    assert _graph(hinted) == _graph(plain) and hinted.n_states == 2874
+    assert _graph(hinted) == _graph(plain)
+    assert hinted.n_states == 2874
 
 
 @st.composite
@@ -397,14 +409,17 @@ def test_each_path_runs(monkeypatch) -> None:
         monkeypatch.setattr(explorer._Explorer, name, counted(getattr(explorer._Explorer, name), name))
     net = Net.build("chain", [("a", 5000), "b"], [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}])
     space = explore(net, bounds=[5000, 5000])
-    assert space.n_states == 5001 and space.max_depth == 5000
-    assert calls["_ray_levels"] >= 1 and calls["_array_level"] == 0
+    assert space.n_states == 5001
+    assert space.max_depth == 5000
+    assert calls["_ray_levels"] >= 1
+    assert calls["_array_level"] == 0
     assert calls["_scalar_levels"] < 10  # 5000 levels, almost all merged
     for mode, used in (("array", "_array_level"), ("scalar", "_scalar_levels")):
         calls.clear()
         with level_paths(mode):
             explore(net)
-        assert calls[used] and not calls["_ray_levels"], mode
+        assert calls[used], mode
+        assert not calls["_ray_levels"], mode
 
 
 @pytest.mark.parametrize("mode", list(MODES))

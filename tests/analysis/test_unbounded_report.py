@@ -38,7 +38,8 @@ def test_structural_answers_agree_with_the_explored_space(net: Net) -> None:
         assert least[i] >= lower[p.name], p.name
     answer = never_dead(net, Semiflows(tuple(flows), None))
     if answer is not None:
-        assert not answer.found and space.dead_states.size == 0
+        assert not answer.found
+        assert space.dead_states.size == 0
 
 
 def test_lower_bounds_by_hand() -> None:
@@ -59,8 +60,12 @@ def _check(tmp_path: Path, capsys: pytest.CaptureFixture, text: str, *extra: str
 def test_an_always_enabled_transition_settles_deadlock(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     # t keeps its token in a (a = 1 by the P-semiflow a) and adds one to b: b is unbounded, t always fires
     code, out, d = _check(tmp_path, capsys, "net u\n  place a = 1, b\n  trans t: a -> a, b\nend\n")
-    assert code == 1 and d["bounded"] is False and d["deadlock"]["found"] is False
-    assert "BUDGET EXHAUSTED" not in out and d["budget_exhausted"] is None and d["undecided"] == {}
+    assert code == 1
+    assert d["bounded"] is False
+    assert d["deadlock"]["found"] is False
+    assert "BUDGET EXHAUSTED" not in out
+    assert d["budget_exhausted"] is None
+    assert d["undecided"] == {}
     assert d["violations"][0]["witness"] == {"marking": {"a": 1, "b": 1}, "sequence": ["t"]}
     assert "reaches: {a, b}" in out
 
@@ -70,7 +75,10 @@ def test_a_marked_semiflow_of_single_token_transitions_settles_deadlock(
     # a + b = 1 always, and t needs one token of a, s one of b: one of them is always enabled
     code, _, d = _check(tmp_path, capsys, "net v\n  place a = 1, b, c\n  trans t: a -> b, c\n"
                         "  trans s: b -> a, c\n  trans z: c ->\nend\n")
-    assert code == 1 and d["bounded"] is False and d["deadlock"]["found"] is False and d["undecided"] == {}
+    assert code == 1
+    assert d["bounded"] is False
+    assert d["deadlock"]["found"] is False
+    assert d["undecided"] == {}
 
 
 def test_what_is_not_decided_is_said_so(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -79,13 +87,19 @@ def test_what_is_not_decided_is_said_so(tmp_path: Path, capsys: pytest.CaptureFi
     code, out, d = _check(tmp_path, capsys, "net w\n  place a = 1, b\n  trans t: a -> a, b\n"
                           "  trans d: a ->\nend\n", "--require", "deadlock-free")
     assert code == 3  # nothing required is violated, one requirement is open
-    assert d["deadlock"] is None and "deadlock-free" in d["undecided"]
-    assert "unbounded" in d["undecided"]["deadlock-free"] and d["budget_exhausted"] is None
-    assert "deadlock          not decided" in out and "NOT DECIDED: required deadlock-free" in out
-    assert "BUDGET EXHAUSTED" not in out and "INCOMPLETE: a required property is not decided" in out
+    assert d["deadlock"] is None
+    assert "deadlock-free" in d["undecided"]
+    assert "unbounded" in d["undecided"]["deadlock-free"]
+    assert d["budget_exhausted"] is None
+    assert "deadlock          not decided" in out
+    assert "NOT DECIDED: required deadlock-free" in out
+    assert "BUDGET EXHAUSTED" not in out
+    assert "INCOMPLETE: a required property is not decided" in out
 
 
 def test_a_budget_that_runs_out_is_still_one(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     text = "net big\n  place a = 30, b\n  trans t: a -> b\n  trans s: b -> a\nend\n"
     code, out, d = _check(tmp_path, capsys, text, "--max-states", "5")
-    assert code == 3 and d["budget_exhausted"] and "BUDGET EXHAUSTED" in out
+    assert code == 3
+    assert d["budget_exhausted"]
+    assert "BUDGET EXHAUSTED" in out

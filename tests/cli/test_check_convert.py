@@ -29,18 +29,23 @@ def test_syntax_error_exits_2_with_position_and_no_traceback(tmp_path: Path) -> 
     r = run("check", f)
     assert r.returncode == 2
     assert f"{f}:3:11: unexpected 'p'" in r.stderr
-    assert "^" in r.stderr and "Traceback" not in r.stderr
+    assert "^" in r.stderr
+    assert "Traceback" not in r.stderr
 
 
 def test_missing_file_exits_2(tmp_path: Path) -> None:
     r = run("check", str(tmp_path / "nothere.pn"))
-    assert r.returncode == 2 and "no such file" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 2
+    assert "no such file" in r.stderr
+    assert "Traceback" not in r.stderr
 
 
 def test_bad_pnml_exits_2(tmp_path: Path) -> None:
     f = write(tmp_path, "bad.pnml", "<pnml><net id='n' type='x'><page id='g'><place id='p'/>")
     r = run("check", f)
-    assert r.returncode == 2 and "bad.pnml" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 2
+    assert "bad.pnml" in r.stderr
+    assert "Traceback" not in r.stderr
 
 
 def test_deadlock_exits_1_with_a_replayable_witness(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -49,8 +54,10 @@ def test_deadlock_exits_1_with_a_replayable_witness(tmp_path: Path, capsys: pyte
     code = main(["check", f, "--format", "json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 1
-    assert d["state_space"]["states"] == 3 and d["state_space"]["edges"] == 2
-    assert d["deadlock"]["found"] is True and d["deadlock"]["dead_markings"] == 1
+    assert d["state_space"]["states"] == 3
+    assert d["state_space"]["edges"] == 2
+    assert d["deadlock"]["found"] is True
+    assert d["deadlock"]["dead_markings"] == 1
     assert d["deadlock"]["witness"] == {"marking": {"c": 1}, "sequence": ["t", "u"]}
     assert d["violations"][0]["property"] == "deadlock-free"
 
@@ -69,7 +76,8 @@ def test_unbounded_net_is_answered_by_coverability(tmp_path: Path, capsys: pytes
     code = main(["check", f, "--max-states", "50", "--format", "json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 1
-    assert d["bounded"] is False and d["unbounded_places"] == ["heap"]
+    assert d["bounded"] is False
+    assert d["unbounded_places"] == ["heap"]
     assert d["violations"][0]["property"] == "bounded"
 
 
@@ -80,13 +88,16 @@ def test_budget_on_a_large_bounded_net_exits_3(tmp_path: Path, capsys: pytest.Ca
     f = write(tmp_path, "toggles.pn", f"net toggles place {places}, z {decl} trans g: z?-1 -> end")
     assert main(["check", f, "--max-states", "100"]) == 3
     out = capsys.readouterr().out
-    assert "BUDGET EXHAUSTED" in out and "100" in out
+    assert "BUDGET EXHAUSTED" in out
+    assert "100" in out
 
 
 def test_require_unknown_property_is_bad_input(tmp_path: Path) -> None:
     f = write(tmp_path, "a.pn", "net a place p end")
     r = run("check", f, "--require", "lively")
-    assert r.returncode == 2 and "unknown property 'lively'" in r.stderr and "did you mean 'live'" in r.stderr
+    assert r.returncode == 2
+    assert "unknown property 'lively'" in r.stderr
+    assert "did you mean 'live'" in r.stderr
 
 
 def test_json_keys_of_design_section_8(capsys: pytest.CaptureFixture) -> None:
@@ -104,10 +115,12 @@ def test_markdown_report_and_dot_files(tmp_path: Path, capsys: pytest.CaptureFix
     dot = tmp_path / "chain.dot"
     main(["check", f, "--format", "markdown", "--dot", str(dot)])
     md = capsys.readouterr().out
-    assert md.startswith("# Reachability analysis of `chain`") and "| deadlock | yes" in md
+    assert md.startswith("# Reachability analysis of `chain`")
+    assert "| deadlock | yes" in md
     assert "digraph" in dot.read_text()
     rg = (tmp_path / "chain.rg.dot").read_text()
-    assert rg.count("->") == 2 and "fillcolor" in rg  # two firings; the dead marking highlighted
+    assert rg.count("->") == 2
+    assert "fillcolor" in rg  # two firings; the dead marking highlighted
 
 
 def test_convert_round_trip(tmp_path: Path) -> None:
@@ -128,17 +141,22 @@ def test_process_exit_keeps_exit_code_and_whole_output(tmp_path: Path) -> None:
     buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
     f = write(tmp_path, "chain.pn", "net chain place a = 1, b, c trans t: a -> b trans u: b -> c end")
     r = run("check", f, "--format", "json", env=buffered)
-    assert r.returncode == 1 and r.stdout.endswith("}\n") and json.loads(r.stdout)["deadlock"]["found"]
+    assert r.returncode == 1
+    assert r.stdout.endswith("}\n")
+    assert json.loads(r.stdout)["deadlock"]["found"]
     names = {f"p{i}" for i in range(3000)}
     big = write(tmp_path, "wide.pn", f"net wide place {', '.join(f'{p} = 1' for p in sorted(names))} "
                                      f"trans t: p0 -> p0 end")
     r = run("check", big, "--format", "json", env=buffered)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.endswith("}\n") and len(r.stdout) > 65536
+    assert r.stdout.endswith("}\n")
+    assert len(r.stdout) > 65536
     assert set(json.loads(r.stdout)["place_bounds"]) == names
     head = subprocess.run(f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
                           shell=True, capture_output=True, text=True, timeout=120, env=buffered)
-    assert len(head.stdout) == 100 and "Traceback" not in head.stderr and "Exception" not in head.stderr
+    assert len(head.stdout) == 100
+    assert "Traceback" not in head.stderr
+    assert "Exception" not in head.stderr
 
 
 @pytest.mark.parametrize("argv", [

@@ -61,7 +61,8 @@ def test_bad_formula_file_exits_2_with_its_position(tmp_path: Path) -> None:
                    "<is-fireable><transition>nope</transition></is-fireable></finally></exists-path>"
                    "</formula></property>\n</property-set>\n")
     r = run("check", str(ERK), "--formulas", str(bad))
-    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr
     assert re.search(rf"{re.escape(str(bad))}:2:\d+: unknown transition 'nope'", r.stderr), r.stderr
 
 
@@ -72,7 +73,8 @@ def test_a_violated_property_exits_1_with_its_counterexample(capsys: pytest.Capt
     d = json.loads(out)
     answers = {a["id"]: a for a in d["properties"]}
     bad = answers["no_grip_while_approaching"]
-    assert bad["value"] is False and bad["witness"]["role"] == "counterexample"
+    assert bad["value"] is False
+    assert bad["witness"]["role"] == "counterexample"
     assert bad["witness"]["marking"] == {"approach[thumb]": 1, "grasp[forefinger]": 1}
     assert [v["property"] for v in d["violations"]] == ["property no_grip_while_approaching"]
     assert answers["can_disengage"]["value"] is True
@@ -81,7 +83,9 @@ def test_a_violated_property_exits_1_with_its_counterexample(capsys: pytest.Capt
 def test_the_shipped_grasp_properties_hold(capsys: pytest.CaptureFixture) -> None:
     code, out = _check(capsys, str(ROOT / "nets" / "grasp.pn"), "--format", "json")
     d = json.loads(out)
-    assert code == 0 and d["properties"] and all(a["value"] is True for a in d["properties"])
+    assert code == 0
+    assert d["properties"]
+    assert all(a["value"] is True for a in d["properties"])
 
 
 def test_the_readme_counterexample_is_what_check_prints(capsys: pytest.CaptureFixture) -> None:
@@ -109,7 +113,8 @@ def test_a_lasso_replays_and_returns(capsys: pytest.CaptureFixture, tmp_path: Pa
 
     net = load(f)
     start = fire_sequence(net, net.initial_marking, w["sequence"])
-    assert fire_sequence(net, start, w["loop"]) == start and w["loop"]
+    assert fire_sequence(net, start, w["loop"]) == start
+    assert w["loop"]
     assert isinstance(start, Marking)
 
 
@@ -126,4 +131,5 @@ def test_formula_evaluation_reports_its_progress() -> None:
     seen: list[tuple[int, int]] = []
     run_check(net, CheckOptions(formulas=formulas, formula_progress=lambda d, t: seen.append((d, t))))
     n = len(formulas)
-    assert n > 1 and seen == [(i, n) for i in range(1, n + 1)]
+    assert n > 1
+    assert seen == [(i, n) for i in range(1, n + 1)]

@@ -42,7 +42,9 @@ def test_pn_file_to_pnml_on_stdout_and_back(tmp_path: Path) -> None:
 def test_shipped_net_through_the_command_line(tmp_path: Path) -> None:
     out = tmp_path / "grasp.pn"
     r = run("convert", str(NETS / "grasp.pn"), str(out), "--joints", "3")
-    assert r.returncode == 2 and "rules block 'table_I'" in r.stderr and "--allow-lossy" in r.stderr
+    assert r.returncode == 2
+    assert "rules block 'table_I'" in r.stderr
+    assert "--allow-lossy" in r.stderr
     r = run("convert", str(NETS / "grasp.pn"), str(out), "--joints", "3", "--allow-lossy")
     assert r.returncode == 0, r.stderr
     assert load(out) == load(NETS / "grasp.pn", joints=3)
@@ -54,7 +56,8 @@ def test_check_reads_stdin() -> None:
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["state_space"]["states"] == 13  # tests/data/mcc/oracle.csv
     r = run("check", "-", "--input-format", "pn", "--format", "json", stdin=CHAIN)
-    assert r.returncode == 1 and json.loads(r.stdout)["deadlock"]["witness"]["sequence"] == ["t", "u"]
+    assert r.returncode == 1
+    assert json.loads(r.stdout)["deadlock"]["witness"]["sequence"] == ["t", "u"]
 
 
 @pytest.mark.parametrize(("args", "stdin", "message"), [
@@ -75,14 +78,18 @@ def test_check_reads_stdin() -> None:
 ])
 def test_bad_input_is_named_and_exits_2(args: tuple[str, ...], stdin: str, message: str) -> None:
     r = run(*args, stdin=stdin)
-    assert r.returncode == 2 and message in r.stderr, r.stderr
-    assert "Traceback" not in r.stderr and r.stdout == ""
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
+    assert r.stdout == ""
 
 
 def test_lossy_message_names_the_flag() -> None:
     capped = "net p place a capacity 2 end\n"
     r = run("convert", "-", "-", "--input-format", "pn", "--format", "pnml", stdin=capped)
     assert r.returncode == 2
-    assert "Pass --allow-lossy" in r.stderr and "allow_lossy" not in r.stderr
+    assert "Pass --allow-lossy" in r.stderr
+    assert "allow_lossy" not in r.stderr
     r = run("convert", "-", "-", "--input-format", "pn", "--format", "pnml", "--allow-lossy", stdin=capped)
-    assert r.returncode == 0 and parse_pnml(r.stdout).places[0].capacity is None
+    assert r.returncode == 0
+    assert parse_pnml(r.stdout).places[0].capacity is None

@@ -31,7 +31,9 @@ def _fresh(tmp: Path, *args: str) -> list[str]:
 def test_a_second_process_reads_the_model_without_the_parser(tmp_path: Path) -> None:
     first = _fresh(tmp_path, str(NETS / "grasp.pn"))
     second = _fresh(tmp_path, str(NETS / "grasp.pn"))
-    assert first[:2] == second[:2] and first[2] == "True" and second[2] == "False"
+    assert first[:2] == second[:2]
+    assert first[2] == "True"
+    assert second[2] == "False"
 
 
 def test_the_cached_document_equals_the_parsed_one(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -39,7 +41,8 @@ def test_the_cached_document_equals_the_parsed_one(tmp_path: Path, monkeypatch: 
     text = (NETS / "grasp.pn").read_text(encoding="utf-8")
     built = loads_document(text, "grasp.pn", 4)
     path = cache.path_for(text, "grasp.pn", 4)
-    assert path is not None and Path(path).is_file()
+    assert path is not None
+    assert Path(path).is_file()
     assert cache.read(path) == built == loads_document(text, "grasp.pn", 4)
     # other joints, another name or an edited text: another document, not the cached one
     assert len(loads_document(text, "grasp.pn", 3).nets[0].places) != len(built.nets[0].places)
@@ -63,6 +66,8 @@ def test_a_corrupt_file_is_rebuilt_and_a_bad_text_is_never_stored(tmp_path: Path
     for _ in range(2):  # the same positioned error both times
         with pytest.raises(DSLSyntaxError) as info:
             loads_document(bad, "n.pn")
-        assert info.value.span is not None and (info.value.span.line, info.value.span.column) == (3, 17)
+        assert info.value.span is not None
+        assert (info.value.span.line, info.value.span.column) == (3, 17)
     bad_path = cache.path_for(bad, "n.pn", None)
-    assert bad_path is not None and not Path(bad_path).exists()
+    assert bad_path is not None
+    assert not Path(bad_path).exists()

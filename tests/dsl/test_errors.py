@@ -85,4 +85,5 @@ def test_syntax_and_semantic_errors_are_distinct_types() -> None:
 def test_expected_list_names_tokens_as_written() -> None:
     with pytest.raises(DSLSyntaxError) as info:
         loads("net a place p trans t p -> end")
-    assert "':'" in info.value.message and "'['" in info.value.message
+    assert "':'" in info.value.message
+    assert "'['" in info.value.message

@@ -137,7 +137,7 @@ def test_any_text_gives_a_net_or_a_dsl_error(text: str) -> None:
     try:
         loads(text, "fuzz.pn")
     except (DSLSyntaxError, DSLSemanticError) as exc:
-        assert exc.span is not None
+        assert exc.span is not None  # noqa: PT017 - the text may also parse: no pytest.raises
         exc.format()
 
 
@@ -148,5 +148,5 @@ def test_any_token_soup_gives_a_net_or_a_dsl_error(tokens: list[str]) -> None:
     try:
         loads(text, "fuzz.pn")
     except (DSLSyntaxError, DSLSemanticError) as exc:
-        assert exc.span is not None
+        assert exc.span is not None  # noqa: PT017 - the text may also parse: no pytest.raises
         exc.format()

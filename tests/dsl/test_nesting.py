@@ -19,18 +19,24 @@ def _net(final: str) -> str:
 def test_a_chain_of_a_thousand_terms_is_one_node(op: str) -> None:
     net = loads(_net(f" {op} ".join(["q"] * 1000)))
     final = net.final
-    assert isinstance(final, BoolOp) and final.op == op and len(final.operands) == 1000
+    assert isinstance(final, BoolOp)
+    assert final.op == op
+    assert len(final.operands) == 1000
 
 
 def test_a_parenthesised_chain_is_flattened_into_its_own_operator() -> None:
     final = loads(_net("(q and q) and (q and (q and q))")).final
-    assert isinstance(final, BoolOp) and len(final.operands) == 5
+    assert isinstance(final, BoolOp)
+    assert len(final.operands) == 5
 
 
 def test_mixed_chains_keep_their_precedence() -> None:
     final = loads(_net("q or q and q or q")).final  # q or (q and q) or q
-    assert isinstance(final, BoolOp) and final.op == "or" and len(final.operands) == 3
-    assert isinstance(final.operands[1], BoolOp) and final.operands[1].op == "and"
+    assert isinstance(final, BoolOp)
+    assert final.op == "or"
+    assert len(final.operands) == 3
+    assert isinstance(final.operands[1], BoolOp)
+    assert final.operands[1].op == "and"
 
 
 def test_nesting_at_the_limit_loads() -> None:
@@ -43,7 +49,8 @@ def test_nesting_beyond_the_limit_is_refused_where_it_passes_it(depth: int) -> N
     with pytest.raises(DSLSemanticError, match="too deeply nested") as info:
         loads(text, "deep.pn")
     span = info.value.span
-    assert span is not None and span.line == 4
+    assert span is not None
+    assert span.line == 4
     # the operator at level MAX_NESTING + 1: "  final " then MAX_NESTING times "not ("
     assert span.column == len("  final ") + MAX_NESTING * len("not (") + 1
 

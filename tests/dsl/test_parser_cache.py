@@ -24,7 +24,8 @@ def _in_fresh_process(env: dict[str, str]) -> str:
 
 def test_a_second_process_loads_the_parser_from_the_cache(tmp_path: Path) -> None:
     path = Path(_in_fresh_process({"PETRIGRASP_CACHE_DIR": str(tmp_path)}))
-    assert path.parent == tmp_path and path.is_file()
+    assert path.parent == tmp_path
+    assert path.is_file()
     stamp = path.stat().st_mtime_ns
     assert Path(_in_fresh_process({"PETRIGRASP_CACHE_DIR": str(tmp_path)})) == path
     assert path.stat().st_mtime_ns == stamp  # read, not written again
@@ -56,5 +57,7 @@ def test_another_grammar_keeps_its_own_cache_file(tmp_path: Path, monkeypatch: p
     ours = P.cache_file()
     monkeypatch.setattr(P, "grammar_text", lambda: "start: NAME\n%import common.CNAME -> NAME\n")
     theirs = P.cache_file()
-    assert ours is not None and theirs is not None and ours != theirs
+    assert ours is not None
+    assert theirs is not None
+    assert ours != theirs
     assert os.path.dirname(ours) == os.path.dirname(theirs) == str(tmp_path)

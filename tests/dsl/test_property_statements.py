@@ -41,14 +41,18 @@ def test_operators_and_their_precedence() -> None:
     # '->' binds loosest, then 'and'; a temporal operator binds like 'not'
     assert isinstance(f, Implies)
     left, right = f.left, f.right
-    assert isinstance(left, BoolOp) and left.op == "and"
+    assert isinstance(left, BoolOp)
+    assert left.op == "and"
     ag, dl = left.operands
-    assert isinstance(ag, PathQuantifier) and isinstance(ag.path, Globally)
+    assert isinstance(ag, PathQuantifier)
+    assert isinstance(ag.path, Globally)
     inner = ag.path.operand
-    assert isinstance(inner, PathQuantifier) and isinstance(inner.path, Finally)
+    assert isinstance(inner, PathQuantifier)
+    assert isinstance(inner.path, Finally)
     assert ag == PathQuantifier("A", Globally(PathQuantifier("E", Finally(inner.path.operand))))
     assert dl == Not(Deadlock())
-    assert isinstance(right, PathQuantifier) and isinstance(right.path, Until)
+    assert isinstance(right, PathQuantifier)
+    assert isinstance(right.path, Until)
     assert right.path.right == Fireable(("t[thumb]", "t[fore]"))  # a family: any of its members
 
 
@@ -94,7 +98,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("label, text, cls, fragment, column", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize(("label", "text", "cls", "fragment", "column"), CASES, ids=[c[0] for c in CASES])
 def test_labelled_errors(label: str, text: str | None, cls: type[PetrigraspError], fragment: str,
                          column: int | None) -> None:
     if text is None:
@@ -107,7 +111,8 @@ def test_labelled_errors(label: str, text: str | None, cls: type[PetrigraspError
         loads(source, "x.pn")
     err = info.value
     assert fragment in err.format(), err.format()
-    assert err.span is not None and err.span.line in (line, line + 1)
+    assert err.span is not None
+    assert err.span.line in (line, line + 1)
     if column is not None and err.span.line == line:
         assert err.span.column == column, err.format()
 

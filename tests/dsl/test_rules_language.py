@@ -38,7 +38,8 @@ def doc(body: str, phases: str | None = None) -> Document:
 @pytest.mark.parametrize("joints", [2, 4, 15])
 def test_shipped_nets_parse_for_2_4_and_15_joints(path: str, joints: int) -> None:
     net, rules = load_grasp(ROOT / path, joints=joints)
-    assert rules is not None and len(net.joints) == joints
+    assert rules is not None
+    assert len(net.joints) == joints
     families = {p.family for p in rules.phases}
     assert all(f"{f}[j{joints}]" in net.place_index for f in families)
 
@@ -82,7 +83,8 @@ def test_marker_events_are_net_predicates() -> None:
     assert rules is not None
     ev = marker_events(rules, net.joints)
     assert set(ev) == {"k_RC", "k_SP3", "k_SP5"}
-    assert ev["k_RC"].scope == "joint" and str(ev["k_RC"].conditions["thumb"]) == "C[thumb]"
+    assert ev["k_RC"].scope == "joint"
+    assert str(ev["k_RC"].conditions["thumb"]) == "C[thumb]"
     sp3 = ev["k_SP3"].conditions[None]
     assert sp3 is not None
     places = {p.name: 0 for p in net.places}
@@ -96,13 +98,16 @@ def test_units_degrees_seconds_and_samples() -> None:
             "  marker k_X = first k where k >= n + samples(t)\n")
     r = d.rules[0]
     values = r.param_values()
-    assert math.isclose(values["a"], math.pi / 2) and values["n"] == 3 and values["M_x"] == 1.0
+    assert math.isclose(values["a"], math.pi / 2)
+    assert values["n"] == 3
+    assert values["M_x"] == 1.0
     assert [p.unit for p in r.params] == ["rad", "s", "samples", "Nm"]
     # a plan marker without signals: first k >= 3 + ceil(0.25 / t_a) = 3 + 3 with t_a = 0.1 s
     ctx = Context(0, None, ("a", "b"), {"phi_r": np.zeros((10, 2)), "M_r": np.zeros((10, 2))}, 10, 0.1,
                   values, {}, {})
     m = r.marker("k_X")
-    assert m.kind == "plan" and m.scope == "global"
+    assert m.kind == "plan"
+    assert m.scope == "global"
     hits = []
     for kk in range(1, 11):
         ctx.vars = {m.var: kk}
@@ -116,7 +121,8 @@ def test_if_then_else_and_count() -> None:
             "  phase approach: phi = if C then phi_r[k_RC] else phi_r[k]; M = 0 Nm\n"
             "  phase grasp: phi = phi_r[k]; M = 0 Nm\n")
     r = d.rules[0]
-    assert r.marker("k_2").scope == "global" and r.marker("k_2").kind == "event"
+    assert r.marker("k_2").scope == "global"
+    assert r.marker("k_2").kind == "event"
 
 
 def test_parameters_may_read_earlier_ones_only() -> None:
@@ -138,7 +144,8 @@ def test_a_file_may_hold_several_nets_and_rules_in_any_order() -> None:
     text = ("rules r2 for g\n  phase approach: phi = phi_r[k]; M = 0 Nm\n  phase grasp: phi = phi_r[k]; "
             "M = 0 Nm\nend\n" + NET + "net other place p end\n")
     d = loads_document(text)
-    assert [n.name for n in d.nets] == ["g", "other"] and d.rules_for("g") is not None
+    assert [n.name for n in d.nets] == ["g", "other"]
+    assert d.rules_for("g") is not None
     assert loads_rules(text).name == "r2"
     with pytest.raises(DSLSemanticError, match="no rules 'r3'"):
         loads_rules(text, name="r3")
@@ -159,7 +166,7 @@ def test_any_rules_token_soup_gives_rules_or_a_dsl_error(tokens: list[str]) -> N
     try:
         loads_document(text, "fuzz.pn")
     except (DSLSyntaxError, DSLSemanticError) as exc:
-        assert exc.span is not None
+        assert exc.span is not None  # noqa: PT017 - the text may also parse: no pytest.raises
         exc.format()
 
 
@@ -169,7 +176,7 @@ def test_any_rules_text_gives_rules_or_a_dsl_error(body: str) -> None:
     try:
         loads_document(NET + "rules r for g\n" + body + "\nend\n", "fuzz.pn")
     except (DSLSyntaxError, DSLSemanticError) as exc:
-        assert exc.span is not None
+        assert exc.span is not None  # noqa: PT017 - the text may also parse: no pytest.raises
         exc.format()
 
 
@@ -183,8 +190,10 @@ def test_scaled_units_are_converted_to_the_rules_si_units() -> None:
     _, rules = loads_grasp(text, "g.pn")
     assert rules is not None
     values = rules.param_values()
-    assert math.isclose(values["M_hold"], 0.012) and math.isclose(values["M_release"], -0.010)
-    assert math.isclose(values["a"], 0.005) and math.isclose(values["b"], math.radians(1.5))
+    assert math.isclose(values["M_hold"], 0.012)
+    assert math.isclose(values["M_release"], -0.010)
+    assert math.isclose(values["a"], 0.005)
+    assert math.isclose(values["b"], math.radians(1.5))
     assert math.isclose(values["c"], 0.25)
     units = {p.name: p.unit for p in rules.params}
     assert (units["M_hold"], units["a"], units["b"], units["c"]) == ("Nm", "rad", "rad", "s")

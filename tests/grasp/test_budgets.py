@@ -26,7 +26,8 @@ def test_a_stiff_light_object_is_refused_before_the_run_naming_its_keys() -> Non
     assert cost.steps_per_sample > 100 * check_budget(sc, None).steps_per_sample
     with pytest.raises(BudgetExceeded, match=r"object\.k_F_N_per_m over object\.mass_kg") as info:
         check_budget(stiff, 1.0)
-    assert info.value.exit_code == 3 and "--time-budget" in (info.value.hint or "")
+    assert info.value.exit_code == 3
+    assert "--time-budget" in (info.value.hint or "")
 
 
 def test_the_bundled_scenario_is_within_the_default_budget() -> None:

@@ -80,7 +80,8 @@ def test_closed_loop_with_coordination_reaches_1_2_3_5(grasp) -> None:
     # both open together when the shifted torque plan turns negative: phases [1 2 3 5], as Table III's
     # scenarios 5 and 6
     assert trace.phases_reached() == (1, 2, 3, 5)
-    assert trace.marker("k_RC", "thumb") == 5 and trace.markers["k_SP3"] == 9
+    assert trace.marker("k_RC", "thumb") == 5
+    assert trace.markers["k_SP3"] == 9
     assert not trace.failed
     # the records keep the plant sample C[k] was read from
     assert trace.plant_series("phi_rad").shape == (K_MAX, 2)
@@ -103,7 +104,8 @@ def _baseline(contact: Callable[[int], tuple[bool, ...]],
     c = Coordinator(net, rules, phi, M, net.joints, 0.1)
     for k in range(1, K_MAX + 1):
         r = c.step(contact(k), measured={"M_z": m_z(k)})
-        assert r.phi_s.tolist() == phi[k - 1].tolist() and r.M_s.tolist() == M[k - 1].tolist()  # (18), (19)
+        assert r.phi_s.tolist() == phi[k - 1].tolist()
+        assert r.M_s.tolist() == M[k - 1].tolist()  # (18), (19)
     return c.finish().phases_reached()
 
 

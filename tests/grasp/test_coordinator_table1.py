@@ -48,7 +48,8 @@ def test_early_contact_of_one_finger_waits_then_grasps_and_releases(grasp) -> No
     # M_s = M_r[k_PC + k - k_SP3] = M_r[8 + k - 9] = M_r[k - 1]: 1, 2, 3, 4, 5 for k = 9..13, then 5 up to
     # k = 21 (M_r[20]), M_r[21] = 3 at k = 22, M_r[22] = 1 at k = 23.
     # phi_s = phi_r[k_RC]: thumb phi_r[6] = 5, forefinger phi_r[9] = 8.
-    assert t.markers["k_SP3"] == 9 and t.marker("k_RC", "forefinger") == 9
+    assert t.markers["k_SP3"] == 9
+    assert t.marker("k_RC", "forefinger") == 9
     assert t.records[8].fired == ("close[forefinger]", "join[thumb]")
     for k in range(9, 24):
         assert tuple(ph[k - 1]) == (3, 3)
@@ -57,7 +58,8 @@ def test_early_contact_of_one_finger_waits_then_grasps_and_releases(grasp) -> No
     assert [refs[k - 1].M_s[0] for k in (9, 13, 21, 22, 23)] == [1, 5, 5, 3, 1]
     # release = k_PC + k - k_SP3 >= k_PDE  <=>  8 + k - 9 >= 21  <=>  k >= 22
     release = t.signal("release")
-    assert not release[20] and release[21]
+    assert not release[20]
+    assert release[21]
     # k = 24: forefinger lost contact ahead of the thumb -> phase 4: phi_s = phi_r[k_RC] = 8,
     # M_s = M_release (eq. 9); the thumb stays in 3: M_s = M_r[23] = -1, then M_r[24] = -3 at k = 25
     for k in (24, 25):
@@ -70,15 +72,18 @@ def test_early_contact_of_one_finger_waits_then_grasps_and_releases(grasp) -> No
     # phi_s = phi_r[k_EQ + k - k_SP5]: thumb phi_r[k - 1] = 31 - k... i.e. 5, 4, 3, 2, 1 for k = 26..30;
     # forefinger phi_r[k - 4] = 8, 7, 6, 5, 4. M_s = M_release (eq. 12).
     assert t.markers["k_SP5"] == 26
-    assert t.marker("k_EQ", "thumb") == 25 and t.marker("k_EQ", "forefinger") == 22
+    assert t.marker("k_EQ", "thumb") == 25
+    assert t.marker("k_EQ", "forefinger") == 22
     for k in range(26, 31):
         assert tuple(ph[k - 1]) == (5, 5)
         assert refs[k - 1].phi_s.tolist() == [ramp_phi(k - 1), ramp_phi(k - 4)]
         assert refs[k - 1].M_s.tolist() == [-0.25, -0.25]
-    assert refs[25].phi_s.tolist() == [5, 8] and refs[29].phi_s.tolist() == [1, 4]
+    assert refs[25].phi_s.tolist() == [5, 8]
+    assert refs[29].phi_s.tolist() == [1, 4]
     assert t.phases_reached() == (1, 2, 3, 4, 5)
     assert not t.failed
-    assert t.markers["k_PC"] == (8, 8) and t.markers["k_PDE"] == (21, 21)
+    assert t.markers["k_PC"] == (8, 8)
+    assert t.markers["k_PDE"] == (21, 21)
 
 
 def test_simultaneous_contact_goes_from_1_to_3_directly_and_clamps_at_k_max(grasp) -> None:
@@ -87,7 +92,8 @@ def test_simultaneous_contact_goes_from_1_to_3_directly_and_clamps_at_k_max(gras
     refs = run(c, lambda k: (k >= 5, k >= 5))
     t = c.finish()
     # k = 5: close[j] for both, no phase 2; k_RC = k_SP3 = 5; phi_s = phi_r[5] = 4
-    assert tuple(t.phases[3]) == (1, 1) and tuple(t.phases[4]) == (3, 3)
+    assert tuple(t.phases[3]) == (1, 1)
+    assert tuple(t.phases[4]) == (3, 3)
     assert 2 not in t.phases_reached()
     assert t.records[4].fired == ("close[thumb]", "close[forefinger]")
     # M_s = M_r[k_PC + k - k_SP3] = M_r[k + 3] while k + 3 <= 30; here k_PC > k_RC, so Table I's
@@ -106,7 +112,8 @@ def test_release_clamps_phase_5_at_k_max(grasp) -> None:
     c = make(*grasp)
     refs = run(c, lambda k: (5 <= k < 19, 5 <= k < 19))
     t = c.finish()
-    assert tuple(t.phases[17]) == (3, 3) and tuple(t.phases[18]) == (5, 5)  # 3 -> 5 directly, no 4
+    assert tuple(t.phases[17]) == (3, 3)
+    assert tuple(t.phases[18]) == (5, 5)  # 3 -> 5 directly, no 4
     assert t.markers["k_SP5"] == 19
     # k_EQ: first k >= 21 with 30 - k <= phi_r[5] = 4 -> 26. phi_s = phi_r[clamp(26 + k - 19)] =
     # phi_r[k + 7]: 4, 3, 2, 1, 0 for k = 19..23, then k + 7 > 30: the else branch phi_r[k_max] = 0.
@@ -125,8 +132,10 @@ def test_no_contact_stays_in_phase_1_and_reports_failure(grasp) -> None:
     assert all(r.phi_s.tolist() == [ramp_phi(r.k)] * 2 and r.M_s.tolist() == [0, 0] for r in refs)
     assert t.failed
     [event] = t.events
-    assert event.kind == PHASE3_NOT_REACHED and event.k == 18
-    assert t.records[17].fired == ("give_up",) and not t.signal("timeout")[16]
+    assert event.kind == PHASE3_NOT_REACHED
+    assert event.k == 18
+    assert t.records[17].fired == ("give_up",)
+    assert not t.signal("timeout")[16]
 
 
 def test_object_dropped_in_phase_3_is_reported(grasp) -> None:
@@ -157,7 +166,8 @@ def test_non_participating_joints_keep_their_reference(grasp) -> None:
     c = Coordinator(net, rules, phi, M, joints, 0.1, PARAMS)
     for k in range(1, K_MAX + 1):
         r = c.step(np.array([k >= 6, True, k >= 9]))  # all plan joints: the participating ones are taken
-        assert r.phi_s[1] == ramp_phi(k) + 100 and r.M_s[1] == ramp_M(k)
+        assert r.phi_s[1] == ramp_phi(k) + 100
+        assert r.M_s[1] == ramp_M(k)
     assert c.finish().marker("k_RC", "forefinger") == 9
 
 
@@ -175,7 +185,8 @@ def test_a_net_that_failed_its_checks_is_refused_unless_forced(grasp) -> None:
     assert failed.exit_code == 1
     with pytest.raises(CoordinationRefused, match="failed its checks") as info:
         make(*grasp, check=failed)
-    assert info.value.exit_code == 1 and info.value.check is failed
+    assert info.value.exit_code == 1
+    assert info.value.check is failed
     assert "(--force runs it anyway)" in info.value.message  # the flag by its name
     make(*grasp, check=failed, force=True)
     make(*grasp, check=check_coordination(*grasp))  # a net that passes runs
@@ -209,7 +220,8 @@ def test_a_rule_reading_an_undefined_marker_names_it(grasp) -> None:
     c = make(net, rules)
     with pytest.raises(RuleEvaluationError, match="reads marker 'k_RC'") as info:
         c.step((False, False))
-    assert info.value.span is not None and "grasp.pn" in info.value.format()
+    assert info.value.span is not None
+    assert "grasp.pn" in info.value.format()
 
 
 def test_remembered_net_steps_fire_as_the_net_does(grasp) -> None:

@@ -36,7 +36,9 @@ def test_shipped_coordination_nets_pass(path: Path, joints: int) -> None:
     result = run_check(net, rules)
     assert result.violations == (), [v.message for v in result.violations]
     found = facts(result)
-    assert found["one_phase_per_joint"] and found["final_always_reachable"] and found["markers_defined"]
+    assert found["one_phase_per_joint"]
+    assert found["final_always_reachable"]
+    assert found["markers_defined"]
     assert found["only_final_terminal"]
     assert found["phase3_not_reached"] is not None  # the paper's feedback is a reachable outcome
 
@@ -45,7 +47,8 @@ def test_fifteen_joints_complete_within_the_default_budget() -> None:
     net, rules = load_grasp(ROOT / "nets" / "grasp.pn", joints=15)
     result = run_check(net, rules)
     assert result.exit_code == 0
-    assert result.sampled is not None and result.sampled.symmetric is True
+    assert result.sampled is not None
+    assert result.sampled.symmetric is True
     # up to joint permutation; the only terminal markings are all joints disengaged, with or without the
     # failure feedback
     terminal = [w.marking for w in result.sampled.terminal_markings]
@@ -61,7 +64,8 @@ def test_flawed_nets_are_rejected_with_a_witness(name: str, kind: str) -> None:
     assert result.exit_code == 1
     hit = [v for v in result.violations if v.requirement == kind]
     assert hit, [v.requirement for v in result.violations]
-    assert hit[0].witness is not None and hit[0].witness.sequence, "the samples from the initial marking"
+    assert hit[0].witness is not None, "the samples from the initial marking"
+    assert hit[0].witness.sequence, "the samples from the initial marking"
 
 
 def test_flawed_phase_witness_shows_a_joint_in_two_phases() -> None:
@@ -118,7 +122,8 @@ def test_a_witness_of_the_feedback_replays_with_the_firing_rule() -> None:
         on = sample.split("{", 1)[1].split("}", 1)[0]
         names = {x.strip() for x in on.split(",") if x.strip()}
         m = step(net, m, {s.name: s.name in names for s in net.signals}).marking
-    assert m == net.marking(fb.marking) and isinstance(m, Marking)
+    assert m == net.marking(fb.marking)
+    assert isinstance(m, Marking)
     assert fb.marking.get("failed") == 1
 
 

@@ -33,11 +33,13 @@ def _agree(monkeypatch, scenario, coordination: bool, k_max: int | None = None) 
     b = _run(monkeypatch, scenario, coordination, "numpy", k_max)
     da, db = a.to_dict(), b.to_dict()
     assert {k: da[k] for k in KEYS} == {k: db[k] for k in KEYS}, (scenario.name, coordination)
-    assert da["valid"] == db["valid"] and da["invalid_reason"] == db["invalid_reason"]
+    assert da["valid"] == db["valid"]
+    assert da["invalid_reason"] == db["invalid_reason"]
     la, lb = da["lift"], db["lift"]  # the lift probe: a branch on the same kernel, the world repacked
     assert (la is None) == (lb is None)
     if la is not None:
-        assert la["held"] == lb["held"] and la["t_s"] == lb["t_s"]
+        assert la["held"] == lb["held"]
+        assert la["t_s"] == lb["t_s"]
         assert (la["slip_mm"] is None) == (lb["slip_mm"] is None)
         if la["slip_mm"] is not None:
             assert la["slip_mm"] == pytest.approx(lb["slip_mm"], rel=1e-6, abs=1e-9)
@@ -67,14 +69,17 @@ def test_both_paths_agree_on_the_five_finger_hand(monkeypatch) -> None:
     scenario = load_scenario(SCEN / "five-finger-1.yaml")
     a, _ = _agree(monkeypatch, scenario, True, k_max=250)
     assert a.metrics.phases[:3] == (1, 2, 3)
-    assert len(a.fingers) == 5 and len(a.trace.joints) == 15
+    assert len(a.fingers) == 5
+    assert len(a.trace.joints) == 15
     contact = a.trace.plant_series("contact")
     on = load_params("five-finger").detection.on_threshold_Nm
     own = a.trace.plant_series("torque_est_Nm").max(axis=0) > on
     for js in a.fingers.values():  # the comparison went through per-finger reports: every finger touched,
         cols = [a.trace.joints.index(j) for j in js]  # its joints reporting together, its distal joint
-        assert contact[:, cols].any() and (contact[:, cols] == contact[:, cols[:1]]).all()
-        assert own[cols[0]] and not own[cols[-1]]  # without a residual of its own above the threshold
+        assert contact[:, cols].any()
+        assert (contact[:, cols] == contact[:, cols[:1]]).all()
+        assert own[cols[0]]
+        assert not own[cols[-1]]  # without a residual of its own above the threshold
 
 
 def test_the_commands_tell_the_simulator_how_many_runs_follow(monkeypatch) -> None:
@@ -99,7 +104,8 @@ def test_the_commands_tell_the_simulator_how_many_runs_follow(monkeypatch) -> No
     seen.clear()
     rows = compare([SCEN / "scenario-1.yaml", SCEN / "scenario-2.yaml"])
     k_max = runner.make_plan(one).k_max
-    assert len(rows) == 4 and [s[:2] for s in seen] == [(k_max, 4)] * 4
+    assert len(rows) == 4
+    assert [s[:2] for s in seen] == [(k_max, 4)] * 4
     assert {s[2] for s in seen} == ({"compiled"} if jit.load() else {"numpy"})
 
 

@@ -28,7 +28,8 @@ def _capacity_kg(r: RunResult) -> float:
     palm (-y) by phi; friction along the link carries at most mu_s F_n. So the +y load the grip holds is
     sum F_n (mu_s cos phi + sin phi)."""
     lift = r.metrics.lift
-    assert lift is not None and lift.t_s is not None
+    assert lift is not None
+    assert lift.t_s is not None
     snap = next(rec.plant for rec in r.trace.records if abs(rec.plant.t_s - lift.t_s) < 1e-9)
     Fn, phi = np.asarray(snap.contact_force_N), np.asarray(snap.phi_rad)
     return float(np.sum(Fn * (MU_S * np.cos(phi) + np.sin(phi)))) / G
@@ -41,7 +42,8 @@ def test_the_lift_probe_fails_above_the_grip_capacity(scenario_1: Scenario) -> N
     m_max = _capacity_kg(light)
     assert 0.1 < m_max < 0.2  # about 3x the 50 g object
     assert light.metrics.lift is not None
-    assert light.metrics.lift.held and light.metrics.grasped
+    assert light.metrics.lift.held
+    assert light.metrics.grasped
     for factor, holds in ((0.85, True), (1.15, False)):
         r = run(sc.with_object(mass_kg=round(factor * m_max, 4)), True)
         assert _capacity_kg(r) == pytest.approx(m_max, rel=0.02)  # the grip does not depend on the mass
@@ -55,7 +57,9 @@ def test_the_lift_probe_fails_above_the_grip_capacity(scenario_1: Scenario) -> N
         else:
             assert lift.slip_mm > 10.0  # it slides out of the hand, not a little farther
     d = light.to_dict()
-    assert d["lift"]["held"] is True and d["lift"]["direction"] == "+y" and d["lift"]["slip_mm"] > 0.0
+    assert d["lift"]["held"] is True
+    assert d["lift"]["direction"] == "+y"
+    assert d["lift"]["slip_mm"] > 0.0
 
 
 def test_the_hold_criterion_weighs_the_object(scenario_1: Scenario) -> None:
@@ -64,7 +68,9 @@ def test_the_hold_criterion_weighs_the_object(scenario_1: Scenario) -> None:
     F = np.array([rec.plant.contact_force_N for rec in r.trace.records]).sum(axis=1)
     assert MU_S * F.max() < 0.2 * G  # by hand: friction cannot carry the weight at any sample
     assert F.max() > scenario_1.outcome.min_force_N  # though the fixed force threshold alone is met
-    assert r.metrics.held_s == 0.0 and not r.metrics.grasped
+    assert r.metrics.held_s == 0.0
+    assert not r.metrics.grasped
     assert r.metrics.lift is not None
-    assert not r.metrics.lift.held and r.metrics.lift.slip_mm is None
+    assert not r.metrics.lift.held
+    assert r.metrics.lift.slip_mm is None
     assert math.isclose(r.to_dict()["outcome"]["load_margin"], 1.0)

@@ -56,13 +56,15 @@ def test_friction_within_coulomb(run5) -> None:
             mu = MU_D if st == "slip" else MU_S
             assert abs(Ft) <= mu * Fn * (1 + 1e-7) + 1e-12, (r["k"], j)
             if st == "none":
-                assert Fn == 0.0 and Ft == 0.0
+                assert Fn == 0.0
+                assert Ft == 0.0
         force = math.hypot(float(r["support_Fx_N"]), float(r["support_Fy_N"]))
         sup_states[r["support"]] += 1
         capacity = (SUP_MU_D if r["support"] == "slip" else SUP_MU_S) * MASS * G
         assert force <= capacity * (1 + 1e-7), r["k"]  # columns of 9 digits
     # the run goes through every state, so the bounds above were exercised in each
-    assert min(states.values()) > 0 and min(sup_states.values()) > 0
+    assert min(states.values()) > 0
+    assert min(sup_states.values()) > 0
 
 
 def test_pressures_within_the_pump_limits(run5) -> None:

@@ -95,13 +95,15 @@ def test_fig3_of_a_coordinated_run(run_6) -> None:
         assert xs == [pytest.approx(tr.t_s[k_rc - 1])]
         # the marker names label their lines above the angle panel, no two boxes overlapping
         top_labels = " ".join(t.get_text() for t in _labels(fore))
-        assert "$k_{RC}$" in top_labels and "$k_{PDE}$" in top_labels
+        assert "$k_{RC}$" in top_labels
+        assert "$k_{PDE}$" in top_labels
         _labels_apart(fig)
         # the phase has its own axis, 1..5, and shows the run's phases
         phase_axes = [ax for ax in fig.axes if ax.get_ylabel() == "phase"]
         assert len(phase_axes) == 1  # labelled in the first column only
         phase_lines = [ln for ax in fig.axes for ln in ax.lines if ln.get_label() == "phase"]
-        assert len(phase_lines) == 2 and set(np.unique(phase_lines[0].get_ydata())) <= {1, 2, 3, 4, 5}
+        assert len(phase_lines) == 2
+        assert set(np.unique(phase_lines[0].get_ydata())) <= {1, 2, 3, 4, 5}
         assert list(phase_axes[0].get_yticks()) == [1, 2, 3, 4, 5]
         # the pump is drawn once
         assert sum(1 for ax in fig.axes for ln in ax.lines if ln.get_label().startswith("$u_P$")) == 1
@@ -110,7 +112,8 @@ def test_fig3_of_a_coordinated_run(run_6) -> None:
         assert len(est) == 2
         for ln in est:
             y = np.asarray(ln.get_ydata(), dtype=float)
-            assert np.isnan(y[:5]).all() and np.nanmin(y) > -5.0
+            assert np.isnan(y[:5]).all()
+            assert np.nanmin(y) > -5.0
         _legends_outside(fig)
     finally:
         plt.close(fig)
@@ -152,7 +155,8 @@ def test_robustness_map_classes_and_marks(tmp_path: Path) -> None:
             assert marks["o"] == [(0.5, 1.0), (1.0, 2.0)]  # through phase 4
         assert axes[0].get_ylabel() == "object.radius_cm"
         labels = [t.get_text() for lg in fig.legends for t in lg.get_texts()]
-        assert labels[:len(CATEGORIES)] == list(CATEGORIES) and "false alarm" in labels
+        assert labels[:len(CATEGORIES)] == list(CATEGORIES)
+        assert "false alarm" in labels
         _legends_outside(fig)
         fig.canvas.draw()
         titles = [_extent(ax.title, fig) for ax in axes] + [_extent(fig._suptitle, fig)]
@@ -167,7 +171,10 @@ def test_robustness_map_classes_and_marks(tmp_path: Path) -> None:
     ink = np.argwhere(img[:, :, :3].min(axis=2) < 0.95)
     h, w = img.shape[:2]
     (top, left), (bottom, right) = ink.min(axis=0), ink.max(axis=0)
-    assert top < 0.05 * h and bottom > 0.95 * h and left < 0.05 * w and right > 0.95 * w
+    assert top < 0.05 * h
+    assert bottom > 0.95 * h
+    assert left < 0.05 * w
+    assert right > 0.95 * w
 
 
 def _variant(name: str, variant: str):
@@ -198,7 +205,8 @@ def test_fig3_phase_axis_names_the_variants_phase_places(run_majority) -> None:
         labels = [t.get_text() for t in first.get_yticklabels()]
         assert labels == ["1 approach", "2 wait_contact", "3 grasp", "4 wait_release", "5 disengage"]
         title = fig._suptitle.get_text()
-        assert "scenario-5" in title and "majority_timeout" in title
+        assert "scenario-5" in title
+        assert "majority_timeout" in title
         assert "nets/variants/majority_timeout.pn" in title
         _labels_apart(fig)
     finally:
@@ -236,7 +244,8 @@ def test_fig3_marks_the_feedback_with_its_sample_and_reason() -> None:
         assert [float(ln.get_xdata()[0]) for ln in lines] == [pytest.approx(r.trace.t_s[event.k - 1])] * 11
         legend = " ".join(t.get_text() for lg in (ax.get_legend() for ax in fig.axes) if lg
                           for t in lg.get_texts())
-        assert f"k = {event.k}" in legend and event.message in legend
+        assert f"k = {event.k}" in legend
+        assert event.message in legend
         _labels_apart(fig)
     finally:
         plt.close(fig)
@@ -251,13 +260,15 @@ def test_plot_formats_and_resolution(run_majority, tmp_path: Path) -> None:
     w_in, h_in = fig.get_size_inches()
     plt.close(fig)
     img = plt.imread(png)
-    assert img.shape[1] >= 120 * w_in - 2 and img.shape[0] >= 120 * h_in - 2
+    assert img.shape[1] >= 120 * w_in - 2
+    assert img.shape[0] >= 120 * h_in - 2
     # the vector formats on a small figure (the format follows the extension, whatever the figure)
     from petrigrasp.report.plots import plot_sweep
 
     keys = ["object.x_cm", "object.radius_cm"]
     svg = plot_sweep(_rows(), keys, tmp_path / "f.svg", title="t").read_text()
-    assert svg.lstrip().startswith("<?xml") and "<svg" in svg[:1000]
+    assert svg.lstrip().startswith("<?xml")
+    assert "<svg" in svg[:1000]
     assert plot_sweep(_rows(), keys, tmp_path / "f.PDF", title="t").read_bytes()[:4] == b"%PDF"
     for bad in ("f.jpg", "f.eps", "f"):
         with pytest.raises(InputError, match=r"\.png, \.svg, \.pdf"):
@@ -434,9 +445,11 @@ def test_scene_draws_the_hand_at_the_start_and_at_the_largest_force(run_majority
             assert obj.center == pytest.approx(tuple(xy))
             assert obj.radius == pytest.approx(run_majority.scenario.object.radius_cm)
             assert f"k = {i + 1})" in ax.get_title()
-        assert "thumb, forefinger" in grasp.get_title() and "none" in start.get_title()
+        assert "thumb, forefinger" in grasp.get_title()
+        assert "none" in start.get_title()
         title = fig._suptitle.get_text()
-        assert "scenario-5" in title and "majority_timeout" in title
+        assert "scenario-5" in title
+        assert "majority_timeout" in title
         _legends_outside(fig)
     finally:
         plt.close(fig)
@@ -448,7 +461,9 @@ def test_simulate_plot_scene_checks_the_path_before_the_run(tmp_path: Path, caps
     bad = tmp_path / "scene.jpg"
     assert cli.main(["simulate", str(SCEN / "scenario-5.yaml"), "--plot-scene", str(bad)]) == 2
     out, err = capsys.readouterr()
-    assert "phases" not in out and ".png, .svg, .pdf" in err and not bad.exists()
+    assert "phases" not in out
+    assert ".png, .svg, .pdf" in err
+    assert not bad.exists()
     good = tmp_path / "scene.svg"
     assert cli.main(["simulate", str(SCEN / "scenario-5.yaml"), "--plot-scene", str(good)]) == 0
     assert good.read_text()[:200].lstrip().startswith("<?xml")

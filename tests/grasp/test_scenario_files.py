@@ -19,7 +19,8 @@ TABLE_II = {1: (1.5, 0.0, 4.75), 2: (1.5, -0.75, 9.0), 3: (2.25, 0.0, 4.75), 4: 
 @pytest.mark.parametrize("n", range(1, 7))
 def test_the_six_scenarios_are_table_ii(n: int) -> None:
     s = load_scenario(SCEN / f"scenario-{n}.yaml")
-    assert s.name == f"scenario-{n}" and s.paper_scenario == n
+    assert s.name == f"scenario-{n}"
+    assert s.paper_scenario == n
     assert (s.object.radius_cm, s.object.x_cm, s.object.y_cm) == TABLE_II[n]
     # one parameter set: everything but the real object is shared
     assert (s.planned_object.radius_cm, s.planned_object.x_cm, s.planned_object.y_cm) == (1.5, 0.0, 4.75)
@@ -28,7 +29,8 @@ def test_the_six_scenarios_are_table_ii(n: int) -> None:
             s.K_R_rad_per_Nm, s.contact_sensing) == (ref.gripper, ref.sample_time_s, ref.duration_s,
                                                      ref.plan_timing, ref.coordination, ref.baseline,
                                                      ref.K_R_rad_per_Nm, ref.contact_sensing)
-    assert s.coordination is not None and s.coordination.path.name == "grasp.pn"
+    assert s.coordination is not None
+    assert s.coordination.path.name == "grasp.pn"
     assert s.baseline.path.name == "uncoordinated.pn"
 
 
@@ -157,8 +159,10 @@ def test_overrides_merge_key_by_key(tmp_path: Path) -> None:
             over_close_deg: 6.0
         """), encoding="utf-8")
     s = load_scenario(f)
-    assert s.contact_sensing == "ideal" and s.gripper == "two-finger"  # parameters kept from common
-    assert s.duration_s == 3.73 and s.planned_object.radius_cm == 1.5
+    assert s.contact_sensing == "ideal"
+    assert s.gripper == "two-finger"  # parameters kept from common
+    assert s.duration_s == 3.73
+    assert s.planned_object.radius_cm == 1.5
     assert dict(s.plan_timing)["over_close_rad"] == pytest.approx(0.10471975511965977)
 
 
@@ -175,14 +179,16 @@ def test_a_net_over_the_five_finger_hand(tmp_path: Path) -> None:
     f.write_text(five + "coordination:\n  over: gripper\nbaseline:\n  over: [thumb, little_1]\n",
                  encoding="utf-8")
     s = load_scenario(f)
-    assert s.coordination is not None and len(s.coordination.joints or ()) == 15
+    assert s.coordination is not None
+    assert len(s.coordination.joints or ()) == 15
     assert s.coordination.joints is not None
     assert s.coordination.joints[:4] == ("thumb_1", "thumb_2", "thumb_3", "forefinger_1")
     assert s.baseline.joints == ("thumb_1", "thumb_2", "thumb_3", "little_1")
     from petrigrasp.grasp.scenario import load_net_ref
 
     net, _ = load_net_ref(s.coordination)
-    assert net.joints == s.coordination.joints and len(net.places) == 5 * 15 + 1
+    assert net.joints == s.coordination.joints
+    assert len(net.places) == 5 * 15 + 1
 
 
 def test_overlap_in_a_sweep_is_refused_before_any_run(capsys: pytest.CaptureFixture) -> None:
@@ -205,4 +211,5 @@ def test_overlap_exits_2_from_simulate(tmp_path: Path, capsys: pytest.CaptureFix
     f.write_text(GOOD.replace("y_cm: 4.75", "y_cm: 1.0"), encoding="utf-8")
     assert cli.main(["simulate", str(f)]) == 2
     err = capsys.readouterr().err
-    assert f"{f.resolve()}:2: object: the object" in err and "overlaps the palm by 0.50 cm" in err
+    assert f"{f.resolve()}:2: object: the object" in err
+    assert "overlaps the palm by 0.50 cm" in err

@@ -26,7 +26,8 @@ def test_n_uP_counts_direction_changes() -> None:
     # eq. 22: |sign(u[k+1]) - sign(u[k])|: 0 -> + (1), + -> + (0), + -> - (2), - -> 0 (1), 0 -> - (1)
     assert n_uP([0.0, 0.3, 0.6, -0.2, 0.0, -0.5]) == 1 + 0 + 2 + 1 + 1
     assert n_uP([0.0, 0.0, 0.0]) == 0
-    assert n_uP([0.4]) == 0 and n_uP([]) == 0
+    assert n_uP([0.4]) == 0
+    assert n_uP([]) == 0
     assert n_uP([1.0, -1.0, 1.0, -1.0]) == 6
 
 
@@ -44,7 +45,8 @@ def test_q_e_of_a_two_sample_trace() -> None:
     M = np.array([[0.01], [0.05]])
     q, q_phi, q_M = q_e(phi_ref, phi, M_ref, M, 10.0)
     assert q == pytest.approx(math.sqrt(0.01 + 0.04 + 0.01))
-    assert q_phi == pytest.approx(math.sqrt(0.05)) and q_M == pytest.approx(0.1)
+    assert q_phi == pytest.approx(math.sqrt(0.05))
+    assert q_M == pytest.approx(0.1)
 
 
 def test_net_displacement_is_where_the_object_ended() -> None:
@@ -94,10 +96,16 @@ def test_evaluate_aligns_references_measurements_and_commands() -> None:
     no = evaluate(tr, False, 10.0)
     assert no.Q_e == pytest.approx(math.sqrt(0.04 + 0.04 + 0.0 + 0.09))
     # u[1] = the command in y[2] (valve 1, pump +0.5), u[2] in the final sample (valve 1, pump -0.4)
-    assert lc.n_uV == 2.0 and lc.n_uP == 2
-    assert lc.dx_cm == pytest.approx(0.1) and lc.dy_cm == pytest.approx(0.2)
-    assert lc.phases == (1, 3) and not lc.complete and not lc.phase3_not_reached
-    assert lc.held_s == pytest.approx(0.01) and not lc.released and not lc.grasped
+    assert lc.n_uV == 2.0
+    assert lc.n_uP == 2
+    assert lc.dx_cm == pytest.approx(0.1)
+    assert lc.dy_cm == pytest.approx(0.2)
+    assert lc.phases == (1, 3)
+    assert not lc.complete
+    assert not lc.phase3_not_reached
+    assert lc.held_s == pytest.approx(0.01)
+    assert not lc.released
+    assert not lc.grasped
 
 
 def _forces_trace(forces: list[tuple[float, float, float]], final_touch: bool, xy: list[tuple[float, float]],
@@ -125,17 +133,22 @@ def test_the_physical_verdict_of_hand_made_forces() -> None:
     forces = [(0.0, 0.0, 0.0), (0.45, 0.45, 0.0), (0.45, 0.0, 0.45), (0.25, 0.25, 0.0), (0.5, 0.2, 0.3),
               (0.5, 0.5, 0.0)]
     m = evaluate(_forces_trace(forces, False, still, False), True, 10.0, Outcome(0.8, 0.2, 1.0), fingers)
-    assert m.held_s == pytest.approx(0.2) and m.grasped and m.released and m.moved_cm == 0.0
+    assert m.held_s == pytest.approx(0.2)
+    assert m.grasped
+    assert m.released
+    assert m.moved_cm == 0.0
     # the two links taken as two fingers: one of them touches nothing in samples 2, 3 and 6
     m = evaluate(_forces_trace(forces, False, still, False), True, 10.0, Outcome(0.8, 0.2, 1.0))
-    assert m.held_s == pytest.approx(0.1) and not m.grasped  # sample 5 only
+    assert m.held_s == pytest.approx(0.1)
+    assert not m.grasped  # sample 5 only
     m = evaluate(_forces_trace(forces, False, still, False), True, 10.0, Outcome(0.8, 0.3, 1.0), fingers)
     assert not m.grasped  # 0.2 s < 0.3 s
     assert not evaluate(_forces_trace(forces, True, still, False), True, 10.0, Outcome(0.8, 0.2, 1.0),
                         fingers).grasped  # not released
     moved = [(0.0, 0.05)] * 5 + [(0.006, 0.058)]  # 1.0 cm from the start
     m = evaluate(_forces_trace(forces, False, moved, False), True, 10.0, Outcome(0.8, 0.2, 0.99), fingers)
-    assert m.moved_cm == pytest.approx(1.0) and not m.grasped
+    assert m.moved_cm == pytest.approx(1.0)
+    assert not m.grasped
 
 
 def test_false_alarm_is_a_failure_reported_for_a_grasped_object() -> None:
@@ -143,11 +156,15 @@ def test_false_alarm_is_a_failure_reported_for_a_grasped_object() -> None:
     held = [(0.5, 0.5, 0.0)] * 4
     m = evaluate(_forces_trace(held, False, [(0.0, 0.05)] * 4, True), True, 10.0, Outcome(0.8, 0.2, 1.0),
                  fingers)
-    assert m.phase3_not_reached and m.grasped and m.false_alarm
+    assert m.phase3_not_reached
+    assert m.grasped
+    assert m.false_alarm
     lost = [(0.5, 0.5, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)]
     m = evaluate(_forces_trace(lost, False, [(0.0, 0.05)] * 4, True), True, 10.0, Outcome(0.8, 0.2, 1.0),
                  fingers)
-    assert m.phase3_not_reached and not m.grasped and not m.false_alarm  # the feedback is true
+    assert m.phase3_not_reached
+    assert not m.grasped
+    assert not m.false_alarm  # the feedback is true
 
 
 def test_distance_is_euclidean() -> None:

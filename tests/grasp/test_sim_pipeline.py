@@ -36,7 +36,8 @@ def test_short_horizon_end_to_end() -> None:
     assert len(r.trace) == 90
     assert r.metrics.phases == (1, 2, 3)  # the forefinger touched first and waited; both in phase 3 by k = 90
     fore, thumb = r.trace.marker("k_RC", "forefinger"), r.trace.marker("k_RC", "thumb")
-    assert fore is not None and thumb is not None
+    assert fore is not None
+    assert thumb is not None
     assert fore < thumb == r.trace.markers["k_SP3"]
     d = r.to_dict()
     for key in ("scenario", "coordination", "phases", "complete", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e",
@@ -56,12 +57,17 @@ def test_acceptance_phases(six: dict[int, tuple]) -> None:
     on = {n: six[n][0].metrics for n in six}
     off = {n: six[n][1].metrics for n in six}
     for n in (1, 3, 4):
-        assert on[n].phases == (1, 3, 5) and off[n].phases == (1, 3, 5), n
+        assert on[n].phases == (1, 3, 5), n
+        assert off[n].phases == (1, 3, 5), n
     for n in (5, 6):
-        assert {1, 2, 3, 5} <= set(on[n].phases) and on[n].complete, n  # through phase 2
-        assert not off[n].complete and off[n].phases == (1, 3), n  # the minimal aim is missed
+        assert {1, 2, 3, 5} <= set(on[n].phases), n
+        assert on[n].complete, n  # through phase 2
+        assert not off[n].complete, n
+        assert off[n].phases == (1, 3), n  # the minimal aim is missed
         assert off[n].held_s > 1.5, n  # ... although the fingers closed and held the object physically
-    assert on[2].phases == (1,) and on[2].phase3_not_reached and on[2].feedback
+    assert on[2].phases == (1,)
+    assert on[2].phase3_not_reached
+    assert on[2].feedback
     assert off[2].phases == (1,)
 
 
@@ -94,7 +100,8 @@ def test_compare_marks_differences(six: dict[int, tuple]) -> None:
     assert "phases" in by[(5, True)]["differs"]  # [1 2 3 4 5] vs the paper's [1 2 3 5]
     assert by[(2, True)]["paper"]["Q_e"] == 1.76
     text = render_compare(rows)
-    assert "[1 2 3 4 5]* ([1 2 3 5])" in text and "phase 3 not reached" in text
+    assert "[1 2 3 4 5]* ([1 2 3 5])" in text
+    assert "phase 3 not reached" in text
     md = render_compare(rows, "markdown")
     assert md.count("\n|") == 14  # header, rule, 12 rows
     assert len(json.loads(render_compare(rows, "json"))["rows"]) == 12
@@ -107,8 +114,11 @@ def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                  "--plot", str(plot)])
     assert code == 0
     d = json.loads(capsys.readouterr().out)
-    assert d["phases"] == [1] and d["coordination"] is True and not d["complete"]
-    assert d["phase3_not_reached"] and d["K_R_rad_per_Nm"] == 10.0
+    assert d["phases"] == [1]
+    assert d["coordination"] is True
+    assert not d["complete"]
+    assert d["phase3_not_reached"]
+    assert d["K_R_rad_per_Nm"] == 10.0
     with trace.open(encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == d["samples"]
@@ -118,7 +128,9 @@ def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert plot.stat().st_size > 10_000
     code = _cli(["simulate", str(SCEN / "scenario-2.yaml"), "--coordination", "off"])
     out = capsys.readouterr().out
-    assert code == 0 and "phases reached      [1]" in out and "phase 3 not reached" in out
+    assert code == 0
+    assert "phases reached      [1]" in out
+    assert "phase 3 not reached" in out
 
 
 def test_command_errors_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
@@ -131,7 +143,7 @@ def test_command_errors_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
         _cli(["simulate", str(SCEN / "scenario-1.yaml"), "--coordination", "maybe"])
 
 
-@pytest.mark.parametrize("spec, message", [("object.x_cm", "expected KEY=START:STOP:N"),
+@pytest.mark.parametrize(("spec", "message"), [("object.x_cm", "expected KEY=START:STOP:N"),
                                            ("object.x_cm=0:1", "expected START:STOP:N"),
                                            ("object.x_cm=a:1:3", "must be numbers"),
                                            ("object.x_cm=0:1:0", "positive integer"),
@@ -153,17 +165,22 @@ def test_sweep_in_parallel(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert [(r["vary"]["object.x_cm"], r["coordination"]) for r in rows] == [
         (0.0, True), (0.0, False), (0.3, True), (0.3, False)]
     assert all(r["error"] is None for r in rows)
-    assert rows[0]["complete"] and rows[1]["complete"]  # the planned object, both ways
+    assert rows[0]["complete"]
+    assert rows[1]["complete"]  # the planned object, both ways
     out_csv, out_png = tmp_path / "s.csv", tmp_path / "s.png"
     code = _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "object.x_cm=0:0.3:2", "--vary",
                  "object.radius_cm=1.5:1.5:1", "--jobs", "2", "--csv", str(out_csv), "--plot", str(out_png)])
     captured = capsys.readouterr()
-    assert code == 0 and captured.out.startswith("variant ")  # the summary per variant
+    assert code == 0
+    assert captured.out.startswith("variant ")  # the summary per variant
     assert [v.split()[:5] for v in captured.out.splitlines()[2:4]] == [
         ["grasp", "grasp", "(grasp.pn:table_I)", "pass", "2"],
         ["baseline", "uncoordinated", "(uncoordinated.pn:pass_through)", "observer", "2"]]
-    assert captured.err.startswith("wrote ") and captured.err.count("\n") == 1  # progress: on a terminal only
+    assert captured.err.startswith("wrote ")
+    assert captured.err.count("\n") == 1  # progress: on a terminal only
     with out_csv.open(encoding="utf-8") as f:
         table = list(csv.DictReader(f))
-    assert len(table) == 4 and table[0]["object.x_cm"] == "0" and table[0]["coordination"] == "on"
+    assert len(table) == 4
+    assert table[0]["object.x_cm"] == "0"
+    assert table[0]["coordination"] == "on"
     assert out_png.stat().st_size > 5_000

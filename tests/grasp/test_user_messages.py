@@ -19,7 +19,9 @@ def _run(argv: list[str], capsys: pytest.CaptureFixture) -> tuple[int, str]:
 @pytest.mark.parametrize("command", ["simulate", "compare"])
 def test_a_net_file_given_as_a_scenario_says_what_it_is(command: str, capsys: pytest.CaptureFixture) -> None:
     code, err = _run([command, str(NETS / "grasp.pn")], capsys)
-    assert code == 2 and "a net file, not a scenario" in err and "petrigrasp check" in err
+    assert code == 2
+    assert "a net file, not a scenario" in err
+    assert "petrigrasp check" in err
     assert "YAML" not in err
 
 
@@ -27,7 +29,9 @@ def test_a_tiny_budget_is_shown_with_its_digits(capsys: pytest.CaptureFixture) -
     code, err = _run(["simulate", str(SCENARIOS / "scenario-1.yaml"), "--time-budget", "0.001"], capsys)
     assert code == 3
     least = re.search(r"at least ([0-9.,]+) s, more than the time budget of ([0-9.]+) s", err)
-    assert least is not None and float(least.group(1)) > 0 and least.group(2) == "0.001"
+    assert least is not None
+    assert float(least.group(1)) > 0
+    assert least.group(2) == "0.001"
 
 
 def test_a_tiny_finger_inertia_is_blamed_on_the_inertia(
@@ -41,7 +45,9 @@ def test_a_tiny_finger_inertia_is_blamed_on_the_inertia(
         encoding="utf-8",
     )
     code, err = _run(["simulate", str(f), "--time-budget", "1"], capsys)
-    assert code == 3 and "gripper.joint_defaults.inertia_kg_m2" in err and "object.mass_kg" not in err
+    assert code == 3
+    assert "gripper.joint_defaults.inertia_kg_m2" in err
+    assert "object.mass_kg" not in err
 
 
 def test_a_light_stiff_object_is_blamed_on_its_mass(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -51,7 +57,8 @@ def test_a_light_stiff_object_is_blamed_on_its_mass(tmp_path: Path, capsys: pyte
         encoding="utf-8",
     )
     code, err = _run(["simulate", str(f), "--time-budget", "1"], capsys)
-    assert code == 3 and "object.k_F_N_per_m over object.mass_kg" in err
+    assert code == 3
+    assert "object.k_F_N_per_m over object.mass_kg" in err
 
 
 def test_every_command_says_what_it_wrote(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -59,7 +66,10 @@ def test_every_command_says_what_it_wrote(tmp_path: Path, capsys: pytest.Capture
     code, err = _run(
         ["simulate", str(SCENARIOS / "scenario-1.yaml"), "--trace", str(trace), "--plot", str(fig)], capsys
     )
-    assert code == 0 and err == f"wrote {trace}, {fig}\n" and trace.exists() and fig.exists()
+    assert code == 0
+    assert err == f"wrote {trace}, {fig}\n"
+    assert trace.exists()
+    assert fig.exists()
     figures = tmp_path / "figs"
     code, err = _run(
         [
@@ -72,11 +82,13 @@ def test_every_command_says_what_it_wrote(tmp_path: Path, capsys: pytest.Capture
         ],
         capsys,
     )
-    assert code == 0 and err == f"wrote 2 figures in {figures} and {tmp_path / 's.md'}\n"
+    assert code == 0
+    assert err == f"wrote 2 figures in {figures} and {tmp_path / 's.md'}\n"
     assert len(list(figures.glob("*.png"))) == 2
     dot = tmp_path / "n.dot"
     code, err = _run(["check", str(NETS / "grasp.pn"), "--dot", str(dot)], capsys)
-    assert code == 0 and err == f"wrote {dot} and {tmp_path / 'n.rg.dot'}\n"
+    assert code == 0
+    assert err == f"wrote {dot} and {tmp_path / 'n.rg.dot'}\n"
 
 
 def test_a_scheduler_that_does_not_answer_is_said_at_once_and_given_up_on(
@@ -101,11 +113,13 @@ def test_a_scheduler_that_does_not_answer_is_said_at_once_and_given_up_on(
         ],
         capsys,
     )
-    assert code == 2 and time.perf_counter() - started < 30
+    assert code == 2
+    assert time.perf_counter() - started < 30
     first = err.splitlines()[0]
     assert first == ("petrigrasp: connecting to the scheduler at tcp://127.0.0.1:9 (waiting up to 1 s: "
                      "--connect-timeout)")
-    assert "cannot reach the scheduler within 1 s" in err and not (tmp_path / "s.csv").exists()
+    assert "cannot reach the scheduler within 1 s" in err
+    assert not (tmp_path / "s.csv").exists()
 
 
 def test_a_plan_of_a_million_seconds_is_refused_before_it_is_allocated(tmp_path: Path) -> None:
@@ -125,7 +139,8 @@ def test_a_plan_of_a_million_seconds_is_refused_before_it_is_allocated(tmp_path:
     done = subprocess.run([sys.executable, "-m", "petrigrasp", "simulate", str(f)], capture_output=True,
                           text=True, preexec_fn=cap, timeout=120)
     assert done.returncode == 2, done.stderr
-    assert "plan.timing: the plan lasts 1,000,003.5 s" in done.stderr and "Traceback" not in done.stderr
+    assert "plan.timing: the plan lasts 1,000,003.5 s" in done.stderr
+    assert "Traceback" not in done.stderr
 
 
 def _odd(tmp_path: Path) -> Path:
@@ -141,16 +156,20 @@ def test_implausible_values_are_warned_and_refused_with_strict(tmp_path: Path,
                                                                capsys: pytest.CaptureFixture) -> None:
     f = _odd(tmp_path)
     code, err = _run(["simulate", str(f), "--strict"], capsys)
-    assert code == 2 and "object.radius_cm = 0.01275 lies outside its plausible range 0.5 to 5" in err
-    assert "(and 1 more)" in err and "--strict" in err
+    assert code == 2
+    assert "object.radius_cm = 0.01275 lies outside its plausible range 0.5 to 5" in err
+    assert "(and 1 more)" in err
+    assert "--strict" in err
     code, err = _run(["simulate", str(f), "--format", "json"], capsys)
     warnings = [line for line in err.splitlines() if line.startswith("petrigrasp: warning:")]
-    assert code == 0 and len(warnings) == 2
+    assert code == 0
+    assert len(warnings) == 2
     assert "coordination.params.M_hold = 10 lies outside its plausible range -0.3 to 0.3" in warnings[1]
     for shipped in ("scenario-1", "scenario-5", "five-finger-3"):  # the shipped scenarios are plausible
         code, err = _run(["simulate", str(SCENARIOS / f"{shipped}.yaml"), "--strict", "--trace",
                           str(tmp_path / "t.csv")], capsys)
-        assert code == 0 and "warning" not in err
+        assert code == 0
+        assert "warning" not in err
 
 
 def test_a_sweep_warns_once_per_implausible_value_and_strict_refuses_before_any_run(
@@ -159,6 +178,9 @@ def test_a_sweep_warns_once_per_implausible_value_and_strict_refuses_before_any_
     argv = ["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "coordination.params.M_hold=0.01,0.5",
             "--vary", "object.x_cm=0,0.1", "--csv", str(out), "--quiet", "--jobs", "1"]
     code, err = _run([*argv, "--strict"], capsys)
-    assert code == 2 and "coordination.params.M_hold = 0.5" in err and not out.exists()
+    assert code == 2
+    assert "coordination.params.M_hold = 0.5" in err
+    assert not out.exists()
     code, err = _run(argv, capsys)
-    assert code == 0 and err.count("coordination.params.M_hold = 0.5 lies outside") == 1
+    assert code == 0
+    assert err.count("coordination.params.M_hold = 0.5 lies outside") == 1

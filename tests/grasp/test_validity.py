@@ -49,7 +49,9 @@ def _penetration(finger: int, phi: float, ox: float, oy: float, r: float) -> flo
 def test_scenario_1_as_shipped_is_valid() -> None:
     code, d = _simulate([str(SCENARIO_1), "--strict"])
     assert code == 0
-    assert d["valid"] is True and d["invalid_reason"] is None and d["saturated"] == []
+    assert d["valid"] is True
+    assert d["invalid_reason"] is None
+    assert d["saturated"] == []
     assert d["max_penetration_fraction"] < d["validity"]["max_penetration_fraction"] == 0.3
 
 
@@ -58,7 +60,8 @@ def test_softened_object_is_invalid(tmp_path: Path, capsys: pytest.CaptureFixtur
     code, d = _simulate([str(soft), "--strict"])
     assert code == 2
     assert "invalid run" in capsys.readouterr().err
-    assert d["valid"] is False and "penetrates the object" in d["invalid_reason"]
+    assert d["valid"] is False
+    assert "penetrates the object" in d["invalid_reason"]
     r = run(load_scenario(soft), True)
     deepest = max(_penetration(f, float(rec.plant.phi_rad[f]), float(rec.plant.object_xy_m[0]),
                                float(rec.plant.object_xy_m[1]), 0.015)
@@ -72,7 +75,8 @@ def test_infeasible_torque_is_saturated(tmp_path: Path) -> None:
     strong = _variant(tmp_path, "strong", "plan:\n  timing:\n    grasp_torque_Nm: 0.4\n")
     r = run(load_scenario(strong), True)
     v = r.validity
-    assert v is not None and not v.valid
+    assert v is not None
+    assert not v.valid
     assert {s.joint for s in v.saturated} == {"thumb", "forefinger"}
     phi = np.array([rec.plant.phi_rad for rec in r.trace.records])
     torque = np.array([rec.plant.torque_Nm for rec in r.trace.records])

@@ -12,7 +12,8 @@ from petrigrasp.grasp.values import same
 def test_references_compare_by_value() -> None:
     a = References(3, np.array([0.1, 0.2]), np.array([0.0, np.nan]), (1, 2))
     b = References(3, np.array([0.1, 0.2]), np.array([0.0, np.nan]), (1, 2))
-    assert a == b and b == a
+    assert a == b
+    assert b == a
     assert a != References(3, np.array([0.1, 0.3]), np.array([0.0, np.nan]), (1, 2))
     assert a != References(3, np.array([0.1, 0.2, 0.0]), np.array([0.0, np.nan, 0.0]), (1, 2))
     with pytest.raises(TypeError):
@@ -37,5 +38,6 @@ def test_runs_with_the_same_numbers_are_equal() -> None:
 
     sc = load_scenario(SCENARIOS / "scenario-2.yaml")
     a, b = run(sc, True, k_max=40), run(sc, True, k_max=40)
-    assert a == b and a.trace == b.trace  # the wall-clock times differ; they are not part of the value
+    assert a == b
+    assert a.trace == b.trace  # the wall-clock times differ; they are not part of the value
     assert a != run(sc, False, k_max=40)

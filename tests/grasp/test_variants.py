@@ -27,7 +27,7 @@ MAJORITY = NETS / "variants" / "majority_timeout.pn"
 
 # -- --variant ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
-    "text, message",
+    ("text", "message"),
     [
         ("nowait", "expected NAME=NET.pn"),
         ("=x.pn", "expected NAME=NET.pn"),
@@ -52,10 +52,13 @@ def test_variant_takes_the_scenarios_params_its_rules_declare() -> None:
     sc = load_scenario(SCENARIOS / "scenario-1.yaml")  # coordination.params: M_hold 0.01 (common.yaml)
     nowait = apply_variant(sc, VariantSpec("n", NOWAIT, None))  # declares M_hold (0.02 in its file)
     lead = apply_variant(sc, VariantSpec("l", LEAD, None))  # declares no M_hold
-    assert nowait.coordination is not None and lead.coordination is not None
-    assert nowait.coordination.params_dict == {"M_hold": 0.01} and nowait.variant == "n"
+    assert nowait.coordination is not None
+    assert lead.coordination is not None
+    assert nowait.coordination.params_dict == {"M_hold": 0.01}
+    assert nowait.variant == "n"
     assert lead.coordination.params_dict == {}
-    assert nowait.plan_timing == sc.plan_timing and nowait.object == sc.object  # same physics and plan
+    assert nowait.plan_timing == sc.plan_timing
+    assert nowait.object == sc.object  # same physics and plan
     with pytest.raises(VariantError, match="declare no parameter 'M_hold'"):
         apply_variant(sc, VariantSpec("l", LEAD, None), {"M_hold": 0.01})
     with pytest.raises(VariantError, match="no rules 'table_I'"):
@@ -90,7 +93,8 @@ def test_compare_keeps_argument_order_and_runs_the_baseline_once(capsys: pytest.
     assert [r["rules"] for r in rows[:3]] == ["no_wait", "table_I", "pass_through"]
     assert [r["coordination"] for r in rows[:3]] == [True, True, False]
     # the paper's Table III is beside the paper's net only; Table IV beside the baseline
-    assert rows[3]["paper"] is None and rows[4]["paper"]["phases"] == [1, 3, 5]
+    assert rows[3]["paper"] is None
+    assert rows[4]["paper"]["phases"] == [1, 3, 5]
     assert rows[5]["paper"] is not None
 
 
@@ -116,13 +120,15 @@ def test_a_failing_variant_is_reported_and_skipped(tmp_path: Path, capsys: pytes
     ]
     assert cli.main(argv) == 1  # a required property of a variant is violated
     captured = capsys.readouterr()
-    assert "variant 'flawed'" in captured.err and "skipped (--force runs it anyway)" in captured.err
+    assert "variant 'flawed'" in captured.err
+    assert "skipped (--force runs it anyway)" in captured.err
     with out.open(encoding="utf-8") as f:
         variants = [r["variant"] for r in csv.DictReader(f)]
     assert variants == ["nowait", "baseline"]  # the others still run
     summary = json.loads((tmp_path / "s.json").read_text(encoding="utf-8"))
     flawed_entry = next(v for v in summary["variants"] if v["name"] == "flawed")
-    assert flawed_entry["check"] == "fail (skipped)" and flawed_entry["runs"] == 0
+    assert flawed_entry["check"] == "fail (skipped)"
+    assert flawed_entry["runs"] == 0
     assert cli.main([*argv, "--force"]) == 0
     with out.open(encoding="utf-8") as f:
         assert [r["variant"] for r in csv.DictReader(f)] == ["flawed", "nowait", "baseline"]
@@ -159,7 +165,8 @@ def test_every_key_family_reaches_the_run() -> None:
         "metrics.",
     ):
         assert any(k.startswith(family) for k in keys), family
-    assert "gripper.sample_time_s" in keys and "paper_scenario" not in keys
+    assert "gripper.sample_time_s" in keys
+    assert "paper_scenario" not in keys
     sc = source.scenario(
         {
             "gripper.controller.pump_proportional_gain": 1.5,
@@ -172,11 +179,14 @@ def test_every_key_family_reaches_the_run() -> None:
         }
     )
     params = sc.gripper_source
-    assert params.controller.pump_proportional_gain == 1.5 and params.detection.debounce_samples == 3
+    assert params.controller.pump_proportional_gain == 1.5
+    assert params.detection.debounce_samples == 3
     assert np.all(params.valves.laminar_pressure_Pa == 3.0e4)
     assert sc.coordination is not None
-    assert sc.object.mass_kg == 0.1 and sc.coordination.params_dict["M_hold"] == 0.012
-    assert sc.sample_time_s == 0.02 and sc.outcome.min_hold_s == 0.5
+    assert sc.object.mass_kg == 0.1
+    assert sc.coordination.params_dict["M_hold"] == 0.012
+    assert sc.sample_time_s == 0.02
+    assert sc.outcome.min_hold_s == 0.5
     # plan timing: a longer hold lengthens the plan by exactly that many samples of t_a = 0.01 s
     assert base.duration_s is not None
     hold = dict(base.plan_timing).get("hold_s", 1.5)
@@ -200,7 +210,7 @@ def test_a_varied_value_is_validated_as_in_a_file() -> None:
 
 
 @pytest.mark.parametrize(
-    "key, near",
+    ("key", "near"),
     [
         ("x_cm", "object.x_cm"),
         ("coordinaton.params.M_hold", "coordination.params.M_hold"),
@@ -213,7 +223,8 @@ def test_unknown_vary_key_is_exit_2_with_the_nearest(
 ) -> None:
     assert cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", f"{key}=0,1"]) == 2
     err = capsys.readouterr().err
-    assert "is not a numeric key of the scenario" in err and near in err
+    assert "is not a numeric key of the scenario" in err
+    assert near in err
 
 
 def test_list_keys(capsys: pytest.CaptureFixture) -> None:
@@ -233,7 +244,8 @@ def _scenario(tmp_path: Path, body: str) -> Path:
 def test_a_switch_of_rules_starts_from_their_own_defaults(tmp_path: Path) -> None:
     sc = load_scenario(_scenario(tmp_path, f"coordination:\n  net: {LEAD}\n"))  # common.yaml: M_hold 0.01
     assert sc.coordination is not None
-    assert sc.coordination.rules is None and sc.coordination.params == ()
+    assert sc.coordination.rules is None
+    assert sc.coordination.params == ()
     sc = load_scenario(_scenario(tmp_path, f"coordination:\n  net: {NOWAIT}\n  params: {{t_wait: 0.5}}\n"))
     assert sc.coordination is not None
     assert sc.coordination.params_dict == {"t_wait": 0.5}  # M_hold is not inherited from other rules
@@ -312,7 +324,8 @@ def test_summary_arithmetic_against_the_csv(tmp_path: Path) -> None:
     assert code == 0
     with out.open(encoding="utf-8") as f:
         table = list(csv.DictReader(f))
-    assert len(table) == 6 * 3 and {r["variant"] for r in table} == {"paper", "nowait", "baseline"}
+    assert len(table) == 6 * 3
+    assert {r["variant"] for r in table} == {"paper", "nowait", "baseline"}
     assert list(table[0])[:2] == ["object.x_cm", "coordination.params.M_hold"]
     summary = {
         v["name"]: v for v in json.loads((tmp_path / "s.json").read_text(encoding="utf-8"))["variants"]
@@ -369,7 +382,8 @@ def test_sweep_rows_in_grid_order_with_the_baseline_once_per_point() -> None:
         (0.2, "b"),
         (0.2, "baseline"),
     ]
-    assert [c.spec.name for c in run_.variants] == ["a", "b"] and not run_.skipped
+    assert [c.spec.name for c in run_.variants] == ["a", "b"]
+    assert not run_.skipped
 
 
 def test_invalid_runs_are_counted_apart_and_missed_alarms_are_lost_objects() -> None:

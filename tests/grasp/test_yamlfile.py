@@ -27,7 +27,8 @@ def _bomb(levels: int) -> str:
 
 def test_small_anchors_and_aliases_load(tmp_path: Path) -> None:
     data = read_yaml(_write(tmp_path, "base: &b {x: 1}\nuse: *b\nthree: [*b, *b, *b]\n"), "scenario")
-    assert data["use"] == {"x": 1} and len(data["three"]) == 3
+    assert data["use"] == {"x": 1}
+    assert len(data["three"]) == 3
     assert data.lines == {"base": 1, "use": 2, "three": 3}
 
 

@@ -96,7 +96,8 @@ def test_rules_blocks_are_a_loss(tmp_path: Path) -> None:
     convert(NETS / "grasp.pn", tmp_path / "g.dot")  # a drawing loses nothing it claims to hold
     convert(NETS / "grasp.pn", tmp_path / "g.pn", allow_lossy=True)
     text = (tmp_path / "g.pn").read_text()
-    assert "rules" not in text and loads(text) == load_net(NETS / "grasp.pn")
+    assert "rules" not in text
+    assert loads(text) == load_net(NETS / "grasp.pn")
 
 
 def test_pn_options(tmp_path: Path) -> None:

@@ -35,7 +35,8 @@ def net() -> Net:
 def structure(dot: str) -> tuple[dict[str, str], list[tuple[str, str, str]]]:
     """Check the shape of our DOT output line by line; return nodes and edges."""
     lines = dot.splitlines()
-    assert re.fullmatch(rf"digraph {_QUOTED} \{{", lines[0]) and lines[-1] == "}"
+    assert re.fullmatch(rf"digraph {_QUOTED} \{{", lines[0])
+    assert lines[-1] == "}"
     nodes, edges = {}, []
     for line in lines[1:-1]:
         if m := _NODE.match(line):
@@ -47,30 +48,38 @@ def structure(dot: str) -> tuple[dict[str, str], list[tuple[str, str, str]]]:
         else:
             assert re.fullmatch(r"  (rankdir=LR|(node|edge) \[fontname=\"Helvetica\"\]);", line), line
     for a, b, _ in edges:
-        assert a in nodes and b in nodes, "every node an edge uses is declared"
+        assert a in nodes, "every node an edge uses is declared"
+        assert b in nodes, "every node an edge uses is declared"
     return nodes, edges
 
 
 def test_structure_and_styles() -> None:
     nodes, edges = structure(net_to_dot(net()))
-    assert nodes["p0"].count("shape=circle") == 1 and 'label="\u2022\u2022\u2022"' in nodes["p0"]
-    assert 'label="5"' in nodes["p1"] and 'xlabel="q (cap 9)"' in nodes["p1"]
+    assert nodes["p0"].count("shape=circle") == 1
+    assert 'label="\u2022\u2022\u2022"' in nodes["p0"]
+    assert 'label="5"' in nodes["p1"]
+    assert 'xlabel="q (cap 9)"' in nodes["p1"]
     assert 'label=""' in nodes["p2"]
-    assert "shape=box" in nodes["t0"] and "C[thumb] and not C[fore]" in nodes["t0"]
+    assert "shape=box" in nodes["t0"]
+    assert "C[thumb] and not C[fore]" in nodes["t0"]
     assert "prio 1" in nodes["t1"]
     styles = {(a, b): s for a, b, s in edges if "label" in s or "style" in s or "arrowhead" in s}
     assert styles[("p0", "t0")] == 'label="2"'
     assert "style=dashed" in styles[("p2", "t0")]
-    assert "arrowhead=odot" in styles[("p1", "t1")] and 'label="2"' in styles[("p1", "t1")]
+    assert "arrowhead=odot" in styles[("p1", "t1")]
+    assert 'label="2"' in styles[("p1", "t1")]
     assert styles[("p0", "t1")] == "arrowhead=odot"
     assert "arrowhead=normalnormal" in styles[("p3", "t1")]
-    assert ("t0", "p1", "") in edges and ("t1", "p3", 'label="4"') in edges
+    assert ("t0", "p1", "") in edges
+    assert ("t1", "p3", 'label="4"') in edges
 
 
 def test_marking_argument() -> None:
     n = net()
     nodes, _ = structure(net_to_dot(n, {"p": 1, "s\\n": 12}))
-    assert 'label="\u2022"' in nodes["p0"] and 'label=""' in nodes["p1"] and 'label="12"' in nodes["p3"]
+    assert 'label="\u2022"' in nodes["p0"]
+    assert 'label=""' in nodes["p1"]
+    assert 'label="12"' in nodes["p3"]
     nodes, _ = structure(net_to_dot(n, n.marking({"q": 2})))
     assert 'label="\u2022\u2022"' in nodes["p1"]
 
@@ -80,4 +89,5 @@ def test_graphviz_parses_it() -> None:
     run = subprocess.run(["dot", "-Tcanon"], input=net_to_dot(net()), capture_output=True, text=True,
                          timeout=20, check=False)
     assert run.returncode == 0, run.stderr
-    assert "odot" in run.stdout and "normalnormal" in run.stdout
+    assert "odot" in run.stdout
+    assert "normalnormal" in run.stdout

@@ -87,7 +87,7 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize("label, text, fragment, line, at", BAD, ids=[b[0] for b in BAD])
+@pytest.mark.parametrize(("label", "text", "fragment", "line", "at"), BAD, ids=[b[0] for b in BAD])
 def test_bad_files_are_positioned(label: str, text: str, fragment: str, line: int, at: str) -> None:
     with pytest.raises(InterchangeError) as info:
         parse_formulas(text, "f.xml")
@@ -103,7 +103,8 @@ def test_names_are_checked_against_the_net() -> None:
     with pytest.raises(InterchangeError) as info:
         parse_formulas(doc("<exists-path><finally><is-fireable><transition>r99</transition></is-fireable>"
                            "</finally></exists-path>"), "f.xml", net)
-    assert "unknown transition 'r99'" in info.value.message and "did you mean" in (info.value.hint or "")
+    assert "unknown transition 'r99'" in info.value.message
+    assert "did you mean" in (info.value.hint or "")
     with pytest.raises(InterchangeError) as info:
         parse_formulas(doc("<place-bound><place>ERKP</place></place-bound>"), "f.xml", net)
     assert "unknown place 'ERKP'" in info.value.message

@@ -53,13 +53,19 @@ def test_standard_output_is_no_file() -> None:
 def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path: Path) -> None:
     target = tmp_path / "o.csv"
     target.write_text("old\n")
-    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
-        Path(tmp).write_text("half")
-        raise RuntimeError("the renderer failed")
+
+    def render_half_and_fail() -> None:
+        with atomic_path(target) as tmp:
+            Path(tmp).write_text("half")
+            raise RuntimeError("the renderer failed")
+
+    with pytest.raises(RuntimeError):
+        render_half_and_fail()
     assert target.read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["o.csv"]
     write_atomic(target, "new\n")
-    assert target.read_text() == "new\n" and sorted(p.name for p in tmp_path.iterdir()) == ["o.csv"]
+    assert target.read_text() == "new\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.csv"]
 
 
 def test_write_errors_name_the_file(tmp_path: Path) -> None:
@@ -79,12 +85,15 @@ def test_a_directory_that_refuses_files_is_found_before_the_work(tmp_path: Path,
     trace = tmp_path / "t.csv"
     code = cli.main(["simulate", str(SCENARIOS / "scenario-1.yaml"), "--trace", str(trace), "--plot",
                      "/proc/x.png"])
-    assert code == 2 and "/proc/x.png: cannot write in '/proc'" in capsys.readouterr().err
+    assert code == 2
+    assert "/proc/x.png: cannot write in '/proc'" in capsys.readouterr().err
     assert not trace.exists()
     csv_path = tmp_path / "s.csv"
     code = cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "object.x_cm=0", "--csv",
                      str(csv_path), "--plot", "/proc/x.png", "--quiet"])
-    assert code == 2 and not csv_path.exists() and list(tmp_path.iterdir()) == []
+    assert code == 2
+    assert not csv_path.exists()
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_disk_that_fills_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
@@ -113,7 +122,8 @@ def test_a_disk_that_fills_leaves_no_file(tmp_path: Path, monkeypatch: pytest.Mo
     code = cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "object.x_cm=0", "--csv",
                      str(csv_path), "--plot", str(png), "--summary", str(summary), "--quiet", "--jobs", "1"])
     err = capsys.readouterr().err
-    assert code == 2 and f"{png}: cannot write: No space left on device" in err
+    assert code == 2
+    assert f"{png}: cannot write: No space left on device" in err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -124,6 +134,8 @@ def test_write_files_replaces_existing_targets_only_when_all_are_written(tmp_pat
     a.write_text("old", encoding="utf-8")
     with pytest.raises(InterchangeError, match="cannot write"):
         write_files([(a, "new"), (tmp_path / "missing" / "b.txt", "x")])
-    assert a.read_text(encoding="utf-8") == "old" and sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
+    assert a.read_text(encoding="utf-8") == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt"]
     assert write_files([(a, "new"), (b, b"bytes")]) == [a, b]
-    assert a.read_text(encoding="utf-8") == "new" and b.read_bytes() == b"bytes"
+    assert a.read_text(encoding="utf-8") == "new"
+    assert b.read_bytes() == b"bytes"

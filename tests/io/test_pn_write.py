@@ -47,7 +47,8 @@ def test_contest_nets_through_pn_equal_the_pnml_model(path: Path) -> None:
     net = read_pnml(path)
     text = to_pn(net)
     assert loads(text) == net
-    assert text.count("\n  place ") == len(net.places) and text.count("\n  trans ") == len(net.transitions)
+    assert text.count("\n  place ") == len(net.places)
+    assert text.count("\n  trans ") == len(net.transitions)
 
 
 def test_names_that_are_not_identifiers_are_quoted() -> None:
@@ -56,8 +57,13 @@ def test_names_that_are_not_identifiers_are_quoted() -> None:
                     [{"name": "trans", "inputs": {n: 1 for n in odd[:4]}, "outputs": {"p[1]": 2}}])
     text = to_pn(net)
     assert loads(text) == net
-    assert '"end"' in text and '"a b"' in text and r'"say \"hi\""' in text and r'"back\\slash"' in text
-    assert quote("ok_1") == "ok_1" and quote("not") == '"not"' and quote("x-1") == '"x-1"'
+    assert '"end"' in text
+    assert '"a b"' in text
+    assert r'"say \"hi\""' in text
+    assert r'"back\\slash"' in text
+    assert quote("ok_1") == "ok_1"
+    assert quote("not") == '"not"'
+    assert quote("x-1") == '"x-1"'
 
 
 def test_every_arc_kind_capacity_priority_and_signal_kind() -> None:
@@ -88,7 +94,8 @@ def test_template_arcs_own_fixed_and_every_member() -> None:
     assert loads(text) == net
     # a member named j: the bound variable takes another name, so p[j] still means the member
     assert "trans t[j2 in J]: p[j2]*2, p[k] for k in J, r[a]?2" in text
-    assert "reset r[k] for k in J" in text and "trans u[j2 in J]: p[a], reset r[j2], reset r[b]" in text
+    assert "reset r[k] for k in J" in text
+    assert "trans u[j2 in J]: p[a], reset r[j2], reset r[b]" in text
     assert "env C[j2 in J]: rise when p[j2] + q > 1 and any(C)" in text
 
 
@@ -99,7 +106,8 @@ def test_instances_that_differ_are_written_one_by_one() -> None:
                      {"name": "t[b]", "inputs": {"p[b]": 1, "q": 1}}], joints=("a", "b"))
     text = to_pn(net)
     assert loads(text) == net
-    assert 'place "p[a]" = 1' in text and 'trans "t[b]": "p[b]", q ->' in text
+    assert 'place "p[a]" = 1' in text
+    assert 'trans "t[b]": "p[b]", q ->' in text
 
 
 @pytest.mark.parametrize(("net", "reason"), [

@@ -54,7 +54,8 @@ AWKWARD = DATA / "pnml" / "awkward-ids.pnml"
 def test_awkward_ids_get_safe_ids_and_keep_labels_and_graphics(tmp_path: Path) -> None:
     net, layout = read_pnml_document(AWKWARD)
     assert [p.name for p in net.places] == ["p 1", "2x", "p[thumb]"]  # the ids of the file
-    assert layout.places["p 1"].label == "first place" and layout.net_id == "net 1"
+    assert layout.places["p 1"].label == "first place"
+    assert layout.net_id == "net 1"
     out = tmp_path / "again.pnml"
     convert(AWKWARD, out)
     written = out.read_text(encoding="utf-8")
@@ -64,7 +65,8 @@ def test_awkward_ids_get_safe_ids_and_keep_labels_and_graphics(tmp_path: Path) -
     assert element.get("id") == "net_1", "an id that is no NCName is made one"
     assert read_pnml(out) == net, "reading maps back to the original names"
     theirs, ours = drawing(AWKWARD), drawing(written)
-    assert ours["nodes"] == theirs["nodes"] and ours["arcs"] == theirs["arcs"]
+    assert ours["nodes"] == theirs["nodes"]
+    assert ours["arcs"] == theirs["arcs"]
 
 
 def test_without_a_layout_labels_are_the_model_names() -> None:
@@ -73,7 +75,8 @@ def test_without_a_layout_labels_are_the_model_names() -> None:
     assert again == net
     assert again_layout.names() == {n: n for n in ("p 1", "2x", "p[thumb]", "go", "back")}
     assert again_layout.places["2x"].graphics is None
-    assert layout.names()["2x"] == "2x" and layout.names()["go"] == "start over"
+    assert layout.names()["2x"] == "2x"
+    assert layout.names()["go"] == "start over"
 
 
 def test_a_read_arc_keeps_its_bend_points_on_the_input_arc_it_becomes() -> None:

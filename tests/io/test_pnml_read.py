@@ -60,7 +60,8 @@ def test_nested_pages_and_references() -> None:
 ])
 def test_inhibitor_spellings(spelling: str) -> None:
     net = parse_pnml(doc(P, T, spelling))
-    assert net.transitions[0].inhibitors == ((0, 1),) and not net.transitions[0].inputs
+    assert net.transitions[0].inhibitors == ((0, 1),)
+    assert not net.transitions[0].inputs
 
 
 @pytest.mark.parametrize(("value", "field"), [
@@ -170,10 +171,12 @@ def test_bad_inputs(text: str, fragment: str, line: int) -> None:
     with pytest.raises(InterchangeError) as info:
         parse_pnml(text, "bad.pnml")
     err = info.value
-    # the class hierarchy is under test here, though mypy knows it statically
-    assert isinstance(err, InputError) and err.exit_code == EXIT_BAD_INPUT  # type: ignore[redundant-expr]
+    assert isinstance(err, InputError)
+    assert err.exit_code == EXIT_BAD_INPUT
     assert fragment in err.message
-    assert err.span is not None and err.span.file == "bad.pnml" and err.span.line == line
+    assert err.span is not None
+    assert err.span.file == "bad.pnml"
+    assert err.span.line == line
     shown = str(err)
     assert shown.startswith(f"bad.pnml:{line}:"), "the file and position lead the message"
     assert "^" in shown, "a caret points at the spot"
@@ -183,7 +186,8 @@ def test_error_names_the_offending_id() -> None:
     with pytest.raises(InterchangeError, match="arc 'a1'") as info:
         parse_pnml(doc(P, T, '<arc id="a1" source="p" target="t"><inscription><text>0</text>'
                              "</inscription></arc>"), "w.pnml")
-    assert info.value.span is not None and info.value.span.column > 1
+    assert info.value.span is not None
+    assert info.value.span.column > 1
 
 
 # -- encodings: what Python can decode is read; the rest is refused naming the encoding ----------------
@@ -196,7 +200,7 @@ _ENCODED = (
 
 
 @pytest.mark.parametrize(
-    "declared, codec, label",
+    ("declared", "codec", "label"),
     [
         ("Shift_JIS", "shift_jis", "場所"),
         ("UTF-16", "utf-16", "場所"),
@@ -213,7 +217,8 @@ def test_a_declared_encoding_python_knows_is_read(
     f = tmp_path / "n.pnml"
     f.write_bytes(_ENCODED.format(enc=declared, label=label).encode(codec))
     net, names = read_pnml_with_names(f)
-    assert [(p.name, p.initial) for p in net.places] == [("p1", 2)] and names["p1"] == label
+    assert [(p.name, p.initial) for p in net.places] == [("p1", 2)]
+    assert names["p1"] == label
 
 
 def test_an_unknown_encoding_is_refused_naming_it(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
@@ -237,4 +242,5 @@ def test_bytes_not_of_the_declared_encoding_are_refused(
     f.write_bytes(text.encode("ascii").replace(b">X<", b">\x81\x20<"))  # a lead byte without its trail
     assert cli.main(["check", str(f)]) == 2
     err = capsys.readouterr().err
-    assert "not valid Shift_JIS" in err and f"{f}:2:" in err
+    assert "not valid Shift_JIS" in err
+    assert f"{f}:2:" in err

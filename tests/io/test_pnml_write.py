@@ -75,7 +75,8 @@ def test_what_p_t_readers_would_misread_is_refused(net: Net, phrase: str) -> Non
         to_pnml(net)
     message = info.value.message
     assert phrase in message
-    assert "Pass --allow-lossy" in message and "allow_lossy" not in message, "the flag, not the argument"
+    assert "Pass --allow-lossy" in message, "the flag, not the argument"
+    assert "allow_lossy" not in message, "the flag, not the argument"
 
 
 def test_lossy_export_drops_what_readers_cannot_hold_and_keeps_inhibitor_weights() -> None:
@@ -98,7 +99,8 @@ def test_ids_are_ncnames_and_names_come_back(names: list[str]) -> None:
     text = to_pnml(net)
     root = ET.fromstring(text)
     ids = [i for el in root.iter() if (i := el.get("id")) is not None]
-    assert all(NCNAME.fullmatch(i) for i in ids) and len(ids) == len(set(ids))
+    assert all(NCNAME.fullmatch(i) for i in ids)
+    assert len(ids) == len(set(ids))
     labels = [el.findtext(f"{NS}name/{NS}text") for el in root.iter(f"{NS}place")]
     assert labels == names, "the original name stays in <name>"
     assert parse_pnml(text) == net

@@ -36,7 +36,10 @@ def test_export_text() -> None:
     text = to_tina(sample())
     lines = text.splitlines()
     assert lines[0] == "net {sample net}"
-    assert "pl p (3)" in lines and "pl q" in lines and "pl {r\\{1\\}} (1)" in lines and "pl {pl}" in lines
+    assert "pl p (3)" in lines
+    assert "pl q" in lines
+    assert "pl {r\\{1\\}} (1)" in lines
+    assert "pl {pl}" in lines
     assert "tr t1 p*2 {r\\{1\\}}?1 -> q*3" in lines
     assert "tr {t 2} q p?-4 {pl}?-1 -> {a\\\\b}" in lines
     assert "tr idle ->" in lines
@@ -86,7 +89,8 @@ def test_unmentioned_transitions_make_priorities_unlayered() -> None:
     # Tina's 'a > b' leaves c unordered against a; integer levels would put a above c as well.
     with pytest.raises(InterchangeError, match="not expressible as levels") as info:
         parse_tina("tr a ->\ntr b ->\ntr c ->\npr a > b\n", "p.net")
-    assert info.value.span is not None and info.value.span.line == 4
+    assert info.value.span is not None
+    assert info.value.span.line == 4
 
 
 def test_priority_chains_are_closed_transitively() -> None:
@@ -116,7 +120,8 @@ def test_errors(text: str, fragment: str, line: int, col: int) -> None:
         parse_tina(text, "bad.net")
     err = info.value
     assert fragment in err.message
-    assert err.span is not None and (err.span.file, err.span.line, err.span.column) == ("bad.net", line, col)
+    assert err.span is not None
+    assert (err.span.file, err.span.line, err.span.column) == ("bad.net", line, col)
 
 
 def test_resets_and_capacities_are_refused() -> None:
@@ -124,7 +129,8 @@ def test_resets_and_capacities_are_refused() -> None:
                     [{"name": "t", "resets": ["q"], "outputs": {"p": 1}}])
     with pytest.raises(InterchangeError) as info:
         to_tina(net)
-    assert "reset arcs (on 't')" in info.value.message and "capacities (on 'p')" in info.value.message
+    assert "reset arcs (on 't')" in info.value.message
+    assert "capacities (on 'p')" in info.value.message
     lossy = parse_tina(to_tina(net, allow_lossy=True))
     assert lossy == Net.build("n", ["p", "q"], [{"name": "t", "outputs": {"p": 1}}])
 

@@ -19,7 +19,9 @@ def _chain(places: int, transitions: int) -> Net:
 
 def test_a_net_within_the_budget_has_its_matrices() -> None:
     net = _chain(101, 100)
-    assert net.pre.shape == (100, 101) and int(net.pre.sum()) == 100 and int(net.post.sum()) == 100
+    assert net.pre.shape == (100, 101)
+    assert int(net.pre.sum()) == 100
+    assert int(net.post.sum()) == 100
 
 
 def test_a_net_beyond_the_budget_is_refused_with_its_figures() -> None:

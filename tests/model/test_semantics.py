@@ -68,7 +68,8 @@ def test_priority_masks_lower_transitions() -> None:
 
 
 def test_markings_are_values_and_never_negative() -> None:
-    assert Marking((1, 2)) == Marking((1, 2)) and hash(Marking((1, 2))) == hash(Marking((1, 2)))
+    assert Marking((1, 2)) == Marking((1, 2))
+    assert hash(Marking((1, 2))) == hash(Marking((1, 2)))
     with pytest.raises(ModelError):
         Marking((0, -1))
 
@@ -139,7 +140,8 @@ def test_a_transition_holds_one_arc_per_place_and_kind() -> None:
     from petrigrasp.analysis.statespace import explore
 
     t = Transition("t", inputs=((0, 1), (0, 1)), outputs=((1, 1),), resets=(2, 2))
-    assert t.inputs == ((0, 2),) and t.resets == (2,)
+    assert t.inputs == ((0, 2),)
+    assert t.resets == (2,)
     net = Net("dup", (Place("a", 3), Place("b"), Place("c")), (t,))
     assert fire(net, net.initial_marking, "t").counts == (1, 1, 0)
     space = explore(net)

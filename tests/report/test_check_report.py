@@ -31,25 +31,30 @@ def test_the_markdown_report_carries_the_coordination_checks_and_terminal_markin
     md = render_check(result, "markdown")
     text = render_check(result, "text")
     for finding in result.extensions[0].findings:
-        assert f"| {finding.label} |" in md and finding.label in text
+        assert f"| {finding.label} |" in md
+        assert finding.label in text
     for w in result.sampled.terminal_markings:  # type: ignore[union-attr]
         shown = "{" + ", ".join(w.marking) + "}"
-        assert f"`{shown}`" in md and shown in text
+        assert f"`{shown}`" in md
+        assert shown in text
 
 
 def test_json_of_a_coordination_net_has_its_findings_and_witnesses() -> None:
     d = check_to_dict(check_coordination(*load_grasp(NETS / "grasp.pn")))
-    assert d["semantics"] == "sampled" and d["coordination"]["rules"] == "table_I"
+    assert d["semantics"] == "sampled"
+    assert d["coordination"]["rules"] == "table_I"
     assert d["coordination"]["one_phase_per_joint"] is True
     fb = d["coordination"]["phase3_not_reached"]
-    assert fb["marking"]["failed"] == 1 and fb["sequence"]
+    assert fb["marking"]["failed"] == 1
+    assert fb["sequence"]
 
 
 def test_reachability_dot_escapes_names(tmp_path: Path) -> None:
     net = loads("net n place a = 1, b trans t: a -> b end")
     result = run_check(type(net)(name='my "quoted" net\\', places=net.places, transitions=net.transitions))
     dot = state_space_dot(result)
-    assert dot is not None and 'digraph "my \\"quoted\\" net\\\\ reachability"' in dot
+    assert dot is not None
+    assert 'digraph "my \\"quoted\\" net\\\\ reachability"' in dot
     assert _dot_is_balanced(dot)
 
 
@@ -57,7 +62,9 @@ def test_dot_of_a_net_with_signals_writes_its_sampled_graph(tmp_path: Path, caps
     out = tmp_path / "grasp.dot"
     assert main(["check", str(NETS / "grasp.pn"), "--dot", str(out)]) == 0
     rg = tmp_path / "grasp.rg.dot"
-    assert rg == state_space_dot_path(out) and out.exists() and rg.exists()
+    assert rg == state_space_dot_path(out)
+    assert out.exists()
+    assert rg.exists()
     text = rg.read_text()
     assert text.count(" -> ") == json.loads(_json(NETS / "grasp.pn", capsys))["state_space"]["edges"]
     assert _dot_is_balanced(text)
@@ -73,7 +80,8 @@ def test_too_large_a_state_space_is_said_instead_of_drawn(tmp_path: Path, capsys
     out = tmp_path / "k.dot"
     main(["check", str(DATA / "mcc" / "SharedMemory-PT-000005.pnml"), "--dot", str(out)])
     err = capsys.readouterr().err
-    assert out.exists() and not state_space_dot_path(out).exists()
+    assert out.exists()
+    assert not state_space_dot_path(out).exists()
     assert "1,863 states, more than 300" in err
 
 
@@ -160,8 +168,10 @@ def test_names_that_are_not_identifiers_are_quoted(tmp_path: Path, capsys: pytes
     )
     assert main(["check", str(f)]) == 1  # unbounded
     out = capsys.readouterr().out
-    assert 'unbounded places  "2x"' in out and 'P-semiflows: "p 1"' in out
-    assert 'repeating "go back" adds tokens to "2x"' in out and 'witness: "go back"' in out
+    assert 'unbounded places  "2x"' in out
+    assert 'P-semiflows: "p 1"' in out
+    assert 'repeating "go back" adds tokens to "2x"' in out
+    assert 'witness: "go back"' in out
     assert 'reaches: {"p 1", "2x"}' in out
 
 

@@ -34,7 +34,8 @@ def _close_onto_object(speed_deg_s: float, valve_mode: str = "binary"):
 def test_free_space_then_contact_within_stated_latency(speed_deg_s: float, valve_mode: str) -> None:
     _, c, ct, _ = _close_onto_object(speed_deg_s, valve_mode)
     k_true, k_det = _first(ct), _first(c)
-    assert k_true is not None and k_det is not None
+    assert k_true is not None
+    assert k_det is not None
     assert k_true <= k_det <= k_true + DETECTION_LATENCY_SAMPLES
     assert not c[:k_true].any()
 
@@ -46,7 +47,9 @@ def test_slow_approach_is_detected_once_the_torque_is_measurable(speed_deg_s: fl
     g, c, ct, torque = _close_onto_object(speed_deg_s)
     k_true, k_det = _first(ct), _first(c)
     k_torque = _first(torque > g.params.detection.on_threshold_Nm)
-    assert k_true is not None and k_det is not None and k_torque is not None
+    assert k_true is not None
+    assert k_det is not None
+    assert k_torque is not None
     assert k_true <= k_det <= k_torque + g.params.detection.debounce_samples + 1
     assert not c[:k_true].any()
 

@@ -58,7 +58,8 @@ def test_below_static_friction_the_object_moves_by_the_pads_deformation_only(par
     F = 0.95 * 2 * mu_s * N  # 0.285 N, just below the 0.3 N the two pads hold
     _ramp(g, F)
     s = _load(g, F, 50)
-    assert not s.slipping.any() and s.contact_true.all()
+    assert not s.slipping.any()
+    assert s.contact_true.all()
     dy = s.object_xy_m[1] - obj.y_m
     assert dy == pytest.approx(F / (2 * k_t), rel=1e-6)  # two pads in parallel: 0.285 mm
     assert np.abs(_pads(g)) == pytest.approx(np.full(2, F / (2 * k_t)), rel=1e-6)
@@ -102,6 +103,8 @@ def test_after_a_slide_the_released_object_gives_back_the_pads_deformation_and_n
     far, last = max(ys), ys[-1]
     back = far - last
     assert 0.5 * mu_d * N / k_t < back <= mu_d * N / k_t * (1 + 1e-9)  # the pads' recovery, <= 0.2 mm
-    assert not s.slipping.any() and s.contact_true.all()
-    assert np.abs(_pads(g)).max() < 1e-9 and abs(float(g.state[g.plant.i_obj + 3])) < 1e-9
+    assert not s.slipping.any()
+    assert s.contact_true.all()
+    assert np.abs(_pads(g)).max() < 1e-9
+    assert abs(float(g.state[g.plant.i_obj + 3])) < 1e-9
     assert last - obj.y_m > 10 * mu_s * N / k_t  # the slide stays

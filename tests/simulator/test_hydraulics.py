@@ -80,7 +80,8 @@ def test_static_equilibrium_pressure_against_elastic_return() -> None:
         s = g.step_open_loop(0.0, np.zeros(2))
     assert abs(s.phi_rad[0] - phi_star) < 1e-6
     assert abs(s.pressure_Pa[0] - p_star) < 1e-3 * p_star
-    assert s.phi_rad[1] == 0.0 and s.pressure_Pa[1] == 0.0  # the other finger stays on its stop
+    assert s.phi_rad[1] == 0.0
+    assert s.pressure_Pa[1] == 0.0  # the other finger stays on its stop
 
 
 def test_open_valve_equalises_block_and_actuator() -> None:

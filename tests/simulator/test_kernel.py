@@ -74,7 +74,8 @@ def test_one_sample_from_states_along_a_run(gripper, obj, k_end) -> None:
         gots.append(got)
         refs.append(ref)
         after = _friction(plant)
-        assert np.array_equal(after[0], after_ref[0]) and after[2] == after_ref[2], k
+        assert np.array_equal(after[0], after_ref[0]), k
+        assert after[2] == after_ref[2], k
         assert np.array_equal(after[1], after_ref[1]), k
         np.testing.assert_allclose(after[3], after_ref[3], rtol=1e-12, atol=1e-13)  # support friction
         i_ss = plant.i_ss  # the support's slip distance grows only while it slips (within the sample)
@@ -128,7 +129,8 @@ def test_controller_kernel_matches_the_controller(two_finger_dict, valve_mode, f
         np.testing.assert_allclose(u_V, want.u_V, rtol=1e-14)
         assert np.array_equal(mode, want.torque_mode)
         np.testing.assert_allclose(demand, want.demand, rtol=1e-14)
-        assert state[0] == pytest.approx(ref.integral, rel=1e-14, abs=1e-15) and state[1] == ref.direction
+        assert state[0] == pytest.approx(ref.integral, rel=1e-14, abs=1e-15)
+        assert state[1] == ref.direction
 
 
 @needs_numba
@@ -158,7 +160,8 @@ def test_detection_kernel_matches_the_detector(gripper) -> None:
                                 p.off_threshold_Nm, p.debounce_samples, p.limit_margin_rad, det.t_a, *state,
                                 M_est)
         np.testing.assert_allclose(M_est, want_M, rtol=1e-13, atol=1e-16)
-        assert np.array_equal(state[0], det.contact) and np.array_equal(state[1], det.count)
+        assert np.array_equal(state[0], det.contact)
+        assert np.array_equal(state[1], det.count)
         if p.per_finger:
             detection.finger_contact_kernel(state[0], finger, got_c)
         else:
@@ -226,7 +229,8 @@ def test_auto_picks_the_kernel_by_the_plant_work_that_follows(monkeypatch) -> No
     assert kernel("five-finger") == "numpy"
     assert kernel(kernel="compiled") == "compiled"
     monkeypatch.setenv(jit.ENV, "auto")
-    assert kernel() == "numpy" and kernel(runs=12) == "compiled"
+    assert kernel() == "numpy"
+    assert kernel(runs=12) == "compiled"
 
 
 def test_the_planned_kernel_is_auto_s_choice_without_numba(monkeypatch) -> None:
@@ -309,7 +313,9 @@ def test_cache_directory_falls_back_to_the_user_cache(monkeypatch, tmp_path) -> 
     assert jit._cache_available()
     assert os.environ["NUMBA_CACHE_DIR"] == str(tmp_path / "numba")
     monkeypatch.setenv("NUMBA_CACHE_DIR", "/somewhere/the/user/chose")  # never overridden
-    assert jit._cache_available() and os.environ["NUMBA_CACHE_DIR"] == "/somewhere/the/user/chose"
+    assert jit._cache_available()
+    assert os.environ["NUMBA_CACHE_DIR"] == "/somewhere/the/user/chose"
     monkeypatch.delenv("NUMBA_CACHE_DIR")
     monkeypatch.setattr(jit, "_writable", lambda path: False)
-    assert not jit._cache_available() and "NUMBA_CACHE_DIR" not in os.environ
+    assert not jit._cache_available()
+    assert "NUMBA_CACHE_DIR" not in os.environ

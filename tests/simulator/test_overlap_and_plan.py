@@ -35,7 +35,8 @@ def test_start_overlaps_name_the_deepest_link_of_a_multi_link_finger() -> None:
     found = start_overlaps(p, ObjectSpec.from_cm(1.0, 2.5, 7.2))
     assert {o.solid for o in found} == {"forefinger", "middle", "ring"}  # the little finger ends at 5.9 cm
     for o in found:
-        assert o.part == f"{o.solid}_3" and o.depth_m == pytest.approx(0.005)
+        assert o.part == f"{o.solid}_3"
+        assert o.depth_m == pytest.approx(0.005)
 
 
 def test_a_sample_reports_the_normal_force_of_each_link(params_dict: dict) -> None:
@@ -88,11 +89,13 @@ def test_five_finger_plan_balances_the_thumb_against_four_fingers() -> None:
     p = load_params("five-finger")
     obj = ObjectSpec.from_cm(1.5, 0.0, 4.75)
     plan = plan_grasp(p, obj, grasp_torque_Nm=0.03)
-    assert plan.participating.all() and plan.grasp_torque_Nm.max() == pytest.approx(0.03)
+    assert plan.participating.all()
+    assert plan.grasp_torque_Nm.max() == pytest.approx(0.03)
     assert plan.grasp_torque_Nm[0] == pytest.approx(0.03)  # the thumb's base joint carries the most
     forces = _fingertip_forces(p, plan, obj)
     fx = {name: f[0] for name, f in forces.items()}
-    assert fx["thumb"] > 0 and all(fx[n] < 0 for n in fx if n != "thumb")
+    assert fx["thumb"] > 0
+    assert all(fx[n] < 0 for n in fx if n != "thumb")
     assert sum(fx.values()) == pytest.approx(0.0, abs=1e-3 * fx["thumb"])  # the sides balance along x
     for n in ("forefinger", "middle", "ring", "little"):
         assert fx[n] == pytest.approx(-fx["thumb"] / 4, rel=1e-3)  # shared equally on the fingers' side

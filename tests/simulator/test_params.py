@@ -15,7 +15,8 @@ def test_bundled_files_load() -> None:
     two = load_params("two-finger")
     assert two.joints == ("thumb", "forefinger")
     five = load_params("five-finger")
-    assert five.n_joints == 15 and len(five.fingers) == 5
+    assert five.n_joints == 15
+    assert len(five.fingers) == 5
     assert five.joints[0].startswith("thumb")
     # the five-finger hand runs too (a few samples, finite)
     g = load_gripper("five-finger", obj=ObjectSpec.from_cm(1.5, 0.0, 4.75))

@@ -41,7 +41,8 @@ def test_object_out_of_reach(plan, table_ii) -> None:
     r, x, y = table_ii[2]
     g = load_gripper("two-finger", obj=ObjectSpec.from_cm(r, x, y))
     tr = g.run(plan.phi_r_rad, plan.M_r_Nm)
-    assert not tr.contact_true.any() and not tr.contact.any()
+    assert not tr.contact_true.any()
+    assert not tr.contact.any()
     assert np.array_equal(tr.object_xy_m[-1], tr.object_xy_m[0])
     assert np.isfinite(tr.phi_rad).all()
 
@@ -54,7 +55,8 @@ def test_deterministic_bit_for_bit(plan, table_ii) -> None:
     c = g.run(plan.phi_r_rad, plan.M_r_Nm)  # run() resets: the same gripper again
     for f in dataclasses.fields(a):
         va, vb, vc = getattr(a, f.name), getattr(b, f.name), getattr(c, f.name)
-        assert np.array_equal(va, vb) and np.array_equal(vb, vc), f.name
+        assert np.array_equal(va, vb), f.name
+        assert np.array_equal(vb, vc), f.name
 
 
 def test_nan_reference_names_the_joint() -> None:
@@ -96,4 +98,5 @@ def test_controller_variants_complete_the_planned_grasp(plan, planned, params_di
     hold = slice(int(plan.k_PDE[0]) - 50, int(plan.k_PDE[0]))  # the last 0.5 s of the hold
     assert np.all(tr.mode[hold] == "torque")
     assert np.all(np.abs(tr.torque_Nm[hold] - plan.timing.grasp_torque_Nm) < 0.01)
-    assert not tr.contact[-1].any() and np.all(tr.phi_rad[-1] < np.radians(1.0))  # released and open
+    assert not tr.contact[-1].any()
+    assert np.all(tr.phi_rad[-1] < np.radians(1.0))  # released and open

@@ -38,7 +38,8 @@ def test_plan_shape(plan, planned) -> None:
     # k_PC (eq. 1): first sample after the planned contact instant, M_r == 0 before it
     for j in range(2):
         k_pc = plan.k_PC[j]
-        assert plan.M_r_Nm[:k_pc, j].max() == 0.0 and plan.M_r_Nm[k_pc, j] > 0.0
+        assert plan.M_r_Nm[:k_pc, j].max() == 0.0
+        assert plan.M_r_Nm[k_pc, j] > 0.0
         assert (k_pc - 1) * t_a <= plan.t_contact_s[j] < k_pc * t_a + 1e-12
         # the reference has just crossed the contact angle there
         assert plan.phi_r_rad[k_pc - 1, j] <= phi_c + 1e-12 <= plan.phi_r_rad[k_pc, j] + 1e-12
@@ -106,7 +107,8 @@ def test_table_ii_first_contacts(contacts, plan) -> None:
     (d1, _), (d2, _), (d3, _), (d4, _), (d5, _), (d6, _) = (contacts[k] for k in range(1, 7))
     k_pc = int(plan.k_PC[0])
     # 1: as planned, both touch in the same sample, close to the planned contact instant
-    assert d1["thumb"] == d1["forefinger"] and 0 <= d1["thumb"] - k_pc <= 10
+    assert d1["thumb"] == d1["forefinger"]
+    assert 0 <= d1["thumb"] - k_pc <= 10
     # 2: outside the workspace, no contact
     assert d2 == {"thumb": None, "forefinger": None}
     # 3: bigger, both early and in the same sample; 4: smaller, both late and in the same sample

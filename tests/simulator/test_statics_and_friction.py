@@ -44,7 +44,8 @@ def test_object_squeezed_to_the_penetration_that_balances_the_torque(params_dict
     phi_star = 0.5 * (a + b)
     delta_star = obj.radius_m + w - d * math.sin(alpha - phi_star)
     M_star = obj.k_F_N_per_m * delta_star * d * math.cos(alpha - phi_star)
-    assert delta_star > 1e-3 and M_star > 0.05  # a real squeeze, not a graze
+    assert delta_star > 1e-3
+    assert M_star > 0.05  # a real squeeze, not a graze
 
     g = load_gripper(p, obj=obj)
     g.reset()
@@ -56,7 +57,9 @@ def test_object_squeezed_to_the_penetration_that_balances_the_torque(params_dict
     assert abs(s.phi_rad[0] - phi_star) < 1e-5
     assert abs(s.torque_Nm[0] - M_star) < 1e-3 * M_star
     assert s.torque_est_Nm[0] == pytest.approx(M_star, rel=1e-3)  # the estimate is exact at rest
-    assert s.contact[0] and s.contact_true[0] and not s.contact_true[1]
+    assert s.contact[0]
+    assert s.contact_true[0]
+    assert not s.contact_true[1]
 
 
 def test_torque_control_holds_the_reference_and_the_penetration_matches(params_dict) -> None:
@@ -86,18 +89,21 @@ def test_joint_limits_hold_under_saturated_pump() -> None:
     top = 0.0
     for _ in range(300):
         s = g.step_open_loop(1.0, np.ones(2))
-        assert np.all(s.phi_rad <= hi) and np.all(s.phi_rad >= 0.0)
+        assert np.all(s.phi_rad <= hi)
+        assert np.all(s.phi_rad >= 0.0)
         top = max(top, float(s.phi_rad.max()))
     assert top == hi  # it is driven onto the stop and stays exactly there
     assert 5.5e5 < s.pressure_Pa.max() <= 6.0e5  # approaching the 6 bar stall pressure, never above
     for _ in range(300):
         s = g.step_open_loop(-1.0, np.ones(2))
-        assert np.all(s.phi_rad >= 0.0) and np.all(s.phi_rad <= hi)
+        assert np.all(s.phi_rad >= 0.0)
+        assert np.all(s.phi_rad <= hi)
     assert np.all(s.phi_rad == 0.0)
     # closed loop with absurd references stays on the stops as well
     for _ in range(200):
         s = g.step(np.array([100.0, -100.0]), np.array([5.0, -5.0]))
-        assert np.all(s.phi_rad <= hi) and np.all(s.phi_rad >= 0.0)
+        assert np.all(s.phi_rad <= hi)
+        assert np.all(s.phi_rad >= 0.0)
 
 
 def _pinch(params_dict, mass: float):
@@ -123,7 +129,8 @@ def test_friction_holds_a_light_object(params_dict) -> None:
     # it only sinks into the tangential (pre-sliding) compliance: m g / (2 k_t) = 0.15 mm
     pre = obj.mass_kg * 9.81 / (2 * p.contact.tangential_stiffness_N_per_m)
     assert abs(dy - pre) < 0.1 * pre
-    assert np.all(s.phi_rad == 0.0) and s.contact_true.all()
+    assert np.all(s.phi_rad == 0.0)
+    assert s.contact_true.all()
 
 
 def test_friction_lets_a_heavy_object_slip(params_dict) -> None:

@@ -37,7 +37,8 @@ def test_a_launched_object_slides_the_coulomb_distance_and_stays() -> None:
     rest = np.array(xs[1:])  # it stops within the first sample (t = v / (mu_d g) = 2.9 ms)
     assert np.ptp(rest) == 0.0  # stays put to the last bit: no springback, no ringing
     assert float(np.hypot(*g.state[i + 2:i + 4])) == 0.0
-    assert s.support_slip_m[0] == pytest.approx(slide, rel=1e-12) and s.support_slip_m[1] == 0.0
+    assert s.support_slip_m[0] == pytest.approx(slide, rel=1e-12)
+    assert s.support_slip_m[1] == 0.0
 
 
 def test_pushed_then_released_it_stops_where_the_friction_brings_it() -> None:
@@ -60,7 +61,8 @@ def test_pushed_then_released_it_stops_where_the_friction_brings_it() -> None:
     stopped = next(k for k in range(len(xs)) if xs[k] == xs[-1])
     assert stopped <= 1  # v / (mu_d g) = 7 ms
     assert max(abs(x - xs[-1]) for x in xs[stopped:]) < 1e-6  # stays where it stopped ...
-    assert not s.support_slipping and float(np.hypot(*g.state[i + 2:i + 4])) == 0.0  # ... at rest
+    assert not s.support_slipping
+    assert float(np.hypot(*g.state[i + 2:i + 4])) == 0.0  # ... at rest
 
 
 def test_a_load_below_static_friction_moves_nothing() -> None:
