@@ -15,9 +15,10 @@ from petrigrasp.analysis.coverability import OMEGA, CoverabilityBudgetExceeded, 
 from petrigrasp.errors import BudgetExceeded, InputError
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import SignalRef
-from petrigrasp.model.net import Marking, Net, Place, Signal
+from petrigrasp.model.net import Marking, Net, Place, Signal, TransitionSpec
 from petrigrasp.model.semantics import fire_sequence
 from tests.paths import MCC
+from tests.strategies import nets
 
 
 # -- helpers (independent of the code under test) -----------------------------------------------------
@@ -63,7 +64,8 @@ def check_witness(net: Net, w: PumpingWitness, times: int = 3) -> None:
     token anywhere, and strictly gains on exactly the pumped places."""
     m = fire_sequence(net, net.initial_marking, list(w.prefix))
     pumped = {net.place(p) for p in w.pumped}
-    assert pumped and w.repeat
+    assert pumped
+    assert w.repeat
     for _ in range(times):
         m2 = fire_sequence(net, m, list(w.repeat))
         for i in range(len(net.places)):
@@ -82,11 +84,14 @@ def test_doubling():
     assert r.unbounded_places == ("p",)
     assert r.place_bounds == {"p": None}
     assert rows(r) == {(1,), ("w",)}
-    assert r.nodes == 2 and len(r.edges) == 2
+    assert r.nodes == 2
+    assert len(r.edges) == 2
     assert r.witness == PumpingWitness(prefix=(), repeat=("t",), pumped=("p",))
     check_witness(net, r.witness)
-    assert r.max_tokens_in_place is None and r.max_tokens_per_marking is None
-    assert r.covers({"p": 10**9}) and r.covers(Marking((0,)))
+    assert r.max_tokens_in_place is None
+    assert r.max_tokens_per_marking is None
+    assert r.covers({"p": 10**9})
+    assert r.covers(Marking((0,)))
 
 
 def test_producer_without_consumer():
@@ -98,7 +103,8 @@ def test_producer_without_consumer():
         {"name": "deliver", "inputs": {"produced": 1}, "outputs": {"ready": 1, "buffer": 1}},
     ])
     r = karp_miller(net)
-    assert not r.bounded and r.unbounded_places == ("buffer",)
+    assert not r.bounded
+    assert r.unbounded_places == ("buffer",)
     assert r.place_bounds == {"ready": 1, "produced": 1, "buffer": None}
     assert rows(r) == {(1, 0, 0), (0, 1, 0), (1, 0, "w"), (0, 1, "w")}
     assert r.witness == PumpingWitness(prefix=(), repeat=("produce", "deliver"), pumped=("buffer",))
@@ -163,7 +169,9 @@ def test_read_arcs_are_monotone():
         {"name": "gen", "reads": {"switch": 1}, "outputs": {"out": 1}},
     ])
     r = karp_miller(net)
-    assert r.unbounded_places == ("out",) and r.place_bounds["switch"] == 1
+    assert r.unbounded_places == ("out",)
+    assert r.place_bounds["switch"] == 1
+    assert r.witness is not None
     check_witness(net, r.witness)
 
 
@@ -174,9 +182,14 @@ def test_weights_and_no_transitions():
     assert karp_miller(net).unbounded_places == ("p",)
     net = Net.build("w", [("p", 1)], [{"name": "t", "inputs": {"p": 2}, "outputs": {"p": 3}}])
     r = karp_miller(net)
-    assert r.bounded and r.nodes == 1 and len(r.edges) == 0 and r.witness is None
+    assert r.bounded
+    assert r.nodes == 1
+    assert len(r.edges) == 0
+    assert r.witness is None
     r = karp_miller(Net.build("none", [("p", 3)], []))
-    assert r.bounded and r.place_bounds == {"p": 3} and r.max_tokens_per_marking == 3
+    assert r.bounded
+    assert r.place_bounds == {"p": 3}
+    assert r.max_tokens_per_marking == 3
 
 
 # -- bounded nets -------------------------------------------------------------------------------------
@@ -189,11 +202,15 @@ def test_bounded_mutex_matches_bfs():
         {"name": "exit2", "inputs": {"cs2": 1}, "outputs": {"idle2": 1, "mutex": 1}},
     ])
     r = karp_miller(net)
-    assert r.bounded and r.unbounded_places == () and r.witness is None
-    assert r.nodes == 3 and len(r.edges) == 4
+    assert r.bounded
+    assert r.unbounded_places == ()
+    assert r.witness is None
+    assert r.nodes == 3
+    assert len(r.edges) == 4
     assert r.place_bounds == {p.name: 1 for p in net.places}
     seen, edges = bfs(net)
-    assert rows(r) == seen and len(r.edges) == edges
+    assert rows(r) == seen
+    assert len(r.edges) == edges
 
 
 def load_oracle() -> dict[str, dict[str, str]]:
@@ -215,7 +232,7 @@ def test_bounded_mcc_nets_match_the_oracle(model: str):
 
 
 # -- refusals and budgets -----------------------------------------------------------------------------
-@pytest.mark.parametrize("feature,spec,places", [
+@pytest.mark.parametrize(("feature", "spec", "places"), [
     ("inhibitor arcs", {"inhibitors": {"p": 1}}, ["p"]),
     ("reset arcs", {"resets": ["p"]}, ["p"]),
     ("priorities", {"priority": 2}, ["p"]),
@@ -238,8 +255,8 @@ def counter_net(k: int) -> Net:
     """k independent 2-state switches: 2**k reachable markings, bounded."""
     places = [n for i in range(k) for n in ((f"off{i}", 1), f"on{i}")]
     trans = [t for i in range(k) for t in (
-        {"name": f"up{i}", "inputs": {f"off{i}": 1}, "outputs": {f"on{i}": 1}},
-        {"name": f"down{i}", "inputs": {f"on{i}": 1}, "outputs": {f"off{i}": 1}})]
+        TransitionSpec(name=f"up{i}", inputs={f"off{i}": 1}, outputs={f"on{i}": 1}),
+        TransitionSpec(name=f"down{i}", inputs={f"on{i}": 1}, outputs={f"off{i}": 1}))]
     return Net.build(f"switches{k}", places, trans)
 
 
@@ -248,7 +265,8 @@ def test_node_budget():
     with pytest.raises(BudgetExceeded, match="budget of 1000 nodes") as info:
         karp_miller(counter_net(12), max_nodes=1000)
     assert isinstance(info.value, CoverabilityBudgetExceeded)
-    assert info.value.nodes == 1000 and info.value.unbounded_places == ()
+    assert info.value.nodes == 1000
+    assert info.value.unbounded_places == ()
     assert info.value.exit_code == 3
 
 
@@ -258,8 +276,8 @@ def test_budget_keeps_what_was_found():
     base = counter_net(12)
     net = Net.build("mixed", [*base.places, ("g", 1), "q"], [
         {"name": "gen", "inputs": {"g": 1}, "outputs": {"g": 1, "q": 1}},
-        *({"name": t.name, "inputs": [(base.places[p].name, w) for p, w in t.inputs],
-           "outputs": [(base.places[p].name, w) for p, w in t.outputs]} for t in base.transitions),
+        *(TransitionSpec(name=t.name, inputs=[(base.places[p].name, w) for p, w in t.inputs],
+                         outputs=[(base.places[p].name, w) for p, w in t.outputs]) for t in base.transitions),
     ])
     with pytest.raises(CoverabilityBudgetExceeded, match="already known to be unbounded: q") as info:
         karp_miller(net, max_nodes=500)
@@ -274,21 +292,12 @@ def test_time_budget():
 
 
 # -- random monotone nets against a capped BFS --------------------------------------------------------
-@st.composite
-def monotone_net(draw):
-    n = draw(st.integers(1, 5))
-    m = draw(st.integers(1, 5))
-    places = [(f"p{i}", draw(st.integers(0, 3))) for i in range(n)]
-    names = [p for p, _ in places]
-    arcs = st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=2)
-    trans = [{"name": f"t{j}", "inputs": draw(arcs), "outputs": draw(arcs),
-              "reads": draw(st.dictionaries(st.sampled_from(names), st.integers(1, 2), max_size=1))}
-             for j in range(m)]
-    return Net.build("rand", places, trans)
+MONOTONE_NETS = nets(places=(1, 5), transitions=(1, 5), net_name="rand", tokens=st.integers(0, 3),
+                     weights=st.integers(1, 2), inputs=(0, 2), outputs=2, reads=1)
 
 
 @settings(max_examples=200, deadline=None)
-@given(monotone_net())
+@given(MONOTONE_NETS)
 def test_random_monotone_nets(net: Net):
     try:
         r = karp_miller(net, max_nodes=2_000)
@@ -296,10 +305,10 @@ def test_random_monotone_nets(net: Net):
         assume(False)
         return
     if r.bounded:
-        seen, edges = bfs(net, cap=5_000)
-        assert rows(r) == seen
+        reached, edges = bfs(net, cap=5_000)
+        assert rows(r) == reached
         assert len(r.edges) == edges
-        assert r.place_bounds == bounds_of(net, seen)
+        assert r.place_bounds == bounds_of(net, reached)
         assert r.witness is None
         return
     cap = 300

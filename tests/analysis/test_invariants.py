@@ -27,8 +27,9 @@ from petrigrasp.analysis.invariants import (
     verify,
 )
 from petrigrasp.io.pnml import read_pnml
-from petrigrasp.model.net import Net
+from petrigrasp.model.net import Net, TransitionSpec
 from tests.paths import MCC
+from tests.strategies import nets
 
 
 # -- helpers (independent of the code under test) -----------------------------------------------------
@@ -47,7 +48,8 @@ def check_semiflow_properties(net: Net, flows: list[dict[str, int]], kind: str) 
     supports = []
     for f in flows:
         v = vec(net, f, kind)
-        assert (v >= 0).all() and v.any()
+        assert (v >= 0).all()
+        assert v.any()
         assert all(w > 0 for w in f.values())
         g = 0
         for w in f.values():
@@ -100,7 +102,8 @@ def test_mutex():
     assert as_set(t_semiflows(net)) == as_set([{"enter1": 1, "exit1": 1}, {"enter2": 1, "exit2": 1}])
     check_semiflow_properties(net, ps, "p")
     assert verify(net, ps, markings=bfs_markings(net)) == []
-    assert covered_by_p_semiflows(net) and conservative(net)
+    assert covered_by_p_semiflows(net)
+    assert conservative(net)
     assert not strictly_conservative(net)  # enter1 takes two tokens and gives one
     assert semiflow_bounds(net) == {"idle1": 1, "cs1": 1, "idle2": 1, "cs2": 1, "mutex": 1}
 
@@ -110,7 +113,7 @@ def test_producer_consumer():
     Unbounded buffer: only the two cycle invariants; the buffer is in no semiflow. The T-semiflow fires
     each transition once (produce, deliver, take, consume). With a bounded buffer (place ``free``,
     k = 3 slots) buffer + free = 3 is a third invariant."""
-    spec = [
+    spec: list[TransitionSpec] = [
         {"name": "produce", "inputs": {"ready_p": 1}, "outputs": {"produced": 1}},
         {"name": "deliver", "inputs": {"produced": 1}, "outputs": {"ready_p": 1, "buffer": 1}},
         {"name": "take", "inputs": {"buffer": 1, "ready_c": 1}, "outputs": {"consumed": 1}},
@@ -174,7 +177,7 @@ def choice_chain(k: int) -> Net:
     branch per stage and the back transition once; minimal ones choose exactly one branch per stage,
     so there are 2**k of them."""
     places = [("s0", 1)] + [n for i in range(1, k + 1) for n in (f"x{i}", f"y{i}", f"s{i}")]
-    trans = []
+    trans: list[TransitionSpec] = []
     for i in range(1, k + 1):
         trans += [{"name": f"u{i}", "inputs": {f"s{i - 1}": 1}, "outputs": {f"x{i}": 1}},
                   {"name": f"u2_{i}", "inputs": {f"x{i}": 1}, "outputs": {f"s{i}": 1}},
@@ -209,7 +212,8 @@ def test_time_budget_cuts_the_computation():
     budget, and says how far it got."""
     with pytest.raises(SemiflowBudgetExceeded, match=r"rows after [\d.]+ s .*time budget 0.1 s") as info:
         t_semiflows(choice_chain(18), max_rows=10**7, time_budget_s=0.1)
-    assert info.value.rows > 0 and 0.1 <= info.value.elapsed_s < 5.0
+    assert info.value.rows > 0
+    assert 0.1 <= info.value.elapsed_s < 5.0
     assert info.value.reason == "time budget 0.1 s"
 
 
@@ -241,7 +245,8 @@ def test_resets():
     assert as_set(p_semiflows(net, ignore_resets=True)) == as_set([{"p": 1, "s": 1}, {"q": 1, "r": 1}])
     assert as_set(p_semiflows(net)) == as_set([{"p": 1, "s": 1}])
     problems = verify(net, [{"q": 1, "r": 1}])
-    assert len(problems) == 1 and "reset" in problems[0]
+    assert len(problems) == 1
+    assert "reset" in problems[0]
     assert verify(net, [{"q": 1, "r": 1}], ignore_resets=True) == []
     # T-semiflows: {t, u} contains the resetting t, so only {w, z} holds for the net with resets.
     assert as_set(t_semiflows(net, ignore_resets=True)) == as_set([{"t": 1, "u": 1}, {"w": 1, "z": 1}])
@@ -286,8 +291,9 @@ def small_matrix(draw):
     pre = draw(st.lists(st.lists(st.integers(0, 2), min_size=n, max_size=n), min_size=m, max_size=m))
     post = draw(st.lists(st.lists(st.integers(0, 2), min_size=n, max_size=n), min_size=m, max_size=m))
     places = [f"p{i}" for i in range(n)]
-    trans = [{"name": f"t{j}", "inputs": {places[i]: w for i, w in enumerate(pre[j]) if w},
-              "outputs": {places[i]: w for i, w in enumerate(post[j]) if w}} for j in range(m)]
+    trans: list[TransitionSpec] = [
+        {"name": f"t{j}", "inputs": {places[i]: w for i, w in enumerate(pre[j]) if w},
+         "outputs": {places[i]: w for i, w in enumerate(post[j]) if w}} for j in range(m)]
     return Net.build("rand", places, trans)
 
 
@@ -363,31 +369,22 @@ def minimal_supports_by_subsets(c: np.ndarray) -> set[tuple[int, ...]]:
                 den = den * v.denominator // gcd(den, v.denominator)
             ints = [abs(int(v * den)) for v in x]
             g = 0
-            for v in ints:
-                g = gcd(g, v)
+            for val in ints:
+                g = gcd(g, val)
             y = [0] * n
-            for i, v in zip(subset, ints, strict=True):
-                y[i] = v // g
+            for i, val in zip(subset, ints, strict=True):
+                y[i] = val // g
             out.add(tuple(y))
     return out
 
 
-@st.composite
-def token_moving_net(draw):
-    """Up to 7 places and 6 transitions that mostly move tokens (weights 1..3): rich in semiflows."""
-    n = draw(st.integers(2, 7))
-    m = draw(st.integers(1, 6))
-    places = [f"p{i}" for i in range(n)]
-    trans = []
-    for j in range(m):
-        ins = draw(st.dictionaries(st.sampled_from(places), st.integers(1, 3), min_size=1, max_size=2))
-        outs = draw(st.dictionaries(st.sampled_from(places), st.integers(1, 3), min_size=0, max_size=2))
-        trans.append({"name": f"t{j}", "inputs": ins, "outputs": outs})
-    return Net.build("moving", places, trans)
+# Up to 7 places and 6 transitions that mostly move tokens (weights 1..3): rich in semiflows.
+TOKEN_MOVING_NETS = nets(places=(2, 7), transitions=(1, 6), net_name="moving", tokens=st.just(0),
+                         weights=st.integers(1, 3), inputs=(1, 2), outputs=2)
 
 
 @settings(max_examples=200, deadline=None)
-@given(token_moving_net())
+@given(TOKEN_MOVING_NETS)
 def test_random_nets_against_subset_kernels(net: Net):
     c = np.asarray(net.incidence)
     got_p = {tuple(vec(net, f, "p").tolist()) for f in p_semiflows(net)}
@@ -414,7 +411,8 @@ def test_mcc_p_semiflows_constant_over_reachable_markings(model: str):
     bounds = semiflow_bounds(net, ps)
     top = reach.max(axis=0)
     for i, p in enumerate(net.places):
-        assert bounds[p.name] is not None and bounds[p.name] >= top[i]
+        assert bounds[p.name] is not None
+        assert bounds[p.name] >= top[i]
 
 
 def test_philosophers_5_invariants():
@@ -446,7 +444,8 @@ def test_mcc_all_semiflows_check_against_incidence(model: str):
     net = read_pnml(MCC / f"{model}.pnml")
     ps = p_semiflows(net)
     ts = t_semiflows(net, max_rows=50_000)
-    assert ps and ts
+    assert ps
+    assert ts
     check_semiflow_properties(net, ps, "p")
     check_semiflow_properties(net, ts, "t")
 
@@ -486,12 +485,18 @@ def test_bridge_t_semiflows_same_with_either_adjacency_test(monkeypatch):
     import petrigrasp.analysis.invariants as invariants
 
     net = read_pnml(MCC / "BridgeAndVehicles-PT-V04P05N02.pnml")
-    calls = []
+    calls: list[int] = []
     real = invariants._adjacent_sliced
-    monkeypatch.setattr(invariants, "_adjacent_sliced",
-                        lambda old, new, deadline=None: calls.append(1) or real(old, new, deadline))
+
+    def counting(old: np.ndarray, new: np.ndarray, deadline: float | None = None) -> np.ndarray:
+        calls.append(1)
+        return real(old, new, deadline)
+
+    monkeypatch.setattr(invariants, "_adjacent_sliced", counting)
     sliced = t_semiflows(net)
     assert calls == [1]  # the last elimination step, 485 rows x 36,960 pairs
     monkeypatch.setattr(invariants, "_SLICED_ABOVE", 10**18)
     direct = t_semiflows(net)
-    assert calls == [1] and len(sliced) == 688 and sliced == direct
+    assert calls == [1]
+    assert len(sliced) == 688
+    assert sliced == direct

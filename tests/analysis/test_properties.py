@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from petrigrasp.analysis.properties import ALL_PROPERTIES, analyse, backward_reachable
-from petrigrasp.analysis.statespace import explore
+from petrigrasp.analysis.statespace import StateSpace, explore
 from petrigrasp.errors import ModelError
 from petrigrasp.model.net import Net
 from petrigrasp.model.semantics import fire_sequence
@@ -32,15 +32,23 @@ def test_two_bottom_sccs() -> None:
     space = explore(net)
     props = analyse(net, space)
     assert (space.n_states, space.n_edges) == (5, 6)
-    assert props.deadlock is False and props.dead_markings == 0
-    assert props.quasi_live is True and props.dead_transitions == ()
-    assert props.live is False and set(props.non_live) == {t.name for t in net.transitions}
-    assert props.reversible is False and props.home_state is False and props.bottom_sccs == 2
+    assert props.deadlock is False
+    assert props.dead_markings == 0
+    assert props.quasi_live is True
+    assert props.dead_transitions == ()
+    assert props.non_live is not None
+    assert props.live is False
+    assert set(props.non_live) == {t.name for t in net.transitions}
+    assert props.reversible is False
+    assert props.home_state is False
+    assert props.bottom_sccs == 2
     # 'lf' can never fire again after 'right': the witness is a state of the right cycle, one step away
     w = props.non_live["lf"]
-    assert w.sequence == ("right",) and w.marking == {"r1": 1}
+    assert w.sequence == ("right",)
+    assert w.marking == {"r1": 1}
     assert fire_sequence(net, net.initial_marking, w.sequence) == net.marking(w.marking)
-    assert props.one_safe and props.stable_marking is False
+    assert props.one_safe
+    assert props.stable_marking is False
     assert props.place_bounds == {"s": 1, "l1": 1, "l2": 1, "r1": 1, "r2": 1}
 
 
@@ -52,9 +60,15 @@ def test_home_state_without_reversibility() -> None:
         {"name": "ba", "inputs": {"b": 1}, "outputs": {"a": 1}},
     ])
     props = analyse(net, explore(net))
-    assert props.reversible is False and props.home_state is True and props.bottom_sccs == 1
-    assert props.home_witness.marking == {"a": 1} and props.home_witness.sequence == ("go",)
-    assert props.live is False and set(props.non_live) == {"go"}
+    assert props.reversible is False
+    assert props.home_state is True
+    assert props.bottom_sccs == 1
+    assert props.home_witness is not None
+    assert props.non_live is not None
+    assert props.home_witness.marking == {"a": 1}
+    assert props.home_witness.sequence == ("go",)
+    assert props.live is False
+    assert set(props.non_live) == {"go"}
 
 
 def test_deadlock_witness_is_shortest_and_stable_places() -> None:
@@ -67,11 +81,17 @@ def test_deadlock_witness_is_shortest_and_stable_places() -> None:
     ])
     space = explore(net)
     props = analyse(net, space)
-    assert props.deadlock and props.dead_markings == 1
+    assert props.deadlock
+    assert props.dead_markings == 1
+    assert props.deadlock_witness is not None
+    assert props.unsafe_witness is not None
     assert props.deadlock_witness.sequence == ("short",)
-    assert props.stable_marking and props.stable_places == ("const",)
-    assert props.one_safe is False and props.unsafe_witness.sequence == ()  # const holds 2 from the start
-    assert props.reversible is False and props.home_state is True
+    assert props.stable_marking
+    assert props.stable_places == ("const",)
+    assert props.one_safe is False
+    assert props.unsafe_witness.sequence == ()  # const holds 2 from the start
+    assert props.reversible is False
+    assert props.home_state is True
     assert props.live is False
 
 
@@ -79,8 +99,11 @@ def test_selection_skips_work() -> None:
     net = two_traps()
     space = explore(net)
     props = analyse(net, space, properties={"deadlock", "bounds"})
-    assert props.deadlock is False and props.place_bounds is not None
-    assert props.live is None and props.reversible is None and props.quasi_live is None
+    assert props.deadlock is False
+    assert props.place_bounds is not None
+    assert props.live is None
+    assert props.reversible is None
+    assert props.quasi_live is None
     with pytest.raises(ModelError, match="unknown properties"):
         analyse(net, space, properties={"liveness"})
     assert "live" in ALL_PROPERTIES
@@ -90,6 +113,7 @@ def test_backward_reachable() -> None:
     net = two_traps()
     space = explore(net)
     target = space.find(net.marking({"l2": 1}).counts)
+    assert target is not None
     reach = backward_reachable(space, [target])
     names = {net.format_marking(space.marking(s)) for s in range(space.n_states) if reach[s]}
     assert names == {"{s}", "{l1}", "{l2}"}
@@ -116,8 +140,11 @@ def test_reverse_graph_is_the_transposition(read_net, mcc_dir, monkeypatch, larg
     monkeypatch.setattr(properties, "_LARGE_GRAPH", 0 if large else 10**12)
     compiled = properties._compiled_transpose
     calls: list[bool] = []
-    monkeypatch.setattr(properties, "_compiled_transpose",
-                        lambda space: calls.append(True) or compiled(space))
+    def recording(space: StateSpace) -> object:
+        calls.append(True)
+        return compiled(space)
+
+    monkeypatch.setattr(properties, "_compiled_transpose", recording)
     space = explore(read_net(mcc_dir / "SwimmingPool-PT-01.pnml"))
     assert space.n_states > 1 << 16
     rev = properties.reverse_csr(space)
@@ -155,8 +182,11 @@ def test_deep_graphs_are_searched_by_scipy(monkeypatch, deep: bool) -> None:
     monkeypatch.setattr(properties, "_DEEP_GRAPH", 1000 if deep else 10**12)
     counts: list[int | None] = []
     scipy_count = properties._scipy_bfs_count
-    monkeypatch.setattr(properties, "_scipy_bfs_count",
-                        lambda rev, start, n: counts.append(scipy_count(rev, start, n)) or counts[-1])
+    def recording(rev: object, start: int, n: int) -> int | None:
+        counts.append(scipy_count(rev, start, n))  # type: ignore[arg-type]
+        return counts[-1]
+
+    monkeypatch.setattr(properties, "_scipy_bfs_count", recording)
     one_way = explore(Net.build("chain", [("a", 2000), "b"],
                                 [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}]))
     assert one_way.max_depth == 2000

@@ -10,9 +10,10 @@ from __future__ import annotations
 import importlib
 import pkgutil
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 import pytest
@@ -22,38 +23,13 @@ from hypothesis import strategies as st
 from petrigrasp.analysis.properties import analyse
 from petrigrasp.analysis.statespace import StateSpace, UnboundedNet, explore
 from petrigrasp.errors import BudgetExceeded
-from petrigrasp.model.net import Net, Place, Transition
+from petrigrasp.model.net import Net, Place, Transition, TransitionSpec
 from petrigrasp.model.semantics import enabled_transitions, fire_sequence
 from tests.analysis.explorer_reference import explore_reference
 from tests.paths import MCC
+from tests.strategies import reference_nets
 
 MAX_STATES = 400
-
-
-@st.composite
-def nets(draw, *, plain: bool = False, max_places: int = 4, max_transitions: int = 5) -> Net:
-    n_p = draw(st.integers(1, max_places))
-    n_t = draw(st.integers(1, max_transitions))
-    places = []
-    for i in range(n_p):
-        cap = None if plain else draw(st.one_of(st.none(), st.integers(1, 4)))
-        init = draw(st.sampled_from([0, 1, 1, 2, 3]).filter(lambda v, c=cap: c is None or v <= c))
-        places.append(Place(f"p{i}", init, cap))
-    weight = st.sampled_from([1, 1, 1, 2, 3])
-    in_arcs = st.dictionaries(st.integers(0, n_p - 1), weight, min_size=1, max_size=min(n_p, 2))
-    out_arcs = st.dictionaries(st.integers(0, n_p - 1), weight, max_size=min(n_p, 2))
-    transitions = []
-    for j in range(n_t):
-        ins = draw(st.one_of(in_arcs, in_arcs, in_arcs, st.just({})))
-        outs = draw(out_arcs)
-        reads = {} if plain else draw(st.dictionaries(st.integers(0, n_p - 1), weight, max_size=1))
-        inhib = {} if plain else draw(st.dictionaries(st.integers(0, n_p - 1), weight, max_size=1))
-        resets = () if plain else tuple(sorted(draw(st.sets(st.integers(0, n_p - 1), max_size=1))))
-        prio = 0 if plain else draw(st.sampled_from([0, 0, 0, 1, 2]))
-        transitions.append(Transition(f"t{j}", tuple(sorted(ins.items())), tuple(sorted(outs.items())),
-                                      tuple(sorted(reads.items())), tuple(sorted(inhib.items())), resets,
-                                      priority=prio))
-    return Net("random", tuple(places), tuple(transitions))
 
 
 @st.composite
@@ -127,7 +103,8 @@ def _check(net: Net) -> None:
         return
     space = explore_each_way(net, max_states=MAX_STATES)["mixed"]
     ours = [tuple(int(c) for c in row) for row in space.markings]
-    assert set(ours) == ref.states and len(ours) == len(ref.states)
+    assert set(ours) == ref.states
+    assert len(ours) == len(ref.states)
     assert [ref.dist[m] for m in ours] == space.depth.tolist()
     assert ours[0] == tuple(p.initial for p in net.places)
     ours_edges = Counter((ours[s], int(t), ours[d])
@@ -140,10 +117,13 @@ def _check(net: Net) -> None:
 
     props = analyse(net, space)
     dead = ref.deadlocks()
-    assert props.deadlock == bool(dead) and props.dead_markings == len(dead)
+    assert props.deadlock == bool(dead)
+    assert props.dead_markings == len(dead)
     assert props.quasi_live == all(ref.quasi_live())
     live = ref.live()
     assert props.live == all(live)
+    assert props.non_live is not None
+    assert props.dead_transitions is not None
     assert set(props.non_live) == {net.transitions[t].name for t, ok in enumerate(live) if not ok}
     assert props.reversible == ref.reversible()
     assert props.home_state == ref.has_home_state()
@@ -173,7 +153,7 @@ def _check(net: Net) -> None:
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets())
+@given(reference_nets())
 def test_against_reference_all_arc_kinds(net: Net) -> None:
     _check(net)
 
@@ -185,7 +165,7 @@ def test_against_reference_conservative(net: Net) -> None:
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets(plain=True))
+@given(reference_nets(plain=True))
 def test_against_reference_plain(net: Net) -> None:
     _check(net)
 
@@ -196,7 +176,8 @@ def test_wide_fields_and_widening() -> None:
         {"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
     ])
     space = explore(net)
-    assert space.n_states == 301 and space.max_tokens_place == 300
+    assert space.n_states == 301
+    assert space.max_tokens_place == 300
     assert space.markings.dtype.itemsize >= 2
     assert space.path_to(300) == [0] * 300
 
@@ -205,10 +186,12 @@ def test_multiword_keys() -> None:
     """Two tokens walking a chain of 70 places: 70 fields that widen to 2 bits, so keys span 3 words."""
     n = 70
     places = [(f"p{i}", 2 if i == 0 else 0) for i in range(n)]
-    trans = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(n - 1)]
+    trans: list[TransitionSpec] = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}}
+                                   for i in range(n - 1)]
     net = Net.build("chain", places, trans)
     ref = explore_reference(net, 100_000)
-    assert ref is not None and len(ref.states) == n * (n + 1) // 2
+    assert ref is not None
+    assert len(ref.states) == n * (n + 1) // 2
     space = explore(net)
     assert {tuple(int(c) for c in r) for r in space.markings} == ref.states
     assert space.n_edges == len(ref.edges)
@@ -227,7 +210,8 @@ def test_budget_message() -> None:
     with pytest.raises(BudgetExceeded) as info:
         explore(_pump(), max_states=50)
     assert not isinstance(info.value, UnboundedNet)
-    assert "more than 50 states" in info.value.message and "depth" in info.value.message
+    assert "more than 50 states" in info.value.message
+    assert "depth" in info.value.message
     assert "--max-states" in (info.value.hint or "")
 
 
@@ -252,7 +236,8 @@ def test_a_transition_that_only_adds_tokens_stops_the_exploration(monkeypatch, w
         explore(net)
     exc = info.value
     assert [net.transitions[t].name for t in exc.prefix] == ["step"] * 3
-    assert net.transitions[exc.transition].name == "gen" and exc.pumped == (2,)
+    assert net.transitions[exc.transition].name == "gen"
+    assert exc.pumped == (2,)
     m = fire_sequence(net, net.initial_marking, [net.transitions[t].name for t in exc.prefix])
     for _ in range(3):  # the witness replays, and gen keeps firing from there
         m = fire_sequence(net, m, ["gen"])
@@ -269,11 +254,14 @@ def test_progress_and_networkx() -> None:
     ])
     calls = []
     space = explore(net, progress=lambda s, d: calls.append((s, d)))
-    assert calls and calls[-1][0] == 2
+    assert calls
+    assert calls[-1][0] == 2
     g = space.to_networkx()
-    assert g.number_of_nodes() == 2 and g.number_of_edges() == 2
+    assert g.number_of_nodes() == 2
+    assert g.number_of_edges() == 2
     assert space.marking(1).counts == (0, 1)
-    assert space.find((0, 1)) == 1 and space.find((1, 1)) is None
+    assert space.find((0, 1)) == 1
+    assert space.find((1, 1)) is None
 
 
 def _graph(space) -> tuple[Counter, dict]:
@@ -313,7 +301,8 @@ def test_bound_hints_on_multiword_keys() -> None:
     t_b = Transition("t_b", tuple((i, 1) for i in range(6, 12)), ((13, 1),))
     net = Net("two_sides", tuple(places), (t_a, t_b))
     plain = explore(net)
-    assert plain.n_states == (k + 1) ** 2 and plain.n_edges == 2 * k * (k + 1)
+    assert plain.n_states == (k + 1) ** 2
+    assert plain.n_edges == 2 * k * (k + 1)
     exact = [k] * 12 + [k, k]
     for bounds in (exact, [None] * 12 + [k, k], [2**30] * 14):
         space = explore(net, bounds=bounds)
@@ -321,21 +310,22 @@ def test_bound_hints_on_multiword_keys() -> None:
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(nets())
+@given(reference_nets())
 def test_large_level_code_paths_against_reference(net: Net) -> None:
     """Levels above ``SMALL_LEVEL`` elements test arcs and decode keys one place at a time; the small
     nets here would never reach that code, so the threshold is dropped to 0 for them, in every module
     that reads it (``keys`` owns it; ``arcs`` imports it by name)."""
-    readers = _modules_reading("SMALL_LEVEL")
+    threshold = "SMALL_LEVEL"
+    readers = _modules_reading(threshold)
     assert {"keys", "arcs"} <= {m.__name__.rsplit(".", 1)[1] for m in readers}
-    saved = [m.SMALL_LEVEL for m in readers]
+    saved = [getattr(m, threshold) for m in readers]
     for m in readers:
-        m.SMALL_LEVEL = 0
+        setattr(m, threshold, 0)
     try:
         _check(net)
     finally:
         for m, value in zip(readers, saved, strict=True):
-            m.SMALL_LEVEL = value
+            setattr(m, threshold, value)
 
 
 def _modules_reading(name: str) -> list[ModuleType]:
@@ -357,15 +347,20 @@ def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypat
     path = MCC / "BridgeAndVehicles-PT-V04P05N02.pnml"
     net = read_pnml(path)
     by_name = semiflow_bounds(net, p_semiflows(net))
-    layouts: list[object] = []
+    layouts: list[list[int]] = []
     make = keys.KeyLayout.make
-    monkeypatch.setattr(keys.KeyLayout, "make", staticmethod(lambda r: layouts.append(r) or make(r)))
+    def recording(r: list[int]) -> keys.KeyLayout:
+        layouts.append(r)
+        return make(r)
+
+    monkeypatch.setattr(keys.KeyLayout, "make", staticmethod(recording))
     plain = explore(net)
     assert len(layouts) == 12
     layouts.clear()
     hinted = explore(net, bounds=[by_name[p.name] for p in net.places])
     assert len(layouts) == 2  # the default one, and the hinted one that replaces it
-    assert _graph(hinted) == _graph(plain) and hinted.n_states == 2874
+    assert _graph(hinted) == _graph(plain)
+    assert hinted.n_states == 2874
 
 
 @st.composite
@@ -402,21 +397,29 @@ def test_each_path_runs(monkeypatch) -> None:
     modes take the path they name (the array path only when it is forced)."""
     from petrigrasp.analysis.statespace import explorer
 
-    calls: Counter = Counter()
+    calls: Counter[str] = Counter()
+
+    def counted(method: Callable[..., Any], name: str) -> Callable[..., Any]:
+        def run(self: object, *a: object) -> Any:
+            calls.update([name])
+            return method(self, *a)
+        return run
+
     for name in ("_array_level", "_scalar_levels", "_ray_levels"):
-        method = getattr(explorer._Explorer, name)
-        monkeypatch.setattr(explorer._Explorer, name,
-                            lambda self, *a, _m=method, _n=name: calls.update([_n]) or _m(self, *a))
+        monkeypatch.setattr(explorer._Explorer, name, counted(getattr(explorer._Explorer, name), name))
     net = Net.build("chain", [("a", 5000), "b"], [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}])
     space = explore(net, bounds=[5000, 5000])
-    assert space.n_states == 5001 and space.max_depth == 5000
-    assert calls["_ray_levels"] >= 1 and calls["_array_level"] == 0
+    assert space.n_states == 5001
+    assert space.max_depth == 5000
+    assert calls["_ray_levels"] >= 1
+    assert calls["_array_level"] == 0
     assert calls["_scalar_levels"] < 10  # 5000 levels, almost all merged
     for mode, used in (("array", "_array_level"), ("scalar", "_scalar_levels")):
         calls.clear()
         with level_paths(mode):
             explore(net)
-        assert calls[used] and not calls["_ray_levels"], mode
+        assert calls[used], mode
+        assert not calls["_ray_levels"], mode
 
 
 @pytest.mark.parametrize("mode", list(MODES))
@@ -433,7 +436,7 @@ def test_state_budget_is_exact_on_every_path(mode: str) -> None:
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.one_of(nets(), conservative_nets()))
+@given(st.one_of(reference_nets(), conservative_nets()))
 def test_large_graph_properties_against_reference(net: Net) -> None:
     """Graphs of more than ``_LARGE_GRAPH`` edges answer "every state reaches this one" by scipy's BFS
     over the block-built transposition, and the SCC passes go in blocks of sources; the small nets

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from petrigrasp.dsl import loads
-from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, PetrigraspError
 
 T = "net a over J = (thumb, fore)\n"  # a template header, one line
 
@@ -61,8 +61,8 @@ CASES = [
 
 @pytest.mark.parametrize(("label", "source", "cls", "fragment", "line", "column"), CASES,
                          ids=[c[0] for c in CASES])
-def test_bad_input_is_reported_with_position(label: str, source: str, cls: type, fragment: str, line: int,
-                                             column: int) -> None:
+def test_bad_input_is_reported_with_position(label: str, source: str, cls: type[PetrigraspError],
+                                             fragment: str, line: int, column: int) -> None:
     with pytest.raises(cls) as info:
         loads(source, "bad.pn")
     err = info.value
@@ -85,4 +85,5 @@ def test_syntax_and_semantic_errors_are_distinct_types() -> None:
 def test_expected_list_names_tokens_as_written() -> None:
     with pytest.raises(DSLSyntaxError) as info:
         loads("net a place p trans t p -> end")
-    assert "':'" in info.value.message and "'['" in info.value.message
+    assert "':'" in info.value.message
+    assert "'['" in info.value.message

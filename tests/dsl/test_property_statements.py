@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from petrigrasp.dsl import loads
-from petrigrasp.errors import DSLSemanticError, DSLSyntaxError
+from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, PetrigraspError
 from petrigrasp.model.expr import BoolOp, Compare, Const, Not, PlaceRef
 from petrigrasp.model.formula import (
     DeadlockAtom,
@@ -41,11 +41,18 @@ def test_operators_and_their_precedence() -> None:
     # '->' binds loosest, then 'and'; a temporal operator binds like 'not'
     assert isinstance(f, Implies)
     left, right = f.left, f.right
-    assert isinstance(left, BoolOp) and left.op == "and"
+    assert isinstance(left, BoolOp)
+    assert left.op == "and"
     ag, dl = left.operands
-    assert ag == PathQuantifier("A", Globally(PathQuantifier("E", Finally(ag.path.operand.path.operand))))
+    assert isinstance(ag, PathQuantifier)
+    assert isinstance(ag.path, Globally)
+    inner = ag.path.operand
+    assert isinstance(inner, PathQuantifier)
+    assert isinstance(inner.path, Finally)
+    assert ag == PathQuantifier("A", Globally(PathQuantifier("E", Finally(inner.path.operand))))
     assert dl == Not(DeadlockAtom())
-    assert isinstance(right, PathQuantifier) and isinstance(right.path, Until)
+    assert isinstance(right, PathQuantifier)
+    assert isinstance(right.path, Until)
     assert right.path.right == Fireable(("t[thumb]", "t[fore]"))  # a family: any of its members
 
 
@@ -91,8 +98,9 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("label, text, cls, fragment, column", CASES, ids=[c[0] for c in CASES])
-def test_labelled_errors(label: str, text: str | None, cls: type, fragment: str, column: int | None) -> None:
+@pytest.mark.parametrize(("label", "text", "cls", "fragment", "column"), CASES, ids=[c[0] for c in CASES])
+def test_labelled_errors(label: str, text: str | None, cls: type[PetrigraspError], fragment: str,
+                         column: int | None) -> None:
     if text is None:
         source = NET.replace("when C[j]", "when AG C[j]") + "end\n"
         line = 5
@@ -103,7 +111,8 @@ def test_labelled_errors(label: str, text: str | None, cls: type, fragment: str,
         loads(source, "x.pn")
     err = info.value
     assert fragment in err.format(), err.format()
-    assert err.span is not None and err.span.line in (line, line + 1)
+    assert err.span is not None
+    assert err.span.line in (line, line + 1)
     if column is not None and err.span.line == line:
         assert err.span.column == column, err.format()
 

@@ -36,7 +36,9 @@ def test_shipped_coordination_nets_pass(path: Path, joints: int) -> None:
     result = run_check(net, rules)
     assert result.violations == (), [v.message for v in result.violations]
     found = facts(result)
-    assert found["one_phase_per_joint"] and found["final_always_reachable"] and found["markers_defined"]
+    assert found["one_phase_per_joint"]
+    assert found["final_always_reachable"]
+    assert found["markers_defined"]
     assert found["only_final_terminal"]
     assert found["phase3_not_reached"] is not None  # the paper's feedback is a reachable outcome
 
@@ -45,7 +47,8 @@ def test_fifteen_joints_complete_within_the_default_budget() -> None:
     net, rules = load_grasp(ROOT / "nets" / "grasp.pn", joints=15)
     result = run_check(net, rules)
     assert result.exit_code == 0
-    assert result.sampled is not None and result.sampled.symmetric is True
+    assert result.sampled is not None
+    assert result.sampled.symmetric is True
     # up to joint permutation; the only terminal markings are all joints disengaged, with or without the
     # failure feedback
     terminal = [w.marking for w in result.sampled.terminal_markings]
@@ -61,11 +64,13 @@ def test_flawed_nets_are_rejected_with_a_witness(name: str, kind: str) -> None:
     assert result.exit_code == 1
     hit = [v for v in result.violations if v.requirement == kind]
     assert hit, [v.requirement for v in result.violations]
-    assert hit[0].witness is not None and hit[0].witness.sequence, "the samples from the initial marking"
+    assert hit[0].witness is not None, "the samples from the initial marking"
+    assert hit[0].witness.sequence, "the samples from the initial marking"
 
 
 def test_flawed_phase_witness_shows_a_joint_in_two_phases() -> None:
     net, rules = load_grasp(ROOT / "tests" / "data" / "flawed_grasp.pn")
+    assert rules is not None
     v = next(v for v in run_check(net, rules).violations if v.requirement == "phases")
     families = [p.family for p in rules.phases]
     assert v.witness is not None
@@ -79,6 +84,7 @@ def test_verdicts_agree_with_the_independent_explorer(path: Path) -> None:
     # sampled_reference.py explores the sampled semantics without symmetry and tracks markers by its own
     # backward search; the kinds of violation must be the same
     net, rules = load_grasp(path, joints=3)
+    assert rules is not None
     ours = {v.requirement for v in run_check(net, rules).violations} & {"phases", "markers", "final"}
     kinds = {"marker": "markers"}  # its name for the same finding
     theirs = {kinds.get(v.kind, v.kind) for v in check_rules(net, rules).violations} & {"phases", "markers",
@@ -91,6 +97,7 @@ def test_symmetric_and_exact_explorations_agree_on_four_joints() -> None:
     from petrigrasp.grasp.checks import monitors
 
     net, rules = load_grasp(ROOT / "nets" / "grasp.pn", joints=4)
+    assert rules is not None
     mons = monitors(net, rules)
     exact = explore_sampled(net, symmetry=False, monitors=mons)
     sym = explore_sampled(net, symmetry=True, monitors=mons)
@@ -115,7 +122,8 @@ def test_a_witness_of_the_feedback_replays_with_the_firing_rule() -> None:
         on = sample.split("{", 1)[1].split("}", 1)[0]
         names = {x.strip() for x in on.split(",") if x.strip()}
         m = step(net, m, {s.name: s.name in names for s in net.signals}).marking
-    assert m == net.marking(fb.marking) and isinstance(m, Marking)
+    assert m == net.marking(fb.marking)
+    assert isinstance(m, Marking)
     assert fb.marking.get("failed") == 1
 
 
@@ -134,6 +142,7 @@ def test_marker_requirements_of_table_I_by_hand() -> None:
     from petrigrasp.model.rules import marker_events, marker_requirements
 
     _, rules = load_grasp(ROOT / "nets" / "grasp.pn")
+    assert rules is not None
     assert marker_requirements(rules) == {
         "approach": frozenset(), "wait_contact": {"k_RC"}, "grasp": {"k_RC", "k_PC", "k_SP3"},
         "wait_release": {"k_RC"}, "disengage": {"k_EQ", "k_SP5", "k_PDE", "k_RC"}}

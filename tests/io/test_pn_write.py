@@ -15,8 +15,9 @@ from petrigrasp.io import pn
 from petrigrasp.io.pn import quote, to_pn, write_pn
 from petrigrasp.io.pnml import read_pnml
 from petrigrasp.model.expr import Aggregate, Arith, BoolOp, Const, PlaceRef, SignalRef
-from petrigrasp.model.net import Net, Place, Signal, Transition
+from petrigrasp.model.net import Net, Place, Signal
 from tests.paths import MCC, NETS
+from tests.strategies import names, nets
 
 SHIPPED = sorted([*NETS.glob("*.pn"), *(NETS / "variants").glob("*.pn")])
 CONTEST = sorted(MCC.glob("*.pnml"))
@@ -46,7 +47,8 @@ def test_contest_nets_through_pn_equal_the_pnml_model(path: Path) -> None:
     net = read_pnml(path)
     text = to_pn(net)
     assert loads(text) == net
-    assert text.count("\n  place ") == len(net.places) and text.count("\n  trans ") == len(net.transitions)
+    assert text.count("\n  place ") == len(net.places)
+    assert text.count("\n  trans ") == len(net.transitions)
 
 
 def test_names_that_are_not_identifiers_are_quoted() -> None:
@@ -55,8 +57,13 @@ def test_names_that_are_not_identifiers_are_quoted() -> None:
                     [{"name": "trans", "inputs": {n: 1 for n in odd[:4]}, "outputs": {"p[1]": 2}}])
     text = to_pn(net)
     assert loads(text) == net
-    assert '"end"' in text and '"a b"' in text and r'"say \"hi\""' in text and r'"back\\slash"' in text
-    assert quote("ok_1") == "ok_1" and quote("not") == '"not"' and quote("x-1") == '"x-1"'
+    assert '"end"' in text
+    assert '"a b"' in text
+    assert r'"say \"hi\""' in text
+    assert r'"back\\slash"' in text
+    assert quote("ok_1") == "ok_1"
+    assert quote("not") == '"not"'
+    assert quote("x-1") == '"x-1"'
 
 
 def test_every_arc_kind_capacity_priority_and_signal_kind() -> None:
@@ -87,7 +94,8 @@ def test_template_arcs_own_fixed_and_every_member() -> None:
     assert loads(text) == net
     # a member named j: the bound variable takes another name, so p[j] still means the member
     assert "trans t[j2 in J]: p[j2]*2, p[k] for k in J, r[a]?2" in text
-    assert "reset r[k] for k in J" in text and "trans u[j2 in J]: p[a], reset r[j2], reset r[b]" in text
+    assert "reset r[k] for k in J" in text
+    assert "trans u[j2 in J]: p[a], reset r[j2], reset r[b]" in text
     assert "env C[j2 in J]: rise when p[j2] + q > 1 and any(C)" in text
 
 
@@ -98,7 +106,8 @@ def test_instances_that_differ_are_written_one_by_one() -> None:
                      {"name": "t[b]", "inputs": {"p[b]": 1, "q": 1}}], joints=("a", "b"))
     text = to_pn(net)
     assert loads(text) == net
-    assert 'place "p[a]" = 1' in text and 'trans "t[b]": "p[b]", q ->' in text
+    assert 'place "p[a]" = 1' in text
+    assert 'trans "t[b]": "p[b]", q ->' in text
 
 
 @pytest.mark.parametrize(("net", "reason"), [
@@ -141,30 +150,13 @@ def test_write_names_the_file(tmp_path: Path) -> None:
 
 
 # Names of every sort but line breaks; places and transitions share the language's one namespace.
-_names = st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=6)
-
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    names = draw(st.lists(_names, min_size=2, max_size=8, unique=True))
-    cut = draw(st.integers(1, len(names) - 1))
-    pnames, tnames = names[:cut], names[cut:]
-    places = [Place(n, m, draw(st.none() | st.integers(max(m, 1), 6)))
-              for n in pnames for m in [draw(st.integers(0, 4))]]
-    idx = st.integers(0, len(pnames) - 1)
-
-    def arcs() -> tuple[tuple[int, int], ...]:
-        return tuple(sorted(draw(st.dictionaries(idx, st.integers(1, 5), max_size=3)).items()))
-
-    def resets() -> tuple[int, ...]:
-        return tuple(sorted(draw(st.sets(idx, max_size=2))))
-
-    transitions = [Transition(n, arcs(), arcs(), arcs(), arcs(), resets(), priority=draw(st.integers(-2, 2)))
-                   for n in tnames]
-    return Net(draw(_names), tuple(places), tuple(transitions))
+_names = names(exclude_categories=("Cs", "Cc"), max_size=6)
+PN_NETS = nets(places=(1, 7), transitions=(1, 7), names=_names, one_namespace=True, max_nodes=8,
+               net_name=_names, tokens=st.integers(0, 4), max_capacity=6, weights=st.integers(1, 5),
+               inputs=(0, 3), outputs=3, reads=3, inhibitors=3, resets=2, priorities=st.integers(-2, 2))
 
 
 @settings(max_examples=60, deadline=None)
-@given(nets())
+@given(PN_NETS)
 def test_round_trip_any_net(net: Net) -> None:
     assert loads(to_pn(net)) == net

@@ -54,7 +54,7 @@ BARE = _NET.format(
 
 
 @pytest.mark.parametrize(
-    "text, initial, weight",
+    ('text', 'initial', 'weight'),
     [(PIPE_4, (2, 0), 1), (PIPE_5, (2, 0), 1), (BARE, (4, 0), 2)],
     ids=["pipe-4", "pipe-5", "bare-and-attributes"],
 )
@@ -133,7 +133,8 @@ def test_final_markings_survive_conversion(tmp_path: Path, capsys: pytest.Captur
     assert final_markings(net) == [{"source": 0, "p1": 0, "sink": 1}]
     src, back, pn = tmp_path / "wf.pnml", tmp_path / "back.pnml", tmp_path / "wf.pn"
     src.write_text(WORKFLOW, encoding="utf-8")
-    assert cli.main(["convert", str(src), str(back)]) == 0 and cli.main(["convert", str(src), str(pn)]) == 0
+    assert cli.main(["convert", str(src), str(back)]) == 0
+    assert cli.main(["convert", str(src), str(pn)]) == 0
     assert final_markings(parse_pnml(back.read_text(encoding="utf-8"), "back.pnml")) == final_markings(net)
     assert "final source == 0 and p1 == 0 and sink == 1" in pn.read_text(encoding="utf-8")
     assert cli.main(["convert", str(src), str(tmp_path / "wf.net")]) == 2  # Tina has no final markings

@@ -13,13 +13,14 @@ from hypothesis import strategies as st
 from petrigrasp.errors import InterchangeError
 from petrigrasp.io.pnml import INHIBITOR_TYPE, PTNET_TYPE, parse_pnml, read_pnml, to_pnml, write_pnml
 from petrigrasp.model.expr import SignalRef
-from petrigrasp.model.net import Net, Place, Signal, Transition
+from petrigrasp.model.net import Net, Place, Signal
+from tests.strategies import names, nets
 
 NS = "{http://www.pnml.org/version-2009/grammar/pnml}"
 NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9._-]*")
 
 
-def arcs_of(text: str) -> list[tuple[str, str, int, str]]:
+def arcs_of(text: str) -> list[tuple[str | None, str | None, int, str]]:
     """(source label, target label, weight, kind) of every <arc>, read as a plain P/T reader would."""
     root = ET.fromstring(text)
     label = {el.get("id"): el.findtext(f"{NS}name/{NS}text") for el in root.iter()
@@ -40,7 +41,9 @@ def test_read_arcs_are_input_and_output_arcs() -> None:
     text = to_pnml(net)
     assert arcs_of(text) == [("p", "t", 2, "normal"), ("q", "t", 1, "normal"), ("t", "p", 4, "normal"),
                              ("t", "q", 1, "normal")]
-    assert ET.fromstring(text).find(f"{NS}net").get("type") == PTNET_TYPE
+    element = ET.fromstring(text).find(f"{NS}net")
+    assert element is not None
+    assert element.get("type") == PTNET_TYPE
     assert parse_pnml(text) == net, "our note gives the read arcs back"
 
 
@@ -48,7 +51,9 @@ def test_inhibitor_arcs_of_weight_one_under_the_extension_type() -> None:
     net = Net.build("z", [("p", 1), "q"], [{"name": "t", "inputs": {"p": 1}, "inhibitors": {"q": 1},
                                             "outputs": {"q": 1}}])
     text = to_pnml(net)
-    assert ET.fromstring(text).find(f"{NS}net").get("type") == INHIBITOR_TYPE
+    element = ET.fromstring(text).find(f"{NS}net")
+    assert element is not None
+    assert element.get("type") == INHIBITOR_TYPE
     assert arcs_of(text) == [("p", "t", 1, "normal"), ("q", "t", 1, "inhibitor"), ("t", "q", 1, "normal")]
     assert parse_pnml(text) == net
 
@@ -70,7 +75,8 @@ def test_what_p_t_readers_would_misread_is_refused(net: Net, phrase: str) -> Non
         to_pnml(net)
     message = info.value.message
     assert phrase in message
-    assert "Pass --allow-lossy" in message and "allow_lossy" not in message, "the flag, not the argument"
+    assert "Pass --allow-lossy" in message, "the flag, not the argument"
+    assert "allow_lossy" not in message, "the flag, not the argument"
 
 
 def test_lossy_export_drops_what_readers_cannot_hold_and_keeps_inhibitor_weights() -> None:
@@ -92,8 +98,9 @@ def test_ids_are_ncnames_and_names_come_back(names: list[str]) -> None:
                     [{"name": n, "inputs": {n: 1}, "outputs": {names[0]: 1}} for n in names])
     text = to_pnml(net)
     root = ET.fromstring(text)
-    ids = [el.get("id") for el in root.iter() if el.get("id") is not None]
-    assert all(NCNAME.fullmatch(i) for i in ids) and len(ids) == len(set(ids))
+    ids = [i for el in root.iter() if (i := el.get("id")) is not None]
+    assert all(NCNAME.fullmatch(i) for i in ids)
+    assert len(ids) == len(set(ids))
     labels = [el.findtext(f"{NS}name/{NS}text") for el in root.iter(f"{NS}place")]
     assert labels == names, "the original name stays in <name>"
     assert parse_pnml(text) == net
@@ -138,28 +145,17 @@ def test_file_round_trip(tmp_path) -> None:
     assert read_pnml(tmp_path / "f.pnml") == net
 
 
-# Names: any text XML 1.0 can hold (no control characters, no surrogates).
-_names = st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=8)
-_weights = st.integers(1, 5)
-
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    """What PNML carries exactly: weights, read arcs, inhibitor arcs of weight 1, any names."""
-    pnames = draw(st.lists(_names, min_size=1, max_size=5, unique=True))
-    tnames = draw(st.lists(_names, max_size=5, unique=True))  # may share names with places
-    places = [Place(n, draw(st.integers(0, 4))) for n in pnames]
-    idx = st.integers(0, len(pnames) - 1)
-
-    def arcs(weights: st.SearchStrategy[int] = _weights) -> tuple[tuple[int, int], ...]:
-        return tuple(sorted(draw(st.dictionaries(idx, weights, max_size=3)).items()))
-
-    transitions = [Transition(n, arcs(), arcs(), arcs(), arcs(st.just(1))) for n in tnames]
-    # The net name travels in <name><text>, read with surrounding whitespace stripped.
-    return Net(draw(_names.filter(lambda n: n == n.strip() and n != "")), tuple(places), tuple(transitions))
+# What PNML carries exactly: weights, read arcs, inhibitor arcs of weight 1, any names (any text XML 1.0
+# can hold: no control characters, no surrogates); transitions may share names with places. The net
+# name travels in <name><text>, read with surrounding whitespace stripped.
+_names = names(exclude_categories=("Cs", "Cc"), max_size=8)
+PNML_NETS = nets(places=(1, 5), transitions=(0, 5), names=_names,
+                 net_name=_names.filter(lambda n: n == n.strip() and n != ""), tokens=st.integers(0, 4),
+                 weights=st.integers(1, 5), inputs=(0, 3), outputs=3, reads=3, inhibitors=3,
+                 inhibitor_weights=st.just(1))
 
 
 @settings(max_examples=80, deadline=None)
-@given(nets())
+@given(PNML_NETS)
 def test_round_trip_any_net(net: Net) -> None:
     assert parse_pnml(to_pnml(net)) == net

@@ -8,7 +8,8 @@ from hypothesis import strategies as st
 
 from petrigrasp.errors import InputError, InterchangeError
 from petrigrasp.io.tina import parse_tina, quote, read_tina, to_tina, write_tina
-from petrigrasp.model.net import Net, Place, Transition
+from petrigrasp.model.net import Net, Place
+from tests.strategies import names, nets
 
 
 def sample() -> Net:
@@ -35,7 +36,10 @@ def test_export_text() -> None:
     text = to_tina(sample())
     lines = text.splitlines()
     assert lines[0] == "net {sample net}"
-    assert "pl p (3)" in lines and "pl q" in lines and "pl {r\\{1\\}} (1)" in lines and "pl {pl}" in lines
+    assert "pl p (3)" in lines
+    assert "pl q" in lines
+    assert "pl {r\\{1\\}} (1)" in lines
+    assert "pl {pl}" in lines
     assert "tr t1 p*2 {r\\{1\\}}?1 -> q*3" in lines
     assert "tr {t 2} q p?-4 {pl}?-1 -> {a\\\\b}" in lines
     assert "tr idle ->" in lines
@@ -85,7 +89,8 @@ def test_unmentioned_transitions_make_priorities_unlayered() -> None:
     # Tina's 'a > b' leaves c unordered against a; integer levels would put a above c as well.
     with pytest.raises(InterchangeError, match="not expressible as levels") as info:
         parse_tina("tr a ->\ntr b ->\ntr c ->\npr a > b\n", "p.net")
-    assert info.value.span is not None and info.value.span.line == 4
+    assert info.value.span is not None
+    assert info.value.span.line == 4
 
 
 def test_priority_chains_are_closed_transitively() -> None:
@@ -115,7 +120,8 @@ def test_errors(text: str, fragment: str, line: int, col: int) -> None:
         parse_tina(text, "bad.net")
     err = info.value
     assert fragment in err.message
-    assert err.span is not None and (err.span.file, err.span.line, err.span.column) == ("bad.net", line, col)
+    assert err.span is not None
+    assert (err.span.file, err.span.line, err.span.column) == ("bad.net", line, col)
 
 
 def test_resets_and_capacities_are_refused() -> None:
@@ -123,7 +129,8 @@ def test_resets_and_capacities_are_refused() -> None:
                     [{"name": "t", "resets": ["q"], "outputs": {"p": 1}}])
     with pytest.raises(InterchangeError) as info:
         to_tina(net)
-    assert "reset arcs (on 't')" in info.value.message and "capacities (on 'p')" in info.value.message
+    assert "reset arcs (on 't')" in info.value.message
+    assert "capacities (on 'p')" in info.value.message
     lossy = parse_tina(to_tina(net, allow_lossy=True))
     assert lossy == Net.build("n", ["p", "q"], [{"name": "t", "outputs": {"p": 1}}])
 
@@ -133,31 +140,15 @@ def test_missing_file(tmp_path) -> None:
         read_tina(tmp_path / "none.net")
 
 
-_names = st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\n\r"), min_size=1,
-                 max_size=6)
-
-
-@st.composite
-def nets(draw: st.DrawFn) -> Net:
-    pnames = draw(st.lists(_names, min_size=1, max_size=5, unique=True))
-    tnames = draw(st.lists(_names, max_size=5, unique=True))
-    idx = st.integers(0, len(pnames) - 1)
-
-    def arcs() -> tuple[tuple[int, int], ...]:
-        return tuple(sorted(draw(st.dictionaries(idx, st.integers(1, 5), max_size=3)).items()))
-
-    levels = draw(st.integers(0, 2))
-    transitions = [Transition(n, arcs(), arcs(), arcs(), arcs(), priority=draw(st.integers(0, levels)))
-                   for n in tnames]
-    # Only the order of priorities survives; make them dense 0..k so the round trip is exact.
-    dense = {v: i for i, v in enumerate(sorted({t.priority for t in transitions}))}
-    transitions = [Transition(t.name, t.inputs, t.outputs, t.reads, t.inhibitors, priority=dense[t.priority])
-                   for t in transitions]
-    places = [Place(n, draw(st.integers(0, 3))) for n in pnames]
-    return Net(draw(_names), tuple(places), tuple(transitions))
+# Names of any text but surrogates and line breaks. Only the order of priorities survives; they are
+# made dense 0..k so the round trip is exact.
+_names = names(exclude_categories=("Cs",), exclude_characters="\n\r", min_size=1, max_size=6)
+TINA_NETS = nets(places=(1, 5), transitions=(0, 5), names=_names, net_name=_names, tokens=st.integers(0, 3),
+                 weights=st.integers(1, 5), inputs=(0, 3), outputs=3, reads=3, inhibitors=3,
+                 priorities=st.integers(0, 2), dense_priorities=True)
 
 
 @settings(max_examples=60, deadline=None)
-@given(nets())
+@given(TINA_NETS)
 def test_round_trip_any_net(net: Net) -> None:
     assert parse_tina(to_tina(net)) == net

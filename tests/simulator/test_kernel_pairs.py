@@ -311,7 +311,8 @@ def test_every_compiled_function_has_one_source() -> None:
     for fn in jit.recorded():
         law = jit.law_of(fn)
         if law is not None:  # the twin runs the law's own code: one body
-            assert fn is not law and fn.__code__ is law.__code__
+            assert fn is not law
+            assert fn.__code__ is law.__code__
     assert sum(jit.law_of(fn) is not None for fn in jit.recorded()) >= 10
     # and nothing escapes the record: every @njit or njit_law(...) in the package's source was recorded
     in_source = set()
@@ -346,8 +347,9 @@ def test_an_unregistered_kernel_is_reported(monkeypatch) -> None:
        C_A=_num(1e-12, 1e-9))
 def test_both_forms_of_eq_16_agree(V_A: float, phi: float, V0: float, D: float, C_A: float) -> None:
     """The measured p_A and the right-hand side's (1 / C_A precomputed) differ by rounding only."""
-    a = actuator.actuator_pressure(V_A, phi, V0, D, C_A)
-    b = actuator.chamber_pressure(V_A, phi, D, 1.0 / C_A, V0 / C_A)
+    laws: Any = actuator  # the laws take scalars on the compiled path and arrays on the numpy one
+    a = laws.actuator_pressure(V_A, phi, V0, D, C_A)
+    b = laws.chamber_pressure(V_A, phi, D, 1.0 / C_A, V0 / C_A)
     scale = (abs(V_A) + abs(V0) + abs(D * phi)) / C_A
     assert abs(a - b) <= 1e-14 * scale
     assert actuator.valve_block_pressure(V_A, V0, C_A) == pytest.approx(
@@ -377,10 +379,15 @@ def test_the_packed_parameters_are_named_fields() -> None:
         assert len({f.name for f in fields}) == size
     g = load_gripper("two-finger", obj=simulator.ObjectSpec.from_cm(1.5, 0.0, 4.75), kernel="numpy")
     pj, ps, _links = kernel.pack(g.plant)
-    assert pj.shape == (kernel.N_PJ, g.plant.n) and ps.shape == (kernel.N_PS,)
-    assert np.array_equal(pj[kernel.PJ.D], g.plant.D) and np.array_equal(pj[kernel.PJ.KV], g.plant.Kv)
-    assert ps[kernel.PS.HAS_OBJ] == 1.0 and ps[kernel.PS.RADIUS] == g.plant.obj.radius_m
-    assert ps[kernel.PS.SERIAL] == g.plant.kin.serial and ps[kernel.PS.C_VB] == g.plant.C_VB
+    assert pj.shape == (kernel.N_PJ, g.plant.n)
+    assert ps.shape == (kernel.N_PS,)
+    assert np.array_equal(pj[kernel.PJ.D], g.plant.D)
+    assert np.array_equal(pj[kernel.PJ.KV], g.plant.Kv)
+    assert ps[kernel.PS.HAS_OBJ] == 1.0
+    assert g.plant.obj is not None
+    assert ps[kernel.PS.RADIUS] == g.plant.obj.radius_m
+    assert ps[kernel.PS.SERIAL] == g.plant.kin.serial
+    assert ps[kernel.PS.C_VB] == g.plant.C_VB
 
 
 # ---- the laws themselves, on both paths: the law and its compiled twin (where numba imports) -----------
@@ -438,7 +445,8 @@ def test_the_pump_delivers_in_its_direction_and_stalls_at_its_limits(u, p_VB, dp
 
     for f in _both(pump, "pump_delivery", "pump_flow_kernel"):
         Q = f(u, p_VB, q, p_max, p_min)
-        assert Q * u >= 0.0 and abs(Q) <= abs(u) * q * (1 + 1e-15)
+        assert Q * u >= 0.0
+        assert abs(Q) <= abs(u) * q * (1 + 1e-15)
         if u > 0.0:
             assert f(u, p_VB + dp, q, p_max, p_min) <= Q  # less flow against more pressure
             assert f(u, p_max + dp, q, p_max, p_min) == 0.0
@@ -484,7 +492,9 @@ def test_the_fuzzy_gain_grows_from_half_to_one_and_a_half(e, de) -> None:
     from simulator import controller
 
     for f in _both(controller, "fuzzy_gain", "fuzzy_gain_kernel"):
-        assert 0.5 <= f(e) <= 1.5 and f(0.0) == 0.5 and f(1.0 + e) == 1.5
+        assert 0.5 <= f(e) <= 1.5
+        assert f(0.0) == 0.5
+        assert f(1.0 + e) == 1.5
         assert f(e + de) >= f(e) - 1e-15
 
 
@@ -493,9 +503,11 @@ def test_the_fuzzy_gain_grows_from_half_to_one_and_a_half(e, de) -> None:
        dV=_num(1e-9, 1e-6))
 def test_a_chamber_s_pressure_grows_with_its_fluid_and_falls_as_it_opens(V0, D, C_A, phi, dV) -> None:
     """eq. 16 in both forms, on both paths: zero at the geometric volume, (V_A - V_g) / C_A beyond it."""
-    for f, args in ((_both(actuator, "actuator_pressure", "actuator_pressure_kernel"), (V0, D, C_A)),
-                    (_both(actuator, "chamber_pressure", "chamber_pressure_kernel"), None)):
-        for g in f:
+    pairs: tuple[tuple[list[Callable[..., Any]], Any], ...] = (
+        (_both(actuator, "actuator_pressure", "actuator_pressure_kernel"), (V0, D, C_A)),
+        (_both(actuator, "chamber_pressure", "chamber_pressure_kernel"), None))
+    for laws, args in pairs:
+        for g in laws:
             def p_A(V_A: float, angle: float, g: Callable[..., Any] = g, args: Any = args) -> float:
                 if args is not None:
                     return g(V_A, angle, V0, D, C_A)
@@ -505,7 +517,9 @@ def test_a_chamber_s_pressure_grows_with_its_fluid_and_falls_as_it_opens(V0, D, 
             assert abs(p_A(V_g, phi)) <= 1e-14 * scale
             assert p_A(V_g + dV, phi) == pytest.approx(dV / C_A, rel=1e-6, abs=1e-13 * scale)
             assert p_A(V_g + dV, phi + 0.1) < p_A(V_g + dV, phi)
-    for f in _both(actuator, "valve_block_pressure", "valve_block_pressure_kernel"):
-        assert f(V0 + dV, V0, C_A) == pytest.approx(dV / C_A, rel=1e-6) and f(V0, V0, C_A) == 0.0
-    for f in _both(actuator, "block_pressure", "block_pressure_kernel"):
-        assert f(V0 + dV, V0, 1.0 / C_A) == pytest.approx(dV / C_A, rel=1e-6) and f(V0, V0, 1.0 / C_A) == 0.0
+    for block in _both(actuator, "valve_block_pressure", "valve_block_pressure_kernel"):
+        assert block(V0 + dV, V0, C_A) == pytest.approx(dV / C_A, rel=1e-6)
+        assert block(V0, V0, C_A) == 0.0
+    for block in _both(actuator, "block_pressure", "block_pressure_kernel"):
+        assert block(V0 + dV, V0, 1.0 / C_A) == pytest.approx(dV / C_A, rel=1e-6)
+        assert block(V0, V0, 1.0 / C_A) == 0.0
