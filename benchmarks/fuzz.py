@@ -26,8 +26,13 @@ from tests.fuzz.harness import check, run_case  # noqa: E402
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--class", dest="classes", action="append", choices=sorted(GENERATORS),
-                    help="run this class only (repeatable)")
+    ap.add_argument(
+        "--class",
+        dest="classes",
+        action="append",
+        choices=sorted(GENERATORS),
+        help="run this class only (repeatable)",
+    )
     ap.add_argument("--slowest", type=int, default=10, help="list the N slowest cases")
     args = ap.parse_args(argv)
 
@@ -53,12 +58,14 @@ def main(argv: list[str] | None = None) -> int:
                     failures.append((case.id, str(exc).splitlines()[0]))
             timings.append((time.perf_counter() - t0, case.id))
         print(f"{name:<14} {len(cases):>6} {failed:>7} {time.perf_counter() - started:>8.1f}")
-    print(f"\nall: {len(timings)} cases, {len(failures)} failed, {sum(t for t, _ in timings):.1f} s"
-          + (f" ({skipped} read-only-directory cases skipped: running as root)" if skipped else ""))
+    print(
+        f"\nall: {len(timings)} cases, {len(failures)} failed, {sum(t for t, _ in timings):.1f} s"
+        + (f" ({skipped} read-only-directory cases skipped: running as root)" if skipped else "")
+    )
     for case_id, first in failures:
         print(f"  FAILED {case_id}: {first}")
     print(f"\nslowest {args.slowest}:")
-    for seconds, case_id in sorted(timings, reverse=True)[:args.slowest]:
+    for seconds, case_id in sorted(timings, reverse=True)[: args.slowest]:
         print(f"  {seconds:6.2f} s  {case_id}")
     return 0
 

@@ -39,8 +39,13 @@ from petrigrasp.io.formulas import read_formulas  # noqa: E402
 from petrigrasp.io.pnml import read_pnml  # noqa: E402
 
 MCC = REPO / "tests" / "data" / "mcc"
-REQUIRED = ("ReachabilityCardinality", "ReachabilityFireability", "UpperBounds", "CTLCardinality",
-            "CTLFireability")
+REQUIRED = (
+    "ReachabilityCardinality",
+    "ReachabilityFireability",
+    "UpperBounds",
+    "CTLCardinality",
+    "CTLFireability",
+)
 LTL = ("LTLCardinality", "LTLFireability")
 TARGET = 2.0  # all formulas of a category within TARGET x the build
 
@@ -78,8 +83,10 @@ def main(argv: list[str] | None = None) -> int:
         oracle = {r["formula"]: r["answer"] for r in csv.DictReader(f)}
     net = read_pnml(MCC / f"{args.model}.pnml")
     build, space = _median_time(lambda: explore(net), args.repeat)
-    print(f"{args.model}: {space.n_states:,} states, {space.n_edges:,} edges; build {build:.2f} s "
-          f"(median of {args.repeat})")
+    print(
+        f"{args.model}: {space.n_states:,} states, {space.n_edges:,} edges; build {build:.2f} s "
+        f"(median of {args.repeat})"
+    )
     print(f"{'category':<25} {'evaluate':>9} {'x build':>8}  {'on the fly':>10}  answers   target")
     categories = REQUIRED + (LTL if args.ltl else ())
     for cat in categories:
@@ -99,9 +106,11 @@ def main(argv: list[str] | None = None) -> int:
         if undecided and not required:
             check += f" ({len(undecided)} undecided)"
         verdict = ("PASS" if ok and t <= TARGET * build else "FAIL") if required else "info"
-        print(f"{cat:<25} {t:>7.2f} s {t / build:>7.2f}x  {fly:>10}  {check:<9} {verdict} "
-              f"(<= {TARGET:g}x)" if required else
-              f"{cat:<25} {t:>7.2f} s {t / build:>7.2f}x  {fly:>10}  {check:<9} {verdict}")
+        print(
+            f"{cat:<25} {t:>7.2f} s {t / build:>7.2f}x  {fly:>10}  {check:<9} {verdict} (<= {TARGET:g}x)"
+            if required
+            else f"{cat:<25} {t:>7.2f} s {t / build:>7.2f}x  {fly:>10}  {check:<9} {verdict}"
+        )
         for ident in wrong:
             print(f"  wrong: {ident}")
     return 0

@@ -42,8 +42,9 @@ MAPK_MARKING = {"Raf": 6, "RasGTP": 1, "Phase1": 1, "MEK": 8, "Phase2": 1, "ERK"
 
 def chain(tokens: int = CHAIN_TOKENS) -> Net:
     """``tokens`` tokens moved one at a time from ``a`` to ``b``: tokens + 1 states in a line."""
-    return Net.build(f"Chain-{tokens}", [("a", tokens), "b"], [{"name": "move", "inputs": {"a": 1},
-                                                                "outputs": {"b": 1}}])
+    return Net.build(
+        f"Chain-{tokens}", [("a", tokens), "b"], [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}]
+    )
 
 
 def _arcs(names: list[str]) -> dict[str, int]:
@@ -88,10 +89,16 @@ def peterson(processes: int = PETERSON_PROCESSES) -> Net:
                     t(f"self_{i}_{j}", [f"Ident_{i}_{j}_{k}"], [f"End_{i}_{j}_{k}"])
                 else:
                     t(f"other_{i}_{j}_{k}", [f"Ident_{i}_{j}_{k}"], [f"Alone_{i}_{j}_{k}"])
-                    t(f"alone_{i}_{j}_{k}", [f"Alone_{i}_{j}_{k}", f"Want_{k}_F"],
-                      [f"End_{i}_{j}_{k}", f"Want_{k}_F"])
-                    t(f"notalone_{i}_{j}_{k}", [f"Alone_{i}_{j}_{k}", f"Want_{k}_T"],
-                      [f"TestTurn_{i}_{j}", f"Want_{k}_T"])
+                    t(
+                        f"alone_{i}_{j}_{k}",
+                        [f"Alone_{i}_{j}_{k}", f"Want_{k}_F"],
+                        [f"End_{i}_{j}_{k}", f"Want_{k}_F"],
+                    )
+                    t(
+                        f"notalone_{i}_{j}_{k}",
+                        [f"Alone_{i}_{j}_{k}", f"Want_{k}_T"],
+                        [f"TestTurn_{i}_{j}", f"Want_{k}_T"],
+                    )
                 if k + 1 < processes:
                     t(f"next_{i}_{j}_{k}", [f"End_{i}_{j}_{k}"], [f"Begin_{i}_{j}_{k + 1}"])
                 else:
@@ -108,14 +115,24 @@ def token_ring(machines: int = RING_MACHINES) -> Net:
     places: list[tuple[str, int]] = [(f"S_{i}_{v}", 1 if v == i else 0) for i in range(k) for v in range(k)]
     trans: list[dict[str, object]] = []
     for v in range(k):
-        trans.append({"name": f"m0_{v}", "inputs": {f"S_0_{v}": 1, f"S_{k - 1}_{v}": 1},
-                      "outputs": {f"S_0_{(v + 1) % k}": 1, f"S_{k - 1}_{v}": 1}})
+        trans.append(
+            {
+                "name": f"m0_{v}",
+                "inputs": {f"S_0_{v}": 1, f"S_{k - 1}_{v}": 1},
+                "outputs": {f"S_0_{(v + 1) % k}": 1, f"S_{k - 1}_{v}": 1},
+            }
+        )
     for i in range(1, k):
         for a in range(k):
             for b in range(k):
                 if a != b:
-                    trans.append({"name": f"m{i}_{a}_{b}", "inputs": {f"S_{i - 1}_{a}": 1, f"S_{i}_{b}": 1},
-                                  "outputs": {f"S_{i - 1}_{a}": 1, f"S_{i}_{a}": 1}})
+                    trans.append(
+                        {
+                            "name": f"m{i}_{a}_{b}",
+                            "inputs": {f"S_{i - 1}_{a}": 1, f"S_{i}_{b}": 1},
+                            "outputs": {f"S_{i - 1}_{a}": 1, f"S_{i}_{a}": 1},
+                        }
+                    )
     return Net.build(f"TokenRing-{k}", places, trans)
 
 
@@ -123,9 +140,30 @@ def mapk(marking: dict[str, int] | None = None) -> Net:
     """The three-stage MAPK cascade: Raf by RasGTP, MEK twice by RafP, ERK twice by MEKPP, each
     phosphorylation undone by its phosphatase; every step ``S + E <-> SE -> P + E``."""
     m = MAPK_MARKING if marking is None else marking
-    names = ["Raf", "RasGTP", "Raf_RasGTP", "RafP", "Phase1", "RafP_Phase1",
-             "MEK", "MEK_RafP", "MEKP", "MEKP_RafP", "MEKPP", "Phase2", "MEKPP_Phase2", "MEKP_Phase2",
-             "ERK", "ERK_MEKPP", "ERKP", "ERKP_MEKPP", "ERKPP", "Phase3", "ERKPP_Phase3", "ERKP_Phase3"]
+    names = [
+        "Raf",
+        "RasGTP",
+        "Raf_RasGTP",
+        "RafP",
+        "Phase1",
+        "RafP_Phase1",
+        "MEK",
+        "MEK_RafP",
+        "MEKP",
+        "MEKP_RafP",
+        "MEKPP",
+        "Phase2",
+        "MEKPP_Phase2",
+        "MEKP_Phase2",
+        "ERK",
+        "ERK_MEKPP",
+        "ERKP",
+        "ERKP_MEKPP",
+        "ERKPP",
+        "Phase3",
+        "ERKPP_Phase3",
+        "ERKP_Phase3",
+    ]
     trans: list[dict[str, object]] = []
 
     def enzyme(s: str, e: str, c: str, product: str) -> None:

@@ -27,8 +27,9 @@ def main(argv: list[str] | None = None) -> int:
 
     planned = ObjectSpec.from_cm(1.5, 0.0, 4.75)
     plan = plan_grasp(args.gripper, planned)
-    g = load_gripper(args.gripper, obj=planned, contact_sensing="model", samples=plan.k_max,
-                     runs=args.repeat + 1)  # the warm-up and the timed runs: the kernel auto picks for them
+    g = load_gripper(
+        args.gripper, obj=planned, contact_sensing="model", samples=plan.k_max, runs=args.repeat + 1
+    )  # the warm-up and the timed runs: the kernel auto picks for them
     simulated = plan.t_s[-1]
     g.run(plan.phi_r_rad[:50], plan.M_r_Nm[:50])  # warm-up (imports, caches)
     walls = []
@@ -38,12 +39,16 @@ def main(argv: list[str] | None = None) -> int:
         walls.append(time.perf_counter() - t0)
     best, med = min(walls), statistics.median(walls)
     contacts = tr.first_contact()
-    print(f"gripper: {g.params.name}; joints {g.joints}; t_a = {g.sample_time_s * 1e3:.0f} ms; "
-          f"RK4 {g.integrator.n_sub} steps/sample (h = {g.integrator.h * 1e3:.2f} ms); {g.kernel} kernel")
+    print(
+        f"gripper: {g.params.name}; joints {g.joints}; t_a = {g.sample_time_s * 1e3:.0f} ms; "
+        f"RK4 {g.integrator.n_sub} steps/sample (h = {g.integrator.h * 1e3:.2f} ms); {g.kernel} kernel"
+    )
     print(f"horizon: {simulated:.2f} s simulated, {plan.k_max} samples; first detected contact {contacts}")
     print(f"wall per run: best {best * 1e3:.1f} ms, median {med * 1e3:.1f} ms over {args.repeat} runs")
-    print(f"real-time factor: best {simulated / best:.1f}x, median {simulated / med:.1f}x "
-          f"(target >= 20x); {med / plan.k_max * 1e6:.0f} us per sample")
+    print(
+        f"real-time factor: best {simulated / best:.1f}x, median {simulated / med:.1f}x "
+        f"(target >= 20x); {med / plan.k_max * 1e6:.0f} us per sample"
+    )
     if args.profile:
         prof = cProfile.Profile()
         prof.enable()

@@ -131,10 +131,18 @@ sys.exit(code if code >= 0 else 128 - code)
 
 def run_once(cmd: list[str], timeout: float) -> Run:
     """Run ``cmd`` under ``LAUNCHER`` in a new session; kill its process group after ``timeout`` seconds."""
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err, \
-            tempfile.NamedTemporaryFile("r", suffix=".run") as report:
-        proc = subprocess.Popen([sys.executable, "-c", LAUNCHER, report.name, *cmd], stdin=subprocess.DEVNULL,
-                                stdout=out, stderr=err, start_new_session=True)
+    with (
+        tempfile.TemporaryFile() as out,
+        tempfile.TemporaryFile() as err,
+        tempfile.NamedTemporaryFile("r", suffix=".run") as report,
+    ):
+        proc = subprocess.Popen(
+            [sys.executable, "-c", LAUNCHER, report.name, *cmd],
+            stdin=subprocess.DEVNULL,
+            stdout=out,
+            stderr=err,
+            start_new_session=True,
+        )
         try:
             proc.wait(timeout)
             timed_out = False
@@ -146,8 +154,11 @@ def run_once(cmd: list[str], timeout: float) -> Run:
         fields = report.read().split()
         out.seek(0)
         err.seek(0)
-        wall, peak_kib, code = (float(fields[0]), float(fields[1]), int(fields[2])) if len(fields) == 3 \
+        wall, peak_kib, code = (
+            (float(fields[0]), float(fields[1]), int(fields[2]))
+            if len(fields) == 3
             else (float(timeout), 0.0, proc.returncode)
+        )
         return Run(
             wall_s=wall,
             peak_mib=peak_kib / 1024.0,  # KiB on Linux
@@ -185,8 +196,9 @@ def last_line(text: str, limit: int = 100) -> str:
     return line if len(line) <= limit else line[: limit - 3] + "..."
 
 
-def measure(tool: str, cmd: list[str], repeat: int, timeout: float, ok_codes: tuple[int, ...],
-            warmup: int = 0) -> Result:
+def measure(
+    tool: str, cmd: list[str], repeat: int, timeout: float, ok_codes: tuple[int, ...], warmup: int = 0
+) -> Result:
     """Run ``cmd`` up to ``repeat`` times after ``warmup`` runs that are not counted; the median wall
     time, the largest peak, the counts.
 
@@ -340,8 +352,11 @@ def verdicts(net: Oracle, res: dict[str, Result]) -> list[str]:
         out.append("FAIL counts")
     snakes = res.get("snakes")
     snakes_target = snakes is not None and snakes.wall_s is not None and snakes.wall_s >= SNAKES_MIN_S
-    for tool, target in (("pm4py", TARGET_PM4PY), ("snakes", TARGET_SNAKES if snakes_target else None),
-                         ("plain", PLAIN_BFS_NETS.get(net.model))):
+    for tool, target in (
+        ("pm4py", TARGET_PM4PY),
+        ("snakes", TARGET_SNAKES if snakes_target else None),
+        ("plain", PLAIN_BFS_NETS.get(net.model)),
+    ):
         _text, ratio = speedup(ours, res.get(tool), net)
         if ratio is not None and target is not None:
             out.append(f"{'PASS' if ratio >= target and ours.counts_ok(net) else 'FAIL'} {tool}>={target:g}x")
@@ -460,8 +475,9 @@ def main(argv: list[str] | None = None) -> int:
                 ("plain", "plain_bfs.py", model in PLAIN_BFS_NETS),
             ):
                 if wanted:
-                    res[tool] = measure(tool, [*py, str(PEERS / script), path], repeat, args.timeout, (0,),
-                                        warmup)
+                    res[tool] = measure(
+                        tool, [*py, str(PEERS / script), path], repeat, args.timeout, (0,), warmup
+                    )
                 elif tool == "pm4py" or (tool == "snakes" and model not in generated):
                     why = f"over {BIG_STATES:,} states (use --all-peers)"
                     res[tool] = Result(tool, "skipped", message=why)

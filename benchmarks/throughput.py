@@ -45,8 +45,10 @@ TARGETS = {  # name: (threshold, "min" | "max", unit)
 GOALS = {"two fingers, closed loop": 100.0}
 # The sweeps of the targets: scenario 1 over (x, radius), both modes, on 2 local jobs; the 1000-run one is
 # the goal "under a minute" (--sweep-1000).
-SWEEPS = {200: ("object.x_cm=-0.6:0.6:10", "object.radius_cm=1.0:2.4:10"),
-          1000: ("object.x_cm=-0.6:0.6:25", "object.radius_cm=1.0:2.4:20")}
+SWEEPS = {
+    200: ("object.x_cm=-0.6:0.6:10", "object.radius_cm=1.0:2.4:10"),
+    1000: ("object.x_cm=-0.6:0.6:25", "object.radius_cm=1.0:2.4:20"),
+}
 
 _FIRST_CALL = """
 import json, sys, time
@@ -71,9 +73,23 @@ COMMANDS = (
     ("simulate, two fingers", ["simulate", "scenarios/scenario-1.yaml", "--format", "json"], 1),
     ("simulate, five fingers", ["simulate", "scenarios/five-finger-1.yaml", "--format", "json"], 1),
     ("compare, one scenario", ["compare", "scenarios/scenario-1.yaml", "--format", "json"], 2),
-    ("sweep, 4 points x 2 modes, 2 jobs", ["sweep", "scenarios/scenario-1.yaml", "--vary",
-                                           "object.x_cm=-0.3:0.3:4", "--coordination", "both", "--jobs",
-                                           "2", "--quiet", "--csv", "{tmp}/sweep.csv"], 4),
+    (
+        "sweep, 4 points x 2 modes, 2 jobs",
+        [
+            "sweep",
+            "scenarios/scenario-1.yaml",
+            "--vary",
+            "object.x_cm=-0.3:0.3:4",
+            "--coordination",
+            "both",
+            "--jobs",
+            "2",
+            "--quiet",
+            "--csv",
+            "{tmp}/sweep.csv",
+        ],
+        4,
+    ),
     ("make run (12 runs, no plots)", None, 12),
 )
 KERNEL_CHOICES = ("numpy", "compiled", "auto")
@@ -103,8 +119,15 @@ def plant_alone(gripper: str, kernel: str, repeat: int) -> dict:
     g.run(plan.phi_r_rad[:20], plan.M_r_Nm[:20])  # warm-up
     wall, cpu = _best(lambda: g.run(plan.phi_r_rad, plan.M_r_Nm), repeat)
     sim = float(plan.t_s[-1])
-    return {"simulated_s": sim, "wall_s": wall, "cpu_s": cpu, "factor": sim / wall, "factor_cpu": sim / cpu,
-            "samples": plan.k_max, "n_sub": g.integrator.n_sub}
+    return {
+        "simulated_s": sim,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "factor": sim / wall,
+        "factor_cpu": sim / cpu,
+        "samples": plan.k_max,
+        "n_sub": g.integrator.n_sub,
+    }
 
 
 def closed_loop_run(gripper: str, repeat: int) -> dict:
@@ -139,11 +162,21 @@ def closed_loop_run(gripper: str, repeat: int) -> dict:
     wall, cpu, c_wall, c_cpu = best
     k = coord.k_max
     sim = k * g.sample_time_s
-    return {"joints": len(g.joints), "participating": len(joints), "simulated_s": sim, "wall_s": wall,
-            "cpu_s": cpu, "factor": sim / wall, "factor_cpu": sim / cpu,
-            "coordinator_us": c_wall / k * 1e6, "coordinator_us_cpu": c_cpu / k * 1e6,
-            "plant_us": (wall - c_wall) / k * 1e6, "plant_us_cpu": (cpu - c_cpu) / k * 1e6,
-            "plant_factor": sim / (wall - c_wall), "phases": list(coord.trace().phases_reached())}
+    return {
+        "joints": len(g.joints),
+        "participating": len(joints),
+        "simulated_s": sim,
+        "wall_s": wall,
+        "cpu_s": cpu,
+        "factor": sim / wall,
+        "factor_cpu": sim / cpu,
+        "coordinator_us": c_wall / k * 1e6,
+        "coordinator_us_cpu": c_cpu / k * 1e6,
+        "plant_us": (wall - c_wall) / k * 1e6,
+        "plant_us_cpu": (cpu - c_cpu) / k * 1e6,
+        "plant_factor": sim / (wall - c_wall),
+        "phases": list(coord.trace().phases_reached()),
+    }
 
 
 def _command(argv: list[str] | None, tmp: str) -> list[str]:
@@ -166,8 +199,9 @@ def command_process(argv: list[str] | None, kernel: str, repeat: int) -> dict:
         cmd = _command(argv, tmp)
         for _ in range(repeat):
             t = time.perf_counter()
-            child = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT,
-                                     env=env)
+            child = subprocess.Popen(
+                cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=ROOT, env=env
+            )
             _, status, usage = os.wait4(child.pid, 0)
             walls.append(time.perf_counter() - t)
             cpus.append(usage.ru_utime + usage.ru_stime)
@@ -215,16 +249,34 @@ def sweep_aggregate(runs: int) -> dict:
     from petrigrasp.grasp.sweep import grid, parse_vary
 
     x, radius = SWEEPS[runs]
-    argv = ["sweep", "scenarios/scenario-1.yaml", "--vary", x, "--vary", radius, "--coordination", "both",
-            "--jobs", "2", "--quiet", "--csv", "{tmp}/sweep.csv"]
+    argv = [
+        "sweep",
+        "scenarios/scenario-1.yaml",
+        "--vary",
+        x,
+        "--vary",
+        radius,
+        "--coordination",
+        "both",
+        "--jobs",
+        "2",
+        "--quiet",
+        "--csv",
+        "{tmp}/sweep.csv",
+    ]
     source = read_scenario_file(ROOT / "scenarios" / "scenario-1.yaml")
     simulated = 0.0
     for point in grid([parse_vary(x), parse_vary(radius)]):
         plan = make_plan(source.scenario(point))
         simulated += 2 * plan.k_max * plan.t_a_s  # both modes run the whole plan
     timing = command_process(argv, "auto", 1)
-    return {"runs": runs, "simulated_s": simulated, **timing, "factor": simulated / timing["wall_s"],
-            "factor_cpu": simulated / timing["cpu_s"]}
+    return {
+        "runs": runs,
+        "simulated_s": simulated,
+        **timing,
+        "factor": simulated / timing["wall_s"],
+        "factor_cpu": simulated / timing["cpu_s"],
+    }
 
 
 def compile_and_cached_start(repeat: int) -> dict:
@@ -236,8 +288,14 @@ def compile_and_cached_start(repeat: int) -> dict:
 
         def start(kernel: str) -> dict:
             t = time.perf_counter()
-            out = subprocess.run([sys.executable, "-c", _FIRST_CALL, kernel], capture_output=True, text=True,
-                                 check=True, env=env, cwd=ROOT)
+            out = subprocess.run(
+                [sys.executable, "-c", _FIRST_CALL, kernel],
+                capture_output=True,
+                text=True,
+                check=True,
+                env=env,
+                cwd=ROOT,
+            )
             return {**json.loads(out.stdout), "process_s": time.perf_counter() - t}
 
         runs: dict = {"first": start("compiled")}
@@ -258,11 +316,13 @@ def _verdict(name: str, value: float) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5, help="in-process runs per figure (best is reported)")
-    ap.add_argument("--process-repeat", type=int, default=3, help="fresh processes per command and kernel "
-                    "(median)")
+    ap.add_argument(
+        "--process-repeat", type=int, default=3, help="fresh processes per command and kernel (median)"
+    )
     ap.add_argument("--numpy", action="store_true", help="also time the numpy reference on five fingers")
-    ap.add_argument("--sweep-1000", action="store_true", help="also time the 1000-run sweep (the goal: "
-                    "under a minute)")
+    ap.add_argument(
+        "--sweep-1000", action="store_true", help="also time the 1000-run sweep (the goal: under a minute)"
+    )
     ap.add_argument("--json", metavar="FILE", help="also write every figure as JSON")
     args = ap.parse_args(argv)
     for package in ("petrigrasp", "simulator"):  # as pip does for installed packages (benchmarks/README.md)
@@ -292,32 +352,42 @@ def main(argv: list[str] | None = None) -> int:
     load_cpu = cached["first_call_cpu_s"] - numpy_start["first_call_cpu_s"]
     unit = (numpy_start["run_cpu_s"] - cached["run_cpu_s"]) / numpy_start["work"]
     res["break_even"] = {"load_cpu_s": load_cpu, "saved_per_unit_cpu_s": unit, "work": load_cpu / unit}
-    print(f"kernels: first call {c['first']['first_call_s']:.2f} s in a fresh process with an empty cache "
-          f"(compile), {c['cached']['first_call_s']:.3f} s with the cache filled (cached start; CPU "
-          f"{c['cached']['first_call_cpu_s']:.3f} s against {c['numpy']['first_call_cpu_s']:.3f} s for the "
-          f"numpy kernel's; simulator import {c['cached']['import_s']:.3f} s, whole process "
-          f"{c['cached']['process_s']:.2f} s)")
-    print(f"auto's break-even (fresh processes, median of {args.process_repeat}): numba's load "
-          f"{load_cpu:.3f} s CPU / {unit * 1e3:.3f} ms CPU saved per unit of plant work (one two-finger "
-          f"grasp: numpy {numpy_start['run_cpu_s']:.3f} s, compiled {cached['run_cpu_s']:.3f} s, "
-          f"{numpy_start['work']:,} units) = {load_cpu / unit:,.0f} units; simulator.jit.AUTO_WORK = "
-          f"{jit.AUTO_WORK:,}")
+    print(
+        f"kernels: first call {c['first']['first_call_s']:.2f} s in a fresh process with an empty cache "
+        f"(compile), {c['cached']['first_call_s']:.3f} s with the cache filled (cached start; CPU "
+        f"{c['cached']['first_call_cpu_s']:.3f} s against {c['numpy']['first_call_cpu_s']:.3f} s for the "
+        f"numpy kernel's; simulator import {c['cached']['import_s']:.3f} s, whole process "
+        f"{c['cached']['process_s']:.2f} s)"
+    )
+    print(
+        f"auto's break-even (fresh processes, median of {args.process_repeat}): numba's load "
+        f"{load_cpu:.3f} s CPU / {unit * 1e3:.3f} ms CPU saved per unit of plant work (one two-finger "
+        f"grasp: numpy {numpy_start['run_cpu_s']:.3f} s, compiled {cached['run_cpu_s']:.3f} s, "
+        f"{numpy_start['work']:,} units) = {load_cpu / unit:,.0f} units; simulator.jit.AUTO_WORK = "
+        f"{jit.AUTO_WORK:,}"
+    )
     print(f"{'figure':40s} {'simulated':>9s} {'wall':>9s} {'factor':>8s} {'CPU factor':>10s}")
-    rows = [("plant alone, two fingers, compiled", res["plant_2"]),
-            ("plant alone, two fingers, numpy", res["plant_2_numpy"]),
-            ("plant alone, five fingers, compiled", res["plant_15"])]
+    rows = [
+        ("plant alone, two fingers, compiled", res["plant_2"]),
+        ("plant alone, two fingers, numpy", res["plant_2_numpy"]),
+        ("plant alone, five fingers, compiled", res["plant_15"]),
+    ]
     if args.numpy:
         rows.append(("plant alone, five fingers, numpy", res["plant_15_numpy"]))
     rows += [("closed loop, two fingers", res["loop_2"]), ("closed loop, five fingers", res["loop_15"])]
     for name, r in rows:
-        print(f"{name:40s} {r['simulated_s']:8.2f}s {r['wall_s'] * 1e3:7.1f}ms {r['factor']:7.1f}x "
-              f"{r['factor_cpu']:9.1f}x")
+        print(
+            f"{name:40s} {r['simulated_s']:8.2f}s {r['wall_s'] * 1e3:7.1f}ms {r['factor']:7.1f}x "
+            f"{r['factor_cpu']:9.1f}x"
+        )
     for n, key in ((2, "loop_2"), (15, "loop_15")):
         r = res[key]
-        print(f"closed loop, {n} joints ({r['participating']} participating): coordinator "
-              f"{r['coordinator_us']:.0f} us/sample (CPU {r['coordinator_us_cpu']:.0f}), plant "
-              f"{r['plant_us']:.0f} us/sample (CPU {r['plant_us_cpu']:.0f}), plant share alone "
-              f"{r['plant_factor']:.0f}x; phases {r['phases']}")
+        print(
+            f"closed loop, {n} joints ({r['participating']} participating): coordinator "
+            f"{r['coordinator_us']:.0f} us/sample (CPU {r['coordinator_us_cpu']:.0f}), plant "
+            f"{r['plant_us']:.0f} us/sample (CPU {r['plant_us_cpu']:.0f}), plant share alone "
+            f"{r['plant_factor']:.0f}x; phases {r['phases']}"
+        )
     print(f"whole processes, median of {args.process_repeat} (wall s / CPU s):")
     print(f"  {'command':36s} {'runs':>4s} {'numpy':>13s} {'compiled':>13s} {'auto':>13s}  auto picks")
     for name, row in res["commands"].items():
@@ -326,21 +396,25 @@ def main(argv: list[str] | None = None) -> int:
     for key in ("sweep_200", "sweep_1000"):
         if key in res:
             r = res[key]
-            print(f"sweep of {r['runs']} runs (scenario 1, both modes, 2 jobs, auto): "
-                  f"{r['simulated_s']:.0f} s simulated in {r['wall_s']:.1f} s wall ({r['factor']:.1f}x), "
-                  f"{r['cpu_s']:.1f} s CPU ({r['factor_cpu']:.1f}x)")
+            print(
+                f"sweep of {r['runs']} runs (scenario 1, both modes, 2 jobs, auto): "
+                f"{r['simulated_s']:.0f} s simulated in {r['wall_s']:.1f} s wall ({r['factor']:.1f}x), "
+                f"{r['cpu_s']:.1f} s CPU ({r['factor_cpu']:.1f}x)"
+            )
     if "sweep_1000" in res:
         wall = res["sweep_1000"]["wall_s"]
         print(f"  goal: 1000 runs under a minute: {'met' if wall < 60 else 'not met'} ({wall:.1f} s)")
     sim = res["commands"][COMMANDS[0][0]]["auto"]
     factor = res["simulate_2_s"] / sim["wall_s"]
     print("targets:")
-    for name, value in (("two fingers, closed loop", res["loop_2"]["factor"]),
-                        ("two fingers, simulate process", factor),
-                        ("five fingers, closed loop", res["loop_15"]["factor"]),
-                        ("coordinator, 2 joints", res["loop_2"]["coordinator_us"]),
-                        ("coordinator, 15 joints", res["loop_15"]["coordinator_us"]),
-                        ("sweep, 200 runs, 2 jobs", res["sweep_200"]["factor"])):
+    for name, value in (
+        ("two fingers, closed loop", res["loop_2"]["factor"]),
+        ("two fingers, simulate process", factor),
+        ("five fingers, closed loop", res["loop_15"]["factor"]),
+        ("coordinator, 2 joints", res["loop_2"]["coordinator_us"]),
+        ("coordinator, 15 joints", res["loop_15"]["coordinator_us"]),
+        ("sweep, 200 runs, 2 jobs", res["sweep_200"]["factor"]),
+    ):
         unit_name = TARGETS[name][2]
         print(f"  {name:32s} {value:8.1f}{unit_name:10s} {_verdict(name, value)}")
     if args.json:

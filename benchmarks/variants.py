@@ -21,15 +21,30 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TARGET_S = 60.0
-VARIANTS = ("paper=nets/grasp.pn", "no_release_wait=nets/variants/no_release_wait.pn",
-            "majority_timeout=nets/variants/majority_timeout.pn",
-            "leader_follower=nets/variants/leader_follower.pn")
+VARIANTS = (
+    "paper=nets/grasp.pn",
+    "no_release_wait=nets/variants/no_release_wait.pn",
+    "majority_timeout=nets/variants/majority_timeout.pn",
+    "leader_follower=nets/variants/leader_follower.pn",
+)
 GRID = ("object.x_cm=-0.6:0.6:13", "object.radius_cm=1.0:2.4:8")
 
 
 def command(tmp: str, jobs: int | None) -> list[str]:
-    argv = [sys.executable, "-m", "petrigrasp", "sweep", "scenarios/scenario-1.yaml", "--quiet",
-            "--csv", f"{tmp}/grid.csv", "--plot", f"{tmp}/grid.png", "--summary", f"{tmp}/grid.json"]
+    argv = [
+        sys.executable,
+        "-m",
+        "petrigrasp",
+        "sweep",
+        "scenarios/scenario-1.yaml",
+        "--quiet",
+        "--csv",
+        f"{tmp}/grid.csv",
+        "--plot",
+        f"{tmp}/grid.png",
+        "--summary",
+        f"{tmp}/grid.json",
+    ]
     for g in GRID:
         argv += ["--vary", g]
     for v in VARIANTS:
@@ -42,8 +57,9 @@ def one(jobs: int | None) -> tuple[float, float, int]:
     with tempfile.TemporaryDirectory() as tmp:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
-        subprocess.run(command(tmp, jobs), cwd=ROOT, check=True, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
+        subprocess.run(
+            command(tmp, jobs), cwd=ROOT, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -66,10 +82,14 @@ def main(argv: list[str] | None = None) -> int:
     rows = runs[0][2]
     simulated = rows * plan.k_max * plan.t_a_s
     best, med = min(walls), statistics.median(walls)
-    print(f"{rows} runs ({len(VARIANTS)} variants + the baseline over {' x '.join(GRID)}) on "
-          f"{args.jobs or os.cpu_count()} workers; {simulated:.0f} s simulated")
-    print(f"wall: best {best:.1f} s, median {med:.1f} s over {args.repeat} fresh processes; CPU median "
-          f"{statistics.median(c for _, c, _ in runs):.1f} s")
+    print(
+        f"{rows} runs ({len(VARIANTS)} variants + the baseline over {' x '.join(GRID)}) on "
+        f"{args.jobs or os.cpu_count()} workers; {simulated:.0f} s simulated"
+    )
+    print(
+        f"wall: best {best:.1f} s, median {med:.1f} s over {args.repeat} fresh processes; CPU median "
+        f"{statistics.median(c for _, c, _ in runs):.1f} s"
+    )
     print(f"aggregate factor: best {simulated / best:.0f}x, median {simulated / med:.0f}x real time")
     verdict = "PASS" if best <= TARGET_S else "FAIL"
     print(f"target: the whole sweep within {TARGET_S:.0f} s wall on 2 cores: {verdict} (best {best:.1f} s)")

@@ -73,16 +73,26 @@ def main(out: Path) -> Path:
     c.set_ylabel("contact / phase")
     c.set_xlabel("sample k")
     c.set_yticks(range(6))
-    marks = {r"$k_{RC}$": trace.marker("k_RC", name), r"$k_{PC}$": trace.marker("k_PC", name),
-             r"$k_{SP3}$": trace.markers["k_SP3"], r"$k_{PDE}$": trace.marker("k_PDE", name),
-             r"$k_{EQ}$": trace.marker("k_EQ", name), r"$k_{SP5}$": trace.markers["k_SP5"]}
+    marks = {
+        r"$k_{RC}$": trace.marker("k_RC", name),
+        r"$k_{PC}$": trace.marker("k_PC", name),
+        r"$k_{SP3}$": trace.markers["k_SP3"],
+        r"$k_{PDE}$": trace.marker("k_PDE", name),
+        r"$k_{EQ}$": trace.marker("k_EQ", name),
+        r"$k_{SP5}$": trace.markers["k_SP5"],
+    }
     for n, (label, kk) in enumerate(marks.items()):
         if kk is None:
             continue
         for ax in (a, b, c):
             ax.axvline(kk, color="0.7", lw=0.8, ls=":")
-        a.annotate(label, (kk, a.get_ylim()[1]), xytext=(2, -12 - 11 * (n % 2)), textcoords="offset points",
-                   fontsize=9)
+        a.annotate(
+            label,
+            (kk, a.get_ylim()[1]),
+            xytext=(2, -12 - 11 * (n % 2)),
+            textcoords="offset points",
+            fontsize=9,
+        )
     for ax in (a, b, c):
         ax.legend(loc="center right", fontsize=8)
         ax.grid(alpha=0.3)

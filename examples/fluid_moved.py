@@ -37,16 +37,21 @@ def main() -> None:
         for r in run_both(scenario):
             trace = r.trace
             phi = trace.plant_series("phi_rad")
-            volume = (params.actuator_dead_volume_m3 + params.actuator_displacement_m3_per_rad * phi
-                      + params.actuator_compliance_m3_per_Pa * trace.plant_series("pressure_Pa"))
+            volume = (
+                params.actuator_dead_volume_m3
+                + params.actuator_displacement_m3_per_rad * phi
+                + params.actuator_compliance_m3_per_Pa * trace.plant_series("pressure_Pa")
+            )
             moved = np.abs(np.diff(volume, axis=0)).sum(axis=1) * 1e9  # per sample step, microlitres
             opening = np.flatnonzero(np.diff(trace.phi_r, axis=0).min(axis=1) < 0)  # eq. 2
             k_pde = int(opening[0]) if opening.size else len(moved)
             torque_path = np.abs(np.diff(trace.plant_series("torque_Nm"), axis=0)).sum() * 1e3
             lc = "on " if r.coordination else "off"
             before, after = moved[:k_pde].sum(), moved[k_pde:].sum()
-            print(f"{n:<9} {lc}  {moved.sum():16.0f}  {before:12.0f}  {after:10.0f}  {torque_path:25.0f}  "
-                  f"{r.metrics.n_uV:4.0f}")
+            print(
+                f"{n:<9} {lc}  {moved.sum():16.0f}  {before:12.0f}  {after:10.0f}  {torque_path:25.0f}  "
+                f"{r.metrics.n_uV:4.0f}"
+            )
 
 
 if __name__ == "__main__":

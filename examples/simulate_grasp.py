@@ -37,8 +37,10 @@ def main(argv: list[str] | None = None) -> int:
     p1 = plot_run(result, args.out / f"grasp_scenario{args.scenario}.png")
     p2 = plot_scene(result, args.out / f"fingers_scenario{args.scenario}.png")
     m = result.metrics
-    print(f"phases {list(m.phases)}; object moved dx = {m.dx_cm:+.3f} cm, dy = {m.dy_cm:+.3f} cm; "
-          f"wrote {p1} and {p2}")
+    print(
+        f"phases {list(m.phases)}; object moved dx = {m.dx_cm:+.3f} cm, dy = {m.dy_cm:+.3f} cm; "
+        f"wrote {p1} and {p2}"
+    )
     return 0
 
 

@@ -37,8 +37,9 @@ def save(net: Net, path: str | Path, *, allow_lossy: bool = False) -> None:
     save_net(net, path, allow_lossy=allow_lossy)
 
 
-def convert(source: str | Path, target: str | Path, *, joints: Joints = None,
-            allow_lossy: bool = False) -> None:
+def convert(
+    source: str | Path, target: str | Path, *, joints: Joints = None, allow_lossy: bool = False
+) -> None:
     """Read ``source`` and write it to ``target``, each format chosen by its extension (PNML to PNML keeps
     the ids, labels and graphics)."""
     from petrigrasp.io.convert import convert as convert_net
@@ -46,8 +47,13 @@ def convert(source: str | Path, target: str | Path, *, joints: Joints = None,
     convert_net(source, target, joints=_joints(joints), allow_lossy=allow_lossy)
 
 
-def check(net: Net, *, require: str | Sequence[str] | None = None, max_states: int = 5_000_000,
-          time_budget_s: float | None = None) -> CheckResult:
+def check(
+    net: Net,
+    *,
+    require: str | Sequence[str] | None = None,
+    max_states: int = 5_000_000,
+    time_budget_s: float | None = None,
+) -> CheckResult:
     """``petrigrasp check`` on a net in memory. ``require`` names the properties whose violation counts
     (``"live,safe"`` or a list; default bounded and deadlock-free)."""
     from petrigrasp.analysis.check import run_check

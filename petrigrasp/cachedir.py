@@ -17,7 +17,8 @@ def user_cache_dir(*parts: str) -> str | None:
     """The cache directory (or a subdirectory of it), created if need be; None where none is writable
     (then nothing is cached)."""
     base = os.environ.get("PETRIGRASP_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "petrigrasp")
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "petrigrasp"
+    )
     path = os.path.join(base, *parts)
     try:
         os.makedirs(path, mode=0o700, exist_ok=True)
@@ -36,9 +37,16 @@ def code_digest(*parts: str) -> str:
     h = hashlib.sha256()
     for part in parts:
         path = os.path.join(_PACKAGE, part)
-        files = [path] if os.path.isfile(path) else sorted(
-            os.path.join(d, f) for d, _, names in os.walk(path) for f in names
-            if f.endswith((".py", ".lark")))
+        files = (
+            [path]
+            if os.path.isfile(path)
+            else sorted(
+                os.path.join(d, f)
+                for d, _, names in os.walk(path)
+                for f in names
+                if f.endswith((".py", ".lark"))
+            )
+        )
         for f in files:
             h.update(os.path.relpath(f, _PACKAGE).encode())
             with open(f, "rb") as fh:
@@ -54,8 +62,18 @@ def read_pickle(path: str, kind: type) -> Any:
     try:
         with open(path, "rb") as f:
             value = pickle.load(f)
-    except (OSError, EOFError, pickle.UnpicklingError, AttributeError, ImportError, TypeError, ValueError,
-            IndexError, RecursionError, MemoryError):
+    except (
+        OSError,
+        EOFError,
+        pickle.UnpicklingError,
+        AttributeError,
+        ImportError,
+        TypeError,
+        ValueError,
+        IndexError,
+        RecursionError,
+        MemoryError,
+    ):
         return None
     return value if isinstance(value, kind) else None
 

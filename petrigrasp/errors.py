@@ -34,8 +34,9 @@ class PetrigraspError(Exception):
 
     exit_code = EXIT_BAD_INPUT
 
-    def __init__(self, message: str, span: Span | None = None, *, source: str | None = None,
-                 hint: str | None = None) -> None:
+    def __init__(
+        self, message: str, span: Span | None = None, *, source: str | None = None, hint: str | None = None
+    ) -> None:
         super().__init__(message)
         self.message = message
         self.span = span

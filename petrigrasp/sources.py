@@ -45,8 +45,10 @@ def read_bytes(path: str | os.PathLike[str], what: str = "file", limit: int = MA
         if not stat.S_ISREG(info.st_mode):
             raise SourceError(f"{name}: not a regular file (a device, FIFO or socket); refused")
         if info.st_size > limit:
-            raise SourceError(f"{name}: {info.st_size:,} bytes, larger than the input limit of "
-                              f"{limit // (1024 * 1024)} MiB; refused")
+            raise SourceError(
+                f"{name}: {info.st_size:,} bytes, larger than the input limit of "
+                f"{limit // (1024 * 1024)} MiB; refused"
+            )
         with os.fdopen(fd, "rb", closefd=True) as f:
             fd = -1
             data = f.read(limit + 1)
@@ -67,9 +69,9 @@ def decode(data: bytes, name: str) -> str:
     except UnicodeDecodeError as exc:
         start = exc.start - (3 if data.startswith(b"\xef\xbb\xbf") else 0)
         body = data[3:] if data.startswith(b"\xef\xbb\xbf") else data
-        before = body[:max(start, 0)]  # valid UTF-8: decoding failed first at ``start``
+        before = body[: max(start, 0)]  # valid UTF-8: decoding failed first at ``start``
         line = before.count(b"\n") + 1
-        column = len(before[before.rfind(b"\n") + 1:].decode("utf-8")) + 1
+        column = len(before[before.rfind(b"\n") + 1 :].decode("utf-8")) + 1
         where = Span(name, line, column)
         raise SourceError(f"byte 0x{data[exc.start]:02x} is not UTF-8 text", where) from None
 
@@ -91,9 +93,13 @@ def decode_xml(data: bytes, filename: str | None) -> bytes | str:
     the declared one, are an ``SourceError`` naming it (exit 2)."""
     import codecs
 
-    for bom, codec in ((codecs.BOM_UTF8, "utf-8-sig"), (codecs.BOM_UTF32_LE, "utf-32"),
-                       (codecs.BOM_UTF32_BE, "utf-32"), (codecs.BOM_UTF16_LE, "utf-16"),
-                       (codecs.BOM_UTF16_BE, "utf-16")):
+    for bom, codec in (
+        (codecs.BOM_UTF8, "utf-8-sig"),
+        (codecs.BOM_UTF32_LE, "utf-32"),
+        (codecs.BOM_UTF32_BE, "utf-32"),
+        (codecs.BOM_UTF16_LE, "utf-16"),
+        (codecs.BOM_UTF16_BE, "utf-16"),
+    ):
         if data.startswith(bom):
             return _decode(data, codec, codec, filename)
     if data[:2] in (b"<\x00", b"\x00<"):  # UTF-16 without a byte-order mark (XML 1.0, appendix F)
@@ -105,9 +111,11 @@ def decode_xml(data: bytes, filename: str | None) -> bytes | str:
     try:
         codec = codecs.lookup(name).name
     except LookupError:
-        raise SourceError(f"the XML declaration names the encoding '{name}', which is not known here",
-                               Span(filename, 1, m.start(1) + 1),
-                               hint="UTF-8 (or an encoding Python's codecs know) reads everywhere") from None
+        raise SourceError(
+            f"the XML declaration names the encoding '{name}', which is not known here",
+            Span(filename, 1, m.start(1) + 1),
+            hint="UTF-8 (or an encoding Python's codecs know) reads everywhere",
+        ) from None
     if codec.replace("_", "-") in _EXPAT_OWN:
         return data
     return _decode(data, codec, name, filename)
@@ -117,6 +125,7 @@ def _decode(data: bytes, codec: str, name: str, filename: str | None) -> str:
     try:
         return data.decode(codec)
     except UnicodeDecodeError as exc:
-        line = data[:exc.start].count(b"\n") + 1
-        raise SourceError(f"the file is not valid {name}: {exc.reason} at byte {exc.start:,}",
-                               Span(filename, line, 1)) from None
+        line = data[: exc.start].count(b"\n") + 1
+        raise SourceError(
+            f"the file is not valid {name}: {exc.reason} at byte {exc.start:,}", Span(filename, line, 1)
+        ) from None

@@ -15,8 +15,13 @@ import numpy as np
 from .jit import njit_law
 
 
-def actuator_pressure(V_A: np.ndarray, phi: np.ndarray, dead_volume: np.ndarray,
-                      displacement: np.ndarray, compliance: np.ndarray) -> np.ndarray:
+def actuator_pressure(
+    V_A: np.ndarray,
+    phi: np.ndarray,
+    dead_volume: np.ndarray,
+    displacement: np.ndarray,
+    compliance: np.ndarray,
+) -> np.ndarray:
     """p_A = f_p(V_A, phi), Pa gauge (eq. 16), as measured; elementwise (``actuator_pressure_kernel`` is
     its compiled twin, on floats)."""
     return (V_A - dead_volume - displacement * phi) / compliance
@@ -27,8 +32,13 @@ def valve_block_pressure(V_VB: float, nominal_volume: float, compliance: float) 
     return (V_VB - nominal_volume) / compliance
 
 
-def chamber_pressure(V_A: np.ndarray, phi: np.ndarray, displacement: np.ndarray, inv_compliance: np.ndarray,
-                     dead_pressure: np.ndarray) -> np.ndarray:
+def chamber_pressure(
+    V_A: np.ndarray,
+    phi: np.ndarray,
+    displacement: np.ndarray,
+    inv_compliance: np.ndarray,
+    dead_pressure: np.ndarray,
+) -> np.ndarray:
     """p_A (eq. 16) as the right-hand side evaluates it, (V_A - D phi) / C_A - V_0 / C_A with 1 / C_A and
     V_0 / C_A precomputed (within rounding of ``actuator_pressure``); elementwise."""
     return (V_A - displacement * phi) * inv_compliance - dead_pressure

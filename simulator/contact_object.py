@@ -106,8 +106,9 @@ class FrictionLaw:
     damping_N_s_per_m: float
 
 
-def finger_contacts(P: np.ndarray, e: np.ndarray, inv_L2: np.ndarray, r_eff: np.ndarray, o: complex
-                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def finger_contacts(
+    P: np.ndarray, e: np.ndarray, inv_L2: np.ndarray, r_eff: np.ndarray, o: complex
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Closest point Q = P + r on each link segment (start P, vector e; complex) to the object centre o.
 
     Returns r (the contact point relative to the link's joint), the vector nv from Q to the centre, its
@@ -121,8 +122,17 @@ def finger_contacts(P: np.ndarray, e: np.ndarray, inv_L2: np.ndarray, r_eff: np.
     return r, nv, dist, r_eff - dist
 
 
-def contact_forces(nv: np.ndarray, dist: np.ndarray, delta: np.ndarray, vr: np.ndarray, s: np.ndarray,
-                   mu: np.ndarray, k_F: float, d_F: float, law: FrictionLaw) -> tuple[np.ndarray, ...]:
+def contact_forces(
+    nv: np.ndarray,
+    dist: np.ndarray,
+    delta: np.ndarray,
+    vr: np.ndarray,
+    s: np.ndarray,
+    mu: np.ndarray,
+    k_F: float,
+    d_F: float,
+    law: FrictionLaw,
+) -> tuple[np.ndarray, ...]:
     """Force F on the object from each link (complex), and F_n, the trial friction force f, the sliding
     speed v_t and ds/dt of the friction spring.
 
@@ -143,8 +153,9 @@ def contact_forces(nv: np.ndarray, dist: np.ndarray, delta: np.ndarray, vr: np.n
     return (Fn - 1j * Ft) * un, Fn, f, vt, ds
 
 
-def update_slip(slipping: np.ndarray, Fn: np.ndarray, f: np.ndarray, vt: np.ndarray, law: FrictionLaw
-                ) -> np.ndarray:
+def update_slip(
+    slipping: np.ndarray, Fn: np.ndarray, f: np.ndarray, vt: np.ndarray, law: FrictionLaw
+) -> np.ndarray:
     """Stick/slip state of each contact: a sticking contact breaks away when the friction it must carry
     exceeds mu_s F_n; a slipping one sticks again when its sliding speed falls below the stick velocity.
     No contact: sticking."""
@@ -171,8 +182,9 @@ def slip_direction(vx: float, vy: float, px: float, py: float) -> tuple[float, f
     return (px / push, py / push) if push > 0.0 else (0.0, 0.0)
 
 
-def support_friction(fx: float, fy: float, ux: float, uy: float, slipping: bool, normal: float,
-                     mu_s: float, mu_d: float) -> tuple[float, float, float]:
+def support_friction(
+    fx: float, fy: float, ux: float, uy: float, slipping: bool, normal: float, mu_s: float, mu_d: float
+) -> tuple[float, float, float]:
     """The support's friction on the object given (fx, fy), every other in-plane force on it (fingers,
     palm, in-plane weight), and the sliding direction (ux, uy) fixed at the integration step's start:
     (F_x, F_y, |f|). Sticking (the object at rest) it supplies what keeps the object in place, up to
@@ -205,10 +217,22 @@ palm_force_kernel = njit_law(palm_force)
 # the vectorised laws restated one link or one contact at a time, planar vectors as (x, y)
 @kernel_of(finger_contacts)
 @njit
-def finger_contacts_kernel(Px: np.ndarray, Py: np.ndarray, ex: np.ndarray, ey: np.ndarray,
-                           inv_L2: np.ndarray, r_eff: np.ndarray, ox: float, oy: float, rx: np.ndarray,
-                           ry: np.ndarray, nx: np.ndarray, ny: np.ndarray, dist: np.ndarray,
-                           delta: np.ndarray) -> float:
+def finger_contacts_kernel(
+    Px: np.ndarray,
+    Py: np.ndarray,
+    ex: np.ndarray,
+    ey: np.ndarray,
+    inv_L2: np.ndarray,
+    r_eff: np.ndarray,
+    ox: float,
+    oy: float,
+    rx: np.ndarray,
+    ry: np.ndarray,
+    nx: np.ndarray,
+    ny: np.ndarray,
+    dist: np.ndarray,
+    delta: np.ndarray,
+) -> float:
     """``finger_contacts`` compiled: fills r, nv, dist and the penetration delta; returns max delta."""
     deepest = -math.inf
     for lk in range(Px.size):
@@ -228,9 +252,20 @@ def finger_contacts_kernel(Px: np.ndarray, Py: np.ndarray, ex: np.ndarray, ey: n
 
 @kernel_of(contact_forces)
 @njit
-def contact_force_kernel(nx: float, ny: float, dist: float, delta: float, vrx: float, vry: float,
-                         s: float, mu: float, k_F: float, d_F: float, k_t: float, c_t: float
-                         ) -> tuple[float, float, float, float, float, float]:
+def contact_force_kernel(
+    nx: float,
+    ny: float,
+    dist: float,
+    delta: float,
+    vrx: float,
+    vry: float,
+    s: float,
+    mu: float,
+    k_F: float,
+    d_F: float,
+    k_t: float,
+    c_t: float,
+) -> tuple[float, float, float, float, float, float]:
     """``contact_forces`` of one link: (F_x, F_y, F_n, trial friction f, sliding speed v_t, ds/dt)."""
     touching = delta > 0.0
     d = max(dist, 1e-12)
@@ -248,8 +283,9 @@ def contact_force_kernel(nx: float, ny: float, dist: float, delta: float, vrx: f
 
 @kernel_of(update_slip)
 @njit
-def update_slip_kernel(slipping: bool, Fn: float, f: float, vt: float, mu_static: float,
-                       stick_velocity: float) -> bool:
+def update_slip_kernel(
+    slipping: bool, Fn: float, f: float, vt: float, mu_static: float, stick_velocity: float
+) -> bool:
     """``update_slip`` of one contact, compiled."""
     breakaway = not slipping and abs(f) > mu_static * Fn
     restick = slipping and abs(vt) < stick_velocity

@@ -57,8 +57,9 @@ def fuzzy_gain(e: float) -> float:
 
 
 class Controller:
-    def __init__(self, params: ControllerParams, valve_mode: str, sample_time_s: float,
-                 lo: np.ndarray, hi: np.ndarray) -> None:
+    def __init__(
+        self, params: ControllerParams, valve_mode: str, sample_time_s: float, lo: np.ndarray, hi: np.ndarray
+    ) -> None:
         self.p = params
         self.pwm = valve_mode == "pwm"
         self.t_a = sample_time_s
@@ -85,8 +86,9 @@ class Controller:
         c[CP.PWM], c[CP.T_A] = self.pwm, self.t_a
         return c
 
-    def command(self, phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_ref: np.ndarray,
-                M_ref: np.ndarray) -> Command:
+    def command(
+        self, phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray
+    ) -> Command:
         p = self.p
         torque_mode = contact & (M_ref != 0.0)
         e_pos = (phi_ref - phi) / p.position_error_scale_rad
@@ -94,8 +96,11 @@ class Controller:
             e_pos = np.where(M_ref < 0.0, np.minimum(e_pos, 0.0), e_pos)
         e_trq = (M_ref - M_est) / p.torque_error_scale_Nm
         demand = np.where(torque_mode, e_trq, e_pos)
-        band = np.where(torque_mode, p.torque_deadband_Nm / p.torque_error_scale_Nm,
-                        p.position_deadband_rad / p.position_error_scale_rad)
+        band = np.where(
+            torque_mode,
+            p.torque_deadband_Nm / p.torque_error_scale_Nm,
+            p.position_deadband_rad / p.position_error_scale_rad,
+        )
         wants = np.abs(demand) > band
         # a joint on a stop cannot follow a reference beyond it: no point pumping for it
         wants &= ~((phi <= self.lo) & (demand < 0.0) & ~torque_mode)
@@ -112,8 +117,9 @@ class Controller:
         if direction != self.direction:
             self.integral = 0.0
             self.direction = direction
-        self.integral = min(p.pump_integral_limit,
-                            self.integral + p.pump_integral_gain_per_s * e_g * self.t_a)
+        self.integral = min(
+            p.pump_integral_limit, self.integral + p.pump_integral_gain_per_s * e_g * self.t_a
+        )
         kp = p.pump_proportional_gain * (fuzzy_gain(e_g) if p.fuzzy_adaptation else 1.0)
         u = min(1.0, p.pump_min_command + kp * e_g + self.integral)
         if self.pwm:
@@ -150,9 +156,20 @@ fuzzy_gain_kernel = njit_law(fuzzy_gain)
 
 @kernel_of(Controller.command)
 @njit
-def command_kernel(phi: np.ndarray, M_est: np.ndarray, contact: np.ndarray, phi_ref: np.ndarray,
-                   M_ref: np.ndarray, lo: np.ndarray, hi: np.ndarray, c: np.ndarray, state: np.ndarray,
-                   u_V: np.ndarray, torque_mode: np.ndarray, demand: np.ndarray) -> float:
+def command_kernel(
+    phi: np.ndarray,
+    M_est: np.ndarray,
+    contact: np.ndarray,
+    phi_ref: np.ndarray,
+    M_ref: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    c: np.ndarray,
+    state: np.ndarray,
+    u_V: np.ndarray,
+    torque_mode: np.ndarray,
+    demand: np.ndarray,
+) -> float:
     """``Controller.command`` compiled: fills u_V, torque_mode and demand and returns u_P; ``state`` is
     [integral, direction], ``c`` the packed parameters."""
     n = phi.size

@@ -36,9 +36,18 @@ DETECTION_LATENCY_SAMPLES = 4  # stated bound: detection within this many sample
 
 
 class ContactDetector:
-    def __init__(self, params: DetectionParams, displacement: np.ndarray, preload: np.ndarray,
-                 stiffness: np.ndarray, damping: np.ndarray, inertia: np.ndarray, hi: np.ndarray,
-                 sample_time_s: float, finger_index: np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        params: DetectionParams,
+        displacement: np.ndarray,
+        preload: np.ndarray,
+        stiffness: np.ndarray,
+        damping: np.ndarray,
+        inertia: np.ndarray,
+        hi: np.ndarray,
+        sample_time_s: float,
+        finger_index: np.ndarray | None = None,
+    ) -> None:
         self.p = params
         self.D = displacement
         self.M0 = preload
@@ -88,10 +97,27 @@ class ContactDetector:
 
 @kernel_of(ContactDetector.update)
 @njit
-def detect_kernel(phi: np.ndarray, p_A: np.ndarray, D: np.ndarray, M0: np.ndarray, k_el: np.ndarray,
-                  b: np.ndarray, J: np.ndarray, hi: np.ndarray, on: float, off: float, debounce: int,
-                  margin: float, t_a: float, contact: np.ndarray, count: np.ndarray, phi_prev: np.ndarray,
-                  w_prev: np.ndarray, G_prev: np.ndarray, M_est: np.ndarray) -> None:
+def detect_kernel(
+    phi: np.ndarray,
+    p_A: np.ndarray,
+    D: np.ndarray,
+    M0: np.ndarray,
+    k_el: np.ndarray,
+    b: np.ndarray,
+    J: np.ndarray,
+    hi: np.ndarray,
+    on: float,
+    off: float,
+    debounce: int,
+    margin: float,
+    t_a: float,
+    contact: np.ndarray,
+    count: np.ndarray,
+    phi_prev: np.ndarray,
+    w_prev: np.ndarray,
+    G_prev: np.ndarray,
+    M_est: np.ndarray,
+) -> None:
     """``ContactDetector.update`` compiled: the detector's state arrays (contact, count, phi_prev, w_prev,
     G_prev) in place, M_est filled."""
     for j in range(phi.size):

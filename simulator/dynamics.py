@@ -100,15 +100,23 @@ class Plant:
         if obj is not None:
             self.r_eff = obj.radius_m + np.array(j.half_width_m)
             self.k_F = obj.k_F_N_per_m
-            self.d_F = c.normal_damping_N_s_per_m if obj.normal_damping_N_s_per_m is None \
+            self.d_F = (
+                c.normal_damping_N_s_per_m
+                if obj.normal_damping_N_s_per_m is None
                 else obj.normal_damping_N_s_per_m
+            )
             self.law = FrictionLaw(
                 c.mu_static if obj.mu_static is None else obj.mu_static,
                 c.mu_dynamic if obj.mu_dynamic is None else obj.mu_dynamic,
-                c.stick_velocity_m_per_s, c.tangential_stiffness_N_per_m, c.tangential_damping_N_s_per_m)
+                c.stick_velocity_m_per_s,
+                c.tangential_stiffness_N_per_m,
+                c.tangential_damping_N_s_per_m,
+            )
             if self.law.mu_dynamic > self.law.mu_static:
-                raise ParameterError(f"object: finger friction mu_dynamic {self.law.mu_dynamic} exceeds "
-                                     f"mu_static {self.law.mu_static}")
+                raise ParameterError(
+                    f"object: finger friction mu_dynamic {self.law.mu_dynamic} exceeds "
+                    f"mu_static {self.law.mu_static}"
+                )
             self.m = obj.mass_kg
             self.inv_m = 1.0 / obj.mass_kg
             self.support_law = FrictionLaw(sp.mu_static, sp.mu_dynamic, c.stick_velocity_m_per_s, 0.0, 0.0)
@@ -147,15 +155,18 @@ class Plant:
         Fn, f, vt, push, speed, F_sup, v_xy, push_xy = aux
         self.F_sup = F_sup
         changed = False
-        if self.support_normal > 0.0 and not self.slip_sup and (
-                push > self.support_law.mu_static * self.support_normal or speed > 0.0):
+        if (
+            self.support_normal > 0.0
+            and not self.slip_sup
+            and (push > self.support_law.mu_static * self.support_normal or speed > 0.0)
+        ):
             self.slip_sup = changed = True  # breaks away, or it moves: a moving object slips
         if self.slip_sup:  # the direction for this step: friction is constant over it
             self.slip_dir = slip_direction(v_xy[0], v_xy[1], push_xy[0], push_xy[1])
             cap = self.support_law.mu_dynamic * self.support_normal
             self.F_sup = (-cap * self.slip_dir[0], -cap * self.slip_dir[1])
             changed = True
-        sf = x[self.i_sf:self.i_sf + self.n]
+        sf = x[self.i_sf : self.i_sf + self.n]
         if Fn is None:  # no finger contact: nothing sticks, no pad stays deformed
             if self.slip_f.any():
                 self.slip_f = np.zeros(self.n, dtype=bool)
@@ -181,7 +192,7 @@ class Plant:
         n = self.n
         x = np.zeros(self.layout.size)
         x[:n] = np.clip(0.0, self.lo, self.hi)
-        x[2 * n:3 * n] = self.V0 + self.D * x[:n]
+        x[2 * n : 3 * n] = self.V0 + self.D * x[:n]
         x[self.i_VB] = self.VB0
         if self.obj is not None:
             x[self.i_obj] = self.obj.x_m
@@ -190,12 +201,17 @@ class Plant:
 
     def pressures(self, x: np.ndarray) -> tuple[np.ndarray, float]:
         n = self.n
-        p_A = actuator_pressure(x[2 * n:3 * n], x[:n], self.V0, self.D, self.C_A)
+        p_A = actuator_pressure(x[2 * n : 3 * n], x[:n], self.V0, self.D, self.C_A)
         return p_A, valve_block_pressure(x[self.i_VB], self.VB0, self.C_VB)
 
-    def derivative(self, x: np.ndarray, u_P: float, g_V: np.ndarray,
-                   stops: tuple[np.ndarray, np.ndarray] | None = None, want_aux: bool = False
-                   ) -> tuple[np.ndarray, tuple | None]:
+    def derivative(
+        self,
+        x: np.ndarray,
+        u_P: float,
+        g_V: np.ndarray,
+        stops: tuple[np.ndarray, np.ndarray] | None = None,
+        want_aux: bool = False,
+    ) -> tuple[np.ndarray, tuple | None]:
         """x' = f(x, u): eqs. 13-16 plus the object; ``g_V`` = u_V * K_v per valve.
 
         ``stops`` = (at lower stop, at upper stop) masks of the joints resting on a limit at the start of
@@ -204,9 +220,9 @@ class Plant:
         """
         n = self.n
         phi = x[:n]
-        om = x[n:2 * n]
-        p_A = chamber_pressure(x[2 * n:3 * n], phi, self.D, self.inv_C_A, self.p_dead)  # eq. 16
-        tail = x[self.i_VB:self.i_sf].tolist()  # V_VB, V_P, ox, oy, vx, vy as Python floats (fast scalars)
+        om = x[n : 2 * n]
+        p_A = chamber_pressure(x[2 * n : 3 * n], phi, self.D, self.inv_C_A, self.p_dead)  # eq. 16
+        tail = x[self.i_VB : self.i_sf].tolist()  # V_VB, V_P, ox, oy, vx, vy as Python floats (fast scalars)
         p_VB = block_pressure(tail[0], self.VB0, self.inv_C_VB)  # eq. 16
         Q_V = valve_flow(g_V, p_VB - p_A, self.dpl2)  # eq. 15
         Q_P = pump_flow(u_P, p_VB, self.pump)  # eq. 14
@@ -223,18 +239,26 @@ class Plant:
             r, nv, dist, delta = finger_contacts(P, e, self.inv_L2, self.r_eff, complex(ox, oy))
             if delta.max() > 0.0:
                 vq = self.kin.point_velocity(r, om, P)
-                F, Fn, f, vt, ds = contact_forces(nv, dist, delta, complex(vx, vy) - vq,
-                                                  x[self.i_sf:self.i_sf + n], self.mu_f, self.k_F, self.d_F,
-                                                  self.law)
+                F, Fn, f, vt, ds = contact_forces(
+                    nv,
+                    dist,
+                    delta,
+                    complex(vx, vy) - vq,
+                    x[self.i_sf : self.i_sf + n],
+                    self.mu_f,
+                    self.k_F,
+                    self.d_F,
+                    self.law,
+                )
                 tau = tau - self.kin.generalized_torque(F, r, P)  # reaction on the finger
                 Fs = complex(F.sum())
                 fx, fy = Fs.real, Fs.imag
-                out[self.i_sf:self.i_sf + n] = ds
+                out[self.i_sf : self.i_sf + n] = ds
             else:
                 fx = fy = 0.0
                 Fn = f = vt = None
-                out[self.i_sf:self.i_sf + n] = 0.0
-            out[self.i_ss:self.i_ss + 2] = 0.0  # the slip distance grows in support_stop
+                out[self.i_sf : self.i_sf + n] = 0.0
+            out[self.i_ss : self.i_ss + 2] = 0.0  # the slip distance grows in support_stop
             if self.palm_enabled:
                 fy += palm_force(oy, vy, self.obj.radius_m, self.palm_y, self.k_F, self.d_F)
             push = 0.0
@@ -243,24 +267,39 @@ class Plant:
             if self.support_normal > 0.0:
                 sl = self.support_law
                 ux, uy = self.slip_dir
-                sfx, sfy, push = support_friction(fx + self.g_x * self.m, fy + self.g_y * self.m, ux, uy,
-                                                  self.slip_sup, self.support_normal, sl.mu_static,
-                                                  sl.mu_dynamic)
+                sfx, sfy, push = support_friction(
+                    fx + self.g_x * self.m,
+                    fy + self.g_y * self.m,
+                    ux,
+                    uy,
+                    self.slip_sup,
+                    self.support_normal,
+                    sl.mu_static,
+                    sl.mu_dynamic,
+                )
                 if not self.slip_sup and push <= sl.mu_static * self.support_normal:
                     ax = ay = 0.0  # held in place: the constraint force does no work
                 else:
                     ax, ay = (fx + sfx) * self.inv_m + self.g_x, (fy + sfy) * self.inv_m + self.g_y
-            out[i:i + 4] = (vx, vy, ax, ay)
+            out[i : i + 4] = (vx, vy, ax, ay)
             if want_aux:
-                aux = (Fn, f, vt, push, math.hypot(vx, vy), (sfx, sfy), (vx, vy),
-                       (fx + self.g_x * self.m, fy + self.g_y * self.m))
+                aux = (
+                    Fn,
+                    f,
+                    vt,
+                    push,
+                    math.hypot(vx, vy),
+                    (sfx, sfy),
+                    (vx, vy),
+                    (fx + self.g_x * self.m, fy + self.g_y * self.m),
+                )
         else:
-            out[self.i_obj:] = 0.0
+            out[self.i_obj :] = 0.0
         out[:n] = om
         alpha = tau * self.inv_J  # eq. 13
-        out[n:2 * n] = alpha if stops is None else stop_reaction(alpha, stops[0], stops[1])
-        out[2 * n:3 * n] = Q_V  # eq. 15
-        out[self.i_VB:self.i_obj] = (Q_P - float(Q_V.sum()), Q_P)  # eq. 14; pump bookkeeping
+        out[n : 2 * n] = alpha if stops is None else stop_reaction(alpha, stops[0], stops[1])
+        out[2 * n : 3 * n] = Q_V  # eq. 15
+        out[self.i_VB : self.i_obj] = (Q_P - float(Q_V.sum()), Q_P)  # eq. 14; pump bookkeeping
         return out, aux
 
     # -----------------------------------------------------------------------------------------------
@@ -279,8 +318,9 @@ class Plant:
         """
         return self.sample_boundary(x, reset_springs=False)
 
-    def support_stop(self, x: np.ndarray, obj0: tuple[float, float, float, float], push: float, h: float
-                     ) -> None:
+    def support_stop(
+        self, x: np.ndarray, obj0: tuple[float, float, float, float], push: float, h: float
+    ) -> None:
         """After an integration step that took the object from ``obj0`` (x, y, vx, vy) to ``x``, with
         ``push`` the in-plane force on it at the step's last stage, h the step: where static friction
         holds the push, a slipping support whose friction reversed the velocity along the sliding
@@ -307,8 +347,9 @@ class Plant:
         x[j] += abs(x[i] - obj0[0])
         x[j + 1] += abs(x[i + 1] - obj0[1])
 
-    def sample_boundary(self, x: np.ndarray, reset_springs: bool = True
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def sample_boundary(
+        self, x: np.ndarray, reset_springs: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """At a sample boundary: optionally (in place) relax the friction springs of links not in contact to
         zero and limit every spring to what static friction can hold (both only remove stored energy);
         then return ``contact_state``. One geometry evaluation serves both."""
@@ -323,7 +364,7 @@ class Plant:
         touching = delta > 0.0
         any_touch = bool(touching.any())
         if reset_springs:
-            sf = x[self.i_sf:self.i_sf + n]
+            sf = x[self.i_sf : self.i_sf + n]
             if any_touch:
                 s_max = self.law.mu_static * self.k_F * np.maximum(delta, 0.0) / self.law.stiffness_N_per_m
                 sf[:] = np.where(touching, np.minimum(np.maximum(sf, -s_max), s_max), 0.0)
@@ -334,9 +375,18 @@ class Plant:
                 self.mu_f = np.where(self.slip_f, self.law.mu_dynamic, self.law.mu_static)
         if not any_touch:
             return zeros, touching, zeros, zeros
-        vq = self.kin.point_velocity(r, x[n:2 * n], P)
-        F, Fn, f, *_ = contact_forces(nv, dist, delta, complex(x[i + 2], x[i + 3]) - vq,
-                                   x[self.i_sf:self.i_sf + n], self.mu_f, self.k_F, self.d_F, self.law)
+        vq = self.kin.point_velocity(r, x[n : 2 * n], P)
+        F, Fn, f, *_ = contact_forces(
+            nv,
+            dist,
+            delta,
+            complex(x[i + 2], x[i + 3]) - vq,
+            x[self.i_sf : self.i_sf + n],
+            self.mu_f,
+            self.k_F,
+            self.d_F,
+            self.law,
+        )
         torque = self.kin.generalized_torque(F, r, P)
         joint_contact = touching if not self.kin.serial else (self.kin.chain_T @ touching.astype(float)) > 0.0
         cap = self.mu_f * Fn
@@ -345,19 +395,19 @@ class Plant:
     def energy(self, x: np.ndarray) -> float:
         """Stored + kinetic energy, J (for the passivity tests). Friction springs count while in contact."""
         n = self.n
-        phi, om = x[:n], x[n:2 * n]
+        phi, om = x[:n], x[n : 2 * n]
         p_A, p_VB = self.pressures(x)
         e = 0.5 * float(np.sum(self.J * om * om))
         e += float(np.sum(self.M0 * phi + 0.5 * self.k_el * phi * phi))
         e += 0.5 * float(np.sum(self.C_A * p_A * p_A)) + 0.5 * self.C_VB * p_VB * p_VB
         if self.obj is not None:
             i = self.i_obj
-            ox, oy, vx, vy = x[i:i + 4]
+            ox, oy, vx, vy = x[i : i + 4]
             m = self.obj.mass_kg
             e += 0.5 * m * (vx * vx + vy * vy) - m * (self.g_x * ox + self.g_y * oy)
             delta = self._geometry(x)[-1]
             touching = delta > 0.0
-            sf = x[self.i_sf:self.i_sf + n]
+            sf = x[self.i_sf : self.i_sf + n]
             e += 0.5 * self.k_F * float(np.sum(np.where(touching, delta * delta, 0.0)))
             e += 0.5 * self.law.stiffness_N_per_m * float(np.sum(np.where(touching, sf * sf, 0.0)))
             if self.params.palm.enabled:

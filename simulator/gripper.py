@@ -104,11 +104,29 @@ class Trace:
         def st(name: str) -> np.ndarray:
             return np.array([getattr(s, name) for s in samples])
 
-        return cls(joints, st("t_s"), st("phi_rad"), st("torque_Nm"), st("torque_est_Nm"), st("contact"),
-                   st("contact_true"), st("contact_force_N"), st("valve"), st("pump"), st("pressure_Pa"),
-                   st("pressure_vb_Pa"), st("object_xy_m"), st("mode"), st("phi_ref_rad"),
-                   st("torque_ref_Nm"), st("friction_force_N"), st("slipping"), st("support_force_N"),
-                   st("support_slipping"), st("support_slip_m"))
+        return cls(
+            joints,
+            st("t_s"),
+            st("phi_rad"),
+            st("torque_Nm"),
+            st("torque_est_Nm"),
+            st("contact"),
+            st("contact_true"),
+            st("contact_force_N"),
+            st("valve"),
+            st("pump"),
+            st("pressure_Pa"),
+            st("pressure_vb_Pa"),
+            st("object_xy_m"),
+            st("mode"),
+            st("phi_ref_rad"),
+            st("torque_ref_Nm"),
+            st("friction_force_N"),
+            st("slipping"),
+            st("support_force_N"),
+            st("support_slipping"),
+            st("support_slip_m"),
+        )
 
     def first_contact(self, detected: bool = True) -> dict[str, int | None]:
         """Per joint, the first sample k with contact (detected or true), or None."""
@@ -123,8 +141,15 @@ class Trace:
 class Gripper:
     """The simulated hand with one object (or none); see the module doc for the sampling contract."""
 
-    def __init__(self, params: GripperParams, obj: ObjectSpec | None = None, contact_sensing: str = "model",
-                 kernel: str = "auto", samples: int = DEFAULT_SAMPLES, runs: int = 1) -> None:
+    def __init__(
+        self,
+        params: GripperParams,
+        obj: ObjectSpec | None = None,
+        contact_sensing: str = "model",
+        kernel: str = "auto",
+        samples: int = DEFAULT_SAMPLES,
+        runs: int = 1,
+    ) -> None:
         if contact_sensing not in ("model", "ideal"):
             raise ParameterError(f"contact_sensing: expected 'model' or 'ideal', got {contact_sensing!r}")
         samples, runs = _count(samples, "samples"), _count(runs, "runs")
@@ -141,14 +166,29 @@ class Gripper:
         if self.kernel == "compiled":
             p.compile()
         self.controller = Controller(params.controller, params.valves.mode, params.sample_time_s, p.lo, p.hi)
-        self.detector = ContactDetector(params.detection, p.D, p.M0, p.k_el, p.b, p.J, p.hi,
-                                        params.sample_time_s, params.joint.finger_index)
+        self.detector = ContactDetector(
+            params.detection,
+            p.D,
+            p.M0,
+            p.k_el,
+            p.b,
+            p.J,
+            p.hi,
+            params.sample_time_s,
+            params.joint.finger_index,
+        )
         self._mode_names = np.array([POSITION, TORQUE])
         self._sampler = None  # step() as one compiled call (kernel.py), where the plant is compiled
         if p.compiled is not None and rk4:
-            self._sampler = CompiledSampler(p.compiled, self.integrator, self.controller, self.detector,
-                                            contact_sensing == "ideal", RUNAWAY_OMEGA_RAD_S,
-                                            RUNAWAY_SPEED_M_S)
+            self._sampler = CompiledSampler(
+                p.compiled,
+                self.integrator,
+                self.controller,
+                self.detector,
+                contact_sensing == "ideal",
+                RUNAWAY_OMEGA_RAD_S,
+                RUNAWAY_SPEED_M_S,
+            )
         self.reset()
 
     # ---- the interface the coordination layer uses -------------------------------------------------
@@ -234,7 +274,7 @@ class Gripper:
         """(sum V_A, V_VB, V_pumped) in m^3: sum V_A + V_VB - V_pumped is conserved."""
         n = self.plant.n
         x = self.x
-        return float(x[2 * n:3 * n].sum()), float(x[self.plant.i_VB]), float(x[self.plant.i_VP])
+        return float(x[2 * n : 3 * n].sum()), float(x[self.plant.i_VB]), float(x[self.plant.i_VP])
 
     def effective_object(self) -> ObjectSpec | None:
         """The object as it runs: every default resolved (normal damping and finger friction from the
@@ -242,8 +282,12 @@ class Gripper:
         p = self.plant
         if self.object is None:
             return None
-        return replace(self.object, normal_damping_N_s_per_m=p.d_F, mu_static=p.law.mu_static,
-                       mu_dynamic=p.law.mu_dynamic)
+        return replace(
+            self.object,
+            normal_damping_N_s_per_m=p.d_F,
+            mu_static=p.law.mu_static,
+            mu_dynamic=p.law.mu_dynamic,
+        )
 
     def change_world(self, support_enabled: bool, gravity_in_plane_m_per_s2: tuple[float, float]) -> None:
         """From the next sample on, the object stands on the support or not, and gravity in the hand's
@@ -262,9 +306,15 @@ class Gripper:
             p.compile()
             if self._sampler is not None:
                 assert p.compiled is not None
-                self._sampler = CompiledSampler(p.compiled, self.integrator, self.controller, self.detector,
-                                                self.contact_sensing == "ideal", RUNAWAY_OMEGA_RAD_S,
-                                                RUNAWAY_SPEED_M_S)
+                self._sampler = CompiledSampler(
+                    p.compiled,
+                    self.integrator,
+                    self.controller,
+                    self.detector,
+                    self.contact_sensing == "ideal",
+                    RUNAWAY_OMEGA_RAD_S,
+                    RUNAWAY_SPEED_M_S,
+                )
 
     def run_geometry(self, phi_rad: np.ndarray, object_xy_m: np.ndarray) -> RunGeometry:
         """What a run's angles [k, joint] and object centres [k, 2] do to the geometry (validity.py)."""
@@ -277,23 +327,25 @@ class Gripper:
         return torque_capacity_Nm(self.params, phi_rad)
 
     def finger_polylines(self, phi_rad: np.ndarray | None = None) -> list[np.ndarray]:
-        return self.plant.kin.polylines(self.x[:self.plant.n] if phi_rad is None else phi_rad)
+        return self.plant.kin.polylines(self.x[: self.plant.n] if phi_rad is None else phi_rad)
 
     # ---- internals --------------------------------------------------------------------------------
     def _vector(self, v: Any, name: str) -> np.ndarray:
         a = np.asarray(v, dtype=float)
         n = self.plant.n
         if a.shape != (n,):
-            raise SimulationError(f"{name}: expected {n} values (one per joint {self.joints}), "
-                                  f"got shape {a.shape}")
+            raise SimulationError(
+                f"{name}: expected {n} values (one per joint {self.joints}), got shape {a.shape}"
+            )
         if not np.isfinite(a).all():
             i = int(np.flatnonzero(~np.isfinite(a))[0])
             t = self.k * self.sample_time_s
             raise SimulationError(f"{name}[{self.joints[i]}] is {float(a[i])!r} at t = {t:.6g} s")
         return a
 
-    def _advance(self, u_P: float, u_V: np.ndarray, torque_mode: np.ndarray, phi_ref: np.ndarray,
-                 M_ref: np.ndarray) -> Sample:
+    def _advance(
+        self, u_P: float, u_V: np.ndarray, torque_mode: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray
+    ) -> Sample:
         t0 = self.k * self.sample_time_s
         x = self.integrator.advance(self.x, t0, u_P, u_V * self.plant.Kv)
         contact = self.plant.sample_boundary(x)  # friction springs reset, then the true contact state
@@ -328,26 +380,46 @@ class Gripper:
         # costs a fifth of a compiled step
         s = _new(Sample)
         s.__dict__.update(
-            k=self.k, t_s=self.k * t_a, phi_rad=fo[FO.PHI], omega_rad_per_s=fo[FO.OMEGA],
-            torque_Nm=fo[FO.TORQUE], torque_est_Nm=fo[FO.M_EST], contact=bo[BO.CONTACT],
-            contact_true=bo[BO.TRUE], contact_force_N=fo[FO.FORCE], valve=fo[FO.VALVE], pump=float(u_P),
-            pressure_Pa=fo[FO.P_A], pressure_vb_Pa=float(p_VB),
-            object_xy_m=_ro(x[i:i + 2].copy()), mode=_ro(self._mode_names[bo[BO.MODE].view(np.uint8)]),
-            phi_ref_rad=fo[FO.PHI_REF], torque_ref_Nm=fo[FO.M_REF],
+            k=self.k,
+            t_s=self.k * t_a,
+            phi_rad=fo[FO.PHI],
+            omega_rad_per_s=fo[FO.OMEGA],
+            torque_Nm=fo[FO.TORQUE],
+            torque_est_Nm=fo[FO.M_EST],
+            contact=bo[BO.CONTACT],
+            contact_true=bo[BO.TRUE],
+            contact_force_N=fo[FO.FORCE],
+            valve=fo[FO.VALVE],
+            pump=float(u_P),
+            pressure_Pa=fo[FO.P_A],
+            pressure_vb_Pa=float(p_VB),
+            object_xy_m=_ro(x[i : i + 2].copy()),
+            mode=_ro(self._mode_names[bo[BO.MODE].view(np.uint8)]),
+            phi_ref_rad=fo[FO.PHI_REF],
+            torque_ref_Nm=fo[FO.M_REF],
             volume_pumped_m3=float(x[self.plant.i_VP]),
-            friction_force_N=fo[FO.FRICTION], **self._support(x),
+            friction_force_N=fo[FO.FRICTION],
+            **self._support(x),
         )
         self._last = s
         return self._last
 
-    def _measure(self, u_P: float, u_V: np.ndarray, torque_mode: np.ndarray, phi_ref: np.ndarray,
-                 M_ref: np.ndarray, contact_state: tuple | None = None) -> Sample:
+    def _measure(
+        self,
+        u_P: float,
+        u_V: np.ndarray,
+        torque_mode: np.ndarray,
+        phi_ref: np.ndarray,
+        M_ref: np.ndarray,
+        contact_state: tuple | None = None,
+    ) -> Sample:
         n = self.plant.n
         x = self.x
         phi = x[:n].copy()
         p_A, p_VB = self.plant.pressures(x)
-        torque, contact_true, force, friction = (self.plant.contact_state(x) if contact_state is None
-                                                 else contact_state)
+        torque, contact_true, force, friction = (
+            self.plant.contact_state(x) if contact_state is None else contact_state
+        )
         if self.k == 0:
             contact, M_est = np.zeros(n, dtype=bool), np.zeros(n)
         elif self.contact_sensing == "ideal":
@@ -358,16 +430,25 @@ class Gripper:
         self._M_est = M_est
         i = self.plant.i_obj
         return Sample(
-            k=self.k, t_s=self.k * self.sample_time_s, phi_rad=_ro(phi),
-            omega_rad_per_s=_ro(x[n:2 * n].copy()),
-            torque_Nm=_ro(torque), torque_est_Nm=_ro(np.array(M_est, dtype=float)),
-            contact=_ro(np.array(contact, dtype=bool)), contact_true=_ro(contact_true),
+            k=self.k,
+            t_s=self.k * self.sample_time_s,
+            phi_rad=_ro(phi),
+            omega_rad_per_s=_ro(x[n : 2 * n].copy()),
+            torque_Nm=_ro(torque),
+            torque_est_Nm=_ro(np.array(M_est, dtype=float)),
+            contact=_ro(np.array(contact, dtype=bool)),
+            contact_true=_ro(contact_true),
             contact_force_N=_ro(np.array(force, dtype=float)),
-            valve=_ro(np.array(u_V, dtype=float)), pump=float(u_P), pressure_Pa=_ro(p_A),
-            pressure_vb_Pa=float(p_VB), object_xy_m=_ro(x[i:i + 2].copy()),
+            valve=_ro(np.array(u_V, dtype=float)),
+            pump=float(u_P),
+            pressure_Pa=_ro(p_A),
+            pressure_vb_Pa=float(p_VB),
+            object_xy_m=_ro(x[i : i + 2].copy()),
             mode=_ro(self._mode_names[np.asarray(torque_mode, dtype=int)]),
-            phi_ref_rad=_ro(np.array(phi_ref, dtype=float)), torque_ref_Nm=_ro(np.array(M_ref, dtype=float)),
-            volume_pumped_m3=float(x[self.plant.i_VP]), friction_force_N=_ro(np.array(friction, dtype=float)),
+            phi_ref_rad=_ro(np.array(phi_ref, dtype=float)),
+            torque_ref_Nm=_ro(np.array(M_ref, dtype=float)),
+            volume_pumped_m3=float(x[self.plant.i_VP]),
+            friction_force_N=_ro(np.array(friction, dtype=float)),
             **self._support(x),
         )
 
@@ -375,15 +456,26 @@ class Gripper:
         """The friction state fields of a Sample the plant holds outside the state vector."""
         p = self.plant
         slipping = p.slip_f.copy() if p.obj is not None else np.zeros(p.n, dtype=bool)
-        return {"slipping": _ro(slipping), "support_force_N": _ro(np.array(p.F_sup, dtype=float)),
-                "support_slipping": bool(p.slip_sup),
-                "support_slip_m": _ro(x[p.i_ss:p.i_ss + 2].copy())}
+        return {
+            "slipping": _ro(slipping),
+            "support_force_N": _ro(np.array(p.F_sup, dtype=float)),
+            "support_slipping": bool(p.slip_sup),
+            "support_slip_m": _ro(x[p.i_ss : p.i_ss + 2].copy()),
+        }
 
 
-def load_gripper(path_or_dict: str | Path | Mapping[str, Any] | GripperParams, obj: ObjectSpec | None = None,
-                 contact_sensing: str = "model", *, sample_time_s: float | None = None,
-                 valve_mode: str | None = None, integration_method: str | None = None,
-                 kernel: str = "auto", samples: int = DEFAULT_SAMPLES, runs: int = 1) -> Gripper:
+def load_gripper(
+    path_or_dict: str | Path | Mapping[str, Any] | GripperParams,
+    obj: ObjectSpec | None = None,
+    contact_sensing: str = "model",
+    *,
+    sample_time_s: float | None = None,
+    valve_mode: str | None = None,
+    integration_method: str | None = None,
+    kernel: str = "auto",
+    samples: int = DEFAULT_SAMPLES,
+    runs: int = 1,
+) -> Gripper:
     """A Gripper from a parameter file (YAML/JSON), a bundled name ("two-finger", "five-finger") or a dict.
 
     ``sample_time_s``, ``valve_mode`` ("binary"/"pwm") and ``integration_method`` ("rk4"/"scipy")

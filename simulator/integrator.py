@@ -35,7 +35,7 @@ def stiffness_rate(plant: Plant) -> float:
     # distance from each joint to its finger tip: contacts can act that far out
     tip = plant.kin.chain_T @ np.array(j.link_length_m)
     J = np.array(j.inertia_kg_m2)
-    k_hyd = plant.D ** 2 / plant.C_A + plant.k_el
+    k_hyd = plant.D**2 / plant.C_A + plant.k_el
     rates = [float(np.max(plant.b / J))]
     G0 = plant.Kv / np.sqrt(np.sqrt(plant.dpl2))  # valve conductance in the laminar region
     rates.append(float(np.max(G0 * (plant.inv_C_A + plant.inv_C_VB)) + np.sum(G0) * plant.inv_C_VB))
@@ -44,8 +44,8 @@ def stiffness_rate(plant: Plant) -> float:
         k_t = plant.law.stiffness_N_per_m
         # the normal force acts with lever arm up to the tip; the tangential one nearly along the link
         # (lever ~ the half width), so only the normal stiffness/damping load the joint
-        rates.append(float(np.max((plant.b + plant.d_F * tip ** 2) / J)))
-        rates.append(float(np.max(np.sqrt((k_hyd + plant.k_F * tip ** 2) / J))))
+        rates.append(float(np.max((plant.b + plant.d_F * tip**2) / J)))
+        rates.append(float(np.max(np.sqrt((k_hyd + plant.k_F * tip**2) / J))))
         nf = len(p.fingers)
         # the support is a Coulomb contact in its rigid limit (no spring): no rate of its own
         rates.append((nf * (plant.d_F + d_t) + plant.d_F) * plant.inv_m)
@@ -96,7 +96,7 @@ class Integrator:
         i = plant.i_obj
         for _ in range(self.n_sub):
             st = resting_on_stops(x[:n], lo, hi)
-            obj0 = tuple(x[i:i + 4].tolist())
+            obj0 = tuple(x[i : i + 4].tolist())
             k1, aux = f(x, u_P, g_V, st, True)
             if plant.update_slip(aux, x):  # friction changed at this step's start: use the new one
                 k1 = f(x, u_P, g_V, st)[0]
@@ -106,7 +106,7 @@ class Integrator:
             x += h6 * (k1 + 2.0 * (k2 + k3) + k4)
             # a slipping support whose friction reversed or stopped the object sticks again
             plant.support_stop(x, obj0, aux4[3] if aux4 is not None else 0.0, h)
-            project_limits(x[:n], x[n:2 * n], lo, hi)
+            project_limits(x[:n], x[n : 2 * n], lo, hi)
         return x
 
     def _advance_scipy(self, x: np.ndarray, t0: float, u_P: float, g_V: np.ndarray) -> np.ndarray:
@@ -117,44 +117,53 @@ class Integrator:
         n = self._n
         # absolute tolerances by kind: rad, rad/s, m^3, m, m/s
         atol = np.full(x.size, 1e-9)
-        atol[2 * n:3 * n + 2] = 1e-15
+        atol[2 * n : 3 * n + 2] = 1e-15
         # the friction's discrete state moves at the RK4 steps' boundaries, as in _advance_rk4, so the two
         # methods integrate one model and differ by their integration error only
         y = x.copy()
         i = self.plant.i_obj
         for m in range(self.n_sub):
             st = resting_on_stops(y[:n], self.plant.lo, self.plant.hi)
-            obj0 = tuple(y[i:i + 4].tolist())
+            obj0 = tuple(y[i : i + 4].tolist())
             self.plant.update_slip(f(y, u_P, g_V, st, True)[1], y)
             t = t0 + m * self.h
-            sol = solve_ivp(lambda _t, z, st=st: f(z, u_P, g_V, st)[0], (t, t + self.h), y,
-                            method="Radau", rtol=1e-8, atol=np.minimum(atol, 1e-9 * scale))
+            sol = solve_ivp(
+                lambda _t, z, st=st: f(z, u_P, g_V, st)[0],
+                (t, t + self.h),
+                y,
+                method="Radau",
+                rtol=1e-8,
+                atol=np.minimum(atol, 1e-9 * scale),
+            )
             if not sol.success:
                 raise SimulationError(f"t = {t:.6g} s: solve_ivp failed: {sol.message}")
             y = sol.y[:, -1].copy()
             aux = f(y, u_P, g_V, st, True)[1]
             self.plant.support_stop(y, obj0, aux[3] if aux is not None else 0.0, self.h)
-            project_limits(y[:n], y[n:2 * n], self.plant.lo, self.plant.hi)
+            project_limits(y[:n], y[n : 2 * n], self.plant.lo, self.plant.hi)
         return y
 
     def check_finite(self, x: np.ndarray, t: float) -> None:
         """SimulationError naming the first non-finite state variable."""
         if not np.isfinite(x).all():
             i = int(np.flatnonzero(~np.isfinite(x))[0])
-            raise SimulationError(f"t = {t:.6g} s: state {self.names[i]} is {float(x[i])!r} "
-                                  "(integration failed)")
+            raise SimulationError(
+                f"t = {t:.6g} s: state {self.names[i]} is {float(x[i])!r} (integration failed)"
+            )
 
     def check(self, x: np.ndarray, t: float) -> None:
         """SimulationError naming the first non-finite or runaway state variable."""
         n = self._n
         self.check_finite(x, t)
-        om = np.abs(x[n:2 * n])
+        om = np.abs(x[n : 2 * n])
         if om.max() > RUNAWAY_OMEGA_RAD_S:
             i = n + int(np.argmax(om))
-            raise SimulationError(f"t = {t:.6g} s: state {self.names[i]} = {x[i]:.3g} ran away "
-                                  f"(integration unstable)")
+            raise SimulationError(
+                f"t = {t:.6g} s: state {self.names[i]} = {x[i]:.3g} ran away (integration unstable)"
+            )
         i = self.plant.i_obj + 2
         if abs(x[i]) > RUNAWAY_SPEED_M_S or abs(x[i + 1]) > RUNAWAY_SPEED_M_S:
             k = i if abs(x[i]) > abs(x[i + 1]) else i + 1
-            raise SimulationError(f"t = {t:.6g} s: state {self.names[k]} = {x[k]:.3g} ran away "
-                                  f"(integration unstable)")
+            raise SimulationError(
+                f"t = {t:.6g} s: state {self.names[k]} = {x[k]:.3g} ran away (integration unstable)"
+            )

@@ -48,8 +48,18 @@ ENV = "SIMULATOR_KERNEL"
 AUTO_WORK = 2800
 _HERE = Path(__file__).resolve().parent
 # the modules whose kernels the composed ones call (numba's cache keys only on the caller's own file)
-KERNEL_SOURCES = ("jit.py", "pump.py", "valves.py", "actuator.py", "mechanics.py", "kinematics.py",
-                  "contact_object.py", "controller.py", "detection.py", "kernel.py")
+KERNEL_SOURCES = (
+    "jit.py",
+    "pump.py",
+    "valves.py",
+    "actuator.py",
+    "mechanics.py",
+    "kinematics.py",
+    "contact_object.py",
+    "controller.py",
+    "detection.py",
+    "kernel.py",
+)
 SOURCE_DIGEST = hashlib.sha256(b"".join((_HERE / f).read_bytes() for f in KERNEL_SOURCES)).hexdigest()
 
 
@@ -78,7 +88,8 @@ def _cache_available() -> bool:
     if _writable(str(_HERE / "__pycache__")):
         return True
     base = os.environ.get("PETRIGRASP_CACHE_DIR") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "petrigrasp")
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "petrigrasp"
+    )
     path = os.path.join(base, "numba")
     if _writable(path):
         os.environ["NUMBA_CACHE_DIR"] = path
@@ -155,9 +166,11 @@ def kernel_of(reference: Callable[..., Any]) -> Callable[[F], F]:
     """Registers the decorated kernel (applied above ``@njit``) as the compiled counterpart of the numpy
     ``reference`` it restates in scalar loops; tests/simulator/test_kernel_pairs.py checks every pair on
     drawn inputs."""
+
     def register(kernel: F) -> F:
         PAIRS.append((plain(kernel), reference))
         return kernel
+
     return register
 
 
@@ -206,7 +219,7 @@ def load() -> bool:
 
 
 def resolve_kernel(requested: str = "auto", work: int = 0) -> str:
-    """"compiled" or "numpy" for a plant of ``work`` (``plant_work``; see the module doc); ParameterError
+    """ "compiled" or "numpy" for a plant of ``work`` (``plant_work``; see the module doc); ParameterError
     for an unknown name or an unavailable compiled kernel asked for by name."""
     name, named_by = _choice(requested, work)
     if name == "numpy" or load():

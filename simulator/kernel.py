@@ -108,6 +108,8 @@ class PS(Fields):
 
 N_PJ = len(PJ)
 N_PS = len(PS)
+
+
 class W(Fields):
     """Rows of the per-joint workspace ``w``."""
 
@@ -184,30 +186,60 @@ def pack(plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     j = p.joint
     kin = plant.kin
     joint: dict[PJ, Any] = {
-        PJ.D: plant.D, PJ.INV_CA: plant.inv_C_A, PJ.P_DEAD: plant.p_dead, PJ.DPL2: plant.dpl2,
-        PJ.M0: plant.M0, PJ.K_EL: plant.k_el, PJ.B: plant.b, PJ.INV_J: plant.inv_J,
-        PJ.LO: plant.lo, PJ.HI: plant.hi, PJ.S: kin.s, PJ.L: j.link_length_m,
-        PJ.BX: j.base_x_m, PJ.BY: j.base_y_m, PJ.INV_L2: plant.inv_L2,
-        PJ.V0: plant.V0, PJ.C_A: plant.C_A, PJ.J_: plant.J, PJ.KV: plant.Kv,
+        PJ.D: plant.D,
+        PJ.INV_CA: plant.inv_C_A,
+        PJ.P_DEAD: plant.p_dead,
+        PJ.DPL2: plant.dpl2,
+        PJ.M0: plant.M0,
+        PJ.K_EL: plant.k_el,
+        PJ.B: plant.b,
+        PJ.INV_J: plant.inv_J,
+        PJ.LO: plant.lo,
+        PJ.HI: plant.hi,
+        PJ.S: kin.s,
+        PJ.L: j.link_length_m,
+        PJ.BX: j.base_x_m,
+        PJ.BY: j.base_y_m,
+        PJ.INV_L2: plant.inv_L2,
+        PJ.V0: plant.V0,
+        PJ.C_A: plant.C_A,
+        PJ.J_: plant.J,
+        PJ.KV: plant.Kv,
     }
     scalar: dict[PS, Any] = {
-        PS.VB0: plant.VB0, PS.INV_CVB: plant.inv_C_VB, PS.C_VB: plant.C_VB,
-        PS.Q_MAX: p.pump.max_flow_m3_per_s, PS.P_MAX: p.pump.max_pressure_Pa,
+        PS.VB0: plant.VB0,
+        PS.INV_CVB: plant.inv_C_VB,
+        PS.C_VB: plant.C_VB,
+        PS.Q_MAX: p.pump.max_flow_m3_per_s,
+        PS.P_MAX: p.pump.max_pressure_Pa,
         PS.P_MIN: p.pump.min_pressure_Pa,
         PS.SERIAL: kin.serial,
     }
     if plant.obj is not None:
         law, sl = plant.law, plant.support_law
         joint[PJ.R_EFF] = plant.r_eff
-        scalar.update({
-            PS.HAS_OBJ: 1.0, PS.K_F: plant.k_F, PS.D_F: plant.d_F,
-            PS.MU_S: law.mu_static, PS.MU_D: law.mu_dynamic, PS.V_STICK: law.stick_velocity_m_per_s,
-            PS.K_T: law.stiffness_N_per_m, PS.C_T: law.damping_N_s_per_m,
-            PS.INV_M: plant.inv_m, PS.G_X: plant.g_x, PS.G_Y: plant.g_y,
-            PS.SUP_N: plant.support_normal, PS.SUP_MU_S: sl.mu_static, PS.SUP_MU_D: sl.mu_dynamic,
-            PS.MASS: plant.obj.mass_kg,
-            PS.PALM_ON: plant.palm_enabled, PS.PALM_Y: plant.palm_y, PS.RADIUS: plant.obj.radius_m,
-        })
+        scalar.update(
+            {
+                PS.HAS_OBJ: 1.0,
+                PS.K_F: plant.k_F,
+                PS.D_F: plant.d_F,
+                PS.MU_S: law.mu_static,
+                PS.MU_D: law.mu_dynamic,
+                PS.V_STICK: law.stick_velocity_m_per_s,
+                PS.K_T: law.stiffness_N_per_m,
+                PS.C_T: law.damping_N_s_per_m,
+                PS.INV_M: plant.inv_m,
+                PS.G_X: plant.g_x,
+                PS.G_Y: plant.g_y,
+                PS.SUP_N: plant.support_normal,
+                PS.SUP_MU_S: sl.mu_static,
+                PS.SUP_MU_D: sl.mu_dynamic,
+                PS.MASS: plant.obj.mass_kg,
+                PS.PALM_ON: plant.palm_enabled,
+                PS.PALM_Y: plant.palm_y,
+                PS.RADIUS: plant.obj.radius_m,
+            }
+        )
     pj = np.zeros((N_PJ, plant.n))
     for row, values in joint.items():
         pj[row] = values
@@ -219,9 +251,21 @@ def pack(plant: Plant) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 @composed
 @njit
-def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray, pj: np.ndarray,
-        ps: np.ndarray, links: np.ndarray, mu_f: np.ndarray, sup: np.ndarray, out: np.ndarray, w: np.ndarray,
-        aux: np.ndarray) -> bool:
+def rhs(
+    x: np.ndarray,
+    u_P: float,
+    g_V: np.ndarray,
+    at_lo: np.ndarray,
+    at_hi: np.ndarray,
+    pj: np.ndarray,
+    ps: np.ndarray,
+    links: np.ndarray,
+    mu_f: np.ndarray,
+    sup: np.ndarray,
+    out: np.ndarray,
+    w: np.ndarray,
+    aux: np.ndarray,
+) -> bool:
     """x' = f(x, u) into ``out`` (Plant.derivative with the stop masks; sup = [slipping, friction x, y,
     slip direction x, y]); fills the friction rows of ``w`` and aux = (the push on the support, object
     speed, the support's friction x, y, object velocity x, y, push x, y) for the stick/slip update.
@@ -236,8 +280,9 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     tau = w[W.TAU]
     for j in range(n):
         phi = x[j]
-        p_A = chamber_pressure_kernel(x[2 * n + j], phi, pj[PJ.D, j], pj[PJ.INV_CA, j],
-                                      pj[PJ.P_DEAD, j])  # eq. 16
+        p_A = chamber_pressure_kernel(
+            x[2 * n + j], phi, pj[PJ.D, j], pj[PJ.INV_CA, j], pj[PJ.P_DEAD, j]
+        )  # eq. 16
         q = valve_flow_kernel(g_V[j], p_VB - p_A, pj[PJ.DPL2, j])  # eq. 15
         out[2 * n + j] = q
         q_valves += q
@@ -248,30 +293,58 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
     if ps[PS.HAS_OBJ] != 0.0:
         serial = ps[PS.SERIAL] != 0.0
         ox, oy, vx, vy = x[i_obj], x[i_obj + 1], x[i_obj + 2], x[i_obj + 3]
-        frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W.PX], w[W.PY],
-                      w[W.EX], w[W.EY])
-        deepest = finger_contacts_kernel(w[W.PX], w[W.PY], w[W.EX], w[W.EY], pj[PJ.INV_L2], pj[PJ.R_EFF], ox,
-                                         oy, w[W.RX], w[W.RY], w[W.NX], w[W.NY], w[W.DIST], w[W.DELTA])
+        frames_kernel(
+            x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W.PX], w[W.PY], w[W.EX], w[W.EY]
+        )
+        deepest = finger_contacts_kernel(
+            w[W.PX],
+            w[W.PY],
+            w[W.EX],
+            w[W.EY],
+            pj[PJ.INV_L2],
+            pj[PJ.R_EFF],
+            ox,
+            oy,
+            w[W.RX],
+            w[W.RY],
+            w[W.NX],
+            w[W.NY],
+            w[W.DIST],
+            w[W.DELTA],
+        )
         fx = 0.0
         fy = 0.0
         if deepest > 0.0:
             touching = True
-            point_velocity_kernel(w[W.RX], w[W.RY], x[n:2 * n], w[W.PX], w[W.PY], pj[PJ.S], links, serial,
-                                  w[W.VX], w[W.VY])
+            point_velocity_kernel(
+                w[W.RX], w[W.RY], x[n : 2 * n], w[W.PX], w[W.PY], pj[PJ.S], links, serial, w[W.VX], w[W.VY]
+            )
             for lk in range(n):
                 if w[W.DELTA, lk] <= 0.0:  # no force, and a contact without F_n cannot slip
                     w[W.FX, lk] = w[W.FY, lk] = w[W.FN, lk] = w[W.F, lk] = w[W.VT, lk] = 0.0
                     out[i_sf + lk] = 0.0
                     continue
                 Fx, Fy, Fn, f, vt, ds = contact_force_kernel(
-                    w[W.NX, lk], w[W.NY, lk], w[W.DIST, lk], w[W.DELTA, lk], vx - w[W.VX, lk],
-                    vy - w[W.VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T], ps[PS.C_T])
+                    w[W.NX, lk],
+                    w[W.NY, lk],
+                    w[W.DIST, lk],
+                    w[W.DELTA, lk],
+                    vx - w[W.VX, lk],
+                    vy - w[W.VY, lk],
+                    x[i_sf + lk],
+                    mu_f[lk],
+                    ps[PS.K_F],
+                    ps[PS.D_F],
+                    ps[PS.K_T],
+                    ps[PS.C_T],
+                )
                 w[W.FX, lk], w[W.FY, lk], w[W.FN, lk], w[W.F, lk], w[W.VT, lk] = Fx, Fy, Fn, f, vt
                 out[i_sf + lk] = ds
                 fx += Fx
                 fy += Fy
-            generalized_torque_kernel(w[W.FX], w[W.FY], w[W.RX], w[W.RY], w[W.PX], w[W.PY], pj[PJ.S], links,
-                                      serial, w[W.GT])
+            generalized_torque_kernel(
+                w[W.FX], w[W.FY], w[W.RX], w[W.RY], w[W.PX], w[W.PY], pj[PJ.S], links, serial, w[W.GT]
+            )
             for j in range(n):
                 tau[j] -= w[W.GT, j]  # the object's reaction on the finger
         else:
@@ -289,8 +362,9 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
         pfy = fy + ps[PS.G_Y] * ps[PS.MASS]
         slip_sup = sup[0] != 0.0
         if ps[PS.SUP_N] > 0.0:
-            sfx, sfy, push = support_friction_kernel(pfx, pfy, sup[3], sup[4], slip_sup, ps[PS.SUP_N],
-                                                     ps[PS.SUP_MU_S], ps[PS.SUP_MU_D])
+            sfx, sfy, push = support_friction_kernel(
+                pfx, pfy, sup[3], sup[4], slip_sup, ps[PS.SUP_N], ps[PS.SUP_MU_S], ps[PS.SUP_MU_D]
+            )
             if not slip_sup and push <= ps[PS.SUP_MU_S] * ps[PS.SUP_N]:
                 ax = ay = 0.0  # held in place
             else:
@@ -321,8 +395,16 @@ def rhs(x: np.ndarray, u_P: float, g_V: np.ndarray, at_lo: np.ndarray, at_hi: np
 
 @composed
 @njit
-def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, slip_f: np.ndarray,
-                mu_f: np.ndarray, sup: np.ndarray, x: np.ndarray) -> bool:
+def update_slip(
+    touching: bool,
+    w: np.ndarray,
+    aux: np.ndarray,
+    ps: np.ndarray,
+    slip_f: np.ndarray,
+    mu_f: np.ndarray,
+    sup: np.ndarray,
+    x: np.ndarray,
+) -> bool:
     """Plant.update_slip: the support's break-away and slip direction (sup as in ``advance``), the
     stick/slip of each finger contact from the last ``rhs`` and the return map of its spring in x
     (``reanchor_kernel``); True if anything changed."""
@@ -360,9 +442,21 @@ def update_slip(touching: bool, w: np.ndarray, aux: np.ndarray, ps: np.ndarray, 
 
 @composed
 @njit
-def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj: np.ndarray,
-            ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray, mu_f: np.ndarray, sup: np.ndarray,
-            omega_max: float, speed_max: float) -> bool:
+def advance(
+    x: np.ndarray,
+    u_P: float,
+    g_V: np.ndarray,
+    n_sub: int,
+    h: float,
+    pj: np.ndarray,
+    ps: np.ndarray,
+    links: np.ndarray,
+    slip_f: np.ndarray,
+    mu_f: np.ndarray,
+    sup: np.ndarray,
+    omega_max: float,
+    speed_max: float,
+) -> bool:
     """n_sub classical RK4 steps of size h in place (Integrator._advance_rk4), each followed by the
     support's stop (sup = [slipping, friction force x, y, slip direction x, y]); True if the state is
     finite and within the runaway bounds (|omega| <= omega_max, object speeds <= speed_max)."""
@@ -416,7 +510,7 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
                     sup[0] = 0.0
             x[i_ss] += abs(x[i_obj] - ox0)
             x[i_ss + 1] += abs(x[i_obj + 1] - oy0)
-        project_limits_kernel(x[:n], x[n:2 * n], lo, hi)
+        project_limits_kernel(x[:n], x[n : 2 * n], lo, hi)
     for i in range(size):
         if not math.isfinite(x[i]):
             return False
@@ -429,9 +523,18 @@ def advance(x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, pj
 
 @composed
 @njit
-def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray,
-             mu_f: np.ndarray, torque: np.ndarray, joint_contact: np.ndarray, Fn: np.ndarray, Ft: np.ndarray
-             ) -> None:
+def boundary(
+    x: np.ndarray,
+    pj: np.ndarray,
+    ps: np.ndarray,
+    links: np.ndarray,
+    slip_f: np.ndarray,
+    mu_f: np.ndarray,
+    torque: np.ndarray,
+    joint_contact: np.ndarray,
+    Fn: np.ndarray,
+    Ft: np.ndarray,
+) -> None:
     """Plant.sample_boundary(x, reset_springs=True) into torque, joint_contact, Fn and Ft (zero on
     entry)."""
     if ps[PS.HAS_OBJ] == 0.0:
@@ -441,11 +544,25 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
     i_obj = 3 * n + 2
     i_sf = 3 * n + 6
     w = np.empty((N_W, n))
-    frames_kernel(x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W.PX], w[W.PY], w[W.EX],
-                  w[W.EY])
-    deepest = finger_contacts_kernel(w[W.PX], w[W.PY], w[W.EX], w[W.EY], pj[PJ.INV_L2], pj[PJ.R_EFF],
-                                     x[i_obj], x[i_obj + 1], w[W.RX], w[W.RY], w[W.NX], w[W.NY], w[W.DIST],
-                                     w[W.DELTA])
+    frames_kernel(
+        x[:n], pj[PJ.S], pj[PJ.L], pj[PJ.BX], pj[PJ.BY], links, serial, w[W.PX], w[W.PY], w[W.EX], w[W.EY]
+    )
+    deepest = finger_contacts_kernel(
+        w[W.PX],
+        w[W.PY],
+        w[W.EX],
+        w[W.EY],
+        pj[PJ.INV_L2],
+        pj[PJ.R_EFF],
+        x[i_obj],
+        x[i_obj + 1],
+        w[W.RX],
+        w[W.RY],
+        w[W.NX],
+        w[W.NY],
+        w[W.DIST],
+        w[W.DELTA],
+    )
     delta = w[W.DELTA]
     for lk in range(n):  # relax the springs of links not in contact, limit the others to mu_s F_n
         if delta[lk] > 0.0:
@@ -458,19 +575,31 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
                 mu_f[lk] = ps[PS.MU_S]
     if deepest <= 0.0:
         return
-    point_velocity_kernel(w[W.RX], w[W.RY], x[n:2 * n], w[W.PX], w[W.PY], pj[PJ.S], links, serial, w[W.VX],
-                          w[W.VY])
+    point_velocity_kernel(
+        w[W.RX], w[W.RY], x[n : 2 * n], w[W.PX], w[W.PY], pj[PJ.S], links, serial, w[W.VX], w[W.VY]
+    )
     for lk in range(n):
         Fx, Fy, fn, f, _vt, _ds = contact_force_kernel(
-            w[W.NX, lk], w[W.NY, lk], w[W.DIST, lk], delta[lk], x[i_obj + 2] - w[W.VX, lk],
-            x[i_obj + 3] - w[W.VY, lk], x[i_sf + lk], mu_f[lk], ps[PS.K_F], ps[PS.D_F], ps[PS.K_T],
-            ps[PS.C_T])
+            w[W.NX, lk],
+            w[W.NY, lk],
+            w[W.DIST, lk],
+            delta[lk],
+            x[i_obj + 2] - w[W.VX, lk],
+            x[i_obj + 3] - w[W.VY, lk],
+            x[i_sf + lk],
+            mu_f[lk],
+            ps[PS.K_F],
+            ps[PS.D_F],
+            ps[PS.K_T],
+            ps[PS.C_T],
+        )
         w[W.FX, lk], w[W.FY, lk] = Fx, Fy
         Fn[lk] = fn
         cap = mu_f[lk] * fn
         Ft[lk] = min(max(f, -cap), cap)
-    generalized_torque_kernel(w[W.FX], w[W.FY], w[W.RX], w[W.RY], w[W.PX], w[W.PY], pj[PJ.S], links, serial,
-                              torque)
+    generalized_torque_kernel(
+        w[W.FX], w[W.FY], w[W.RX], w[W.RY], w[W.PX], w[W.PY], pj[PJ.S], links, serial, torque
+    )
     for j in range(n):  # a joint is in contact when its link or one downstream of it touches
         for lk in range(n):
             if delta[lk] > 0.0 and (lk == j or (serial and j <= lk <= links[1, j])):
@@ -479,11 +608,29 @@ def boundary(x: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, s
 
 @composed
 @njit
-def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: np.ndarray,
-                 contact: np.ndarray, pj: np.ndarray, ps: np.ndarray, links: np.ndarray, slip_f: np.ndarray,
-                 mu_f: np.ndarray, st: np.ndarray, c: np.ndarray, cfg: np.ndarray, det_contact: np.ndarray,
-                 count: np.ndarray, phi_prev: np.ndarray, w_prev: np.ndarray, G_prev: np.ndarray,
-                 finger: np.ndarray, fo: np.ndarray, bo: np.ndarray) -> tuple[int, float, float]:
+def gripper_step(
+    x: np.ndarray,
+    phi_ref: np.ndarray,
+    M_ref: np.ndarray,
+    M_est: np.ndarray,
+    contact: np.ndarray,
+    pj: np.ndarray,
+    ps: np.ndarray,
+    links: np.ndarray,
+    slip_f: np.ndarray,
+    mu_f: np.ndarray,
+    st: np.ndarray,
+    c: np.ndarray,
+    cfg: np.ndarray,
+    det_contact: np.ndarray,
+    count: np.ndarray,
+    phi_prev: np.ndarray,
+    w_prev: np.ndarray,
+    G_prev: np.ndarray,
+    finger: np.ndarray,
+    fo: np.ndarray,
+    bo: np.ndarray,
+) -> tuple[int, float, float]:
     """Gripper.step compiled: controller (eq. 17), one sample of the plant, the sample boundary, the
     measurement and contact detection. In place: x; st = [support slipping, support friction force x, y,
     slip direction x, y, controller integral, pump direction]; the detector state (det_contact, count,
@@ -498,28 +645,61 @@ def gripper_step(x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: n
             return 1, 0.0, 0.0
     u_V = fo[FO.VALVE]
     demand = np.empty(n)
-    u_P = command_kernel(x[:n], M_est, contact, phi_ref, M_ref, pj[PJ.LO], pj[PJ.HI], c, st[5:7], u_V,
-                         bo[BO.MODE], demand)
+    u_P = command_kernel(
+        x[:n], M_est, contact, phi_ref, M_ref, pj[PJ.LO], pj[PJ.HI], c, st[5:7], u_V, bo[BO.MODE], demand
+    )
     g_V = np.empty(n)
     for j in range(n):
         g_V[j] = u_V[j] * pj[PJ.KV, j]
-    if not advance(x, u_P, g_V, int(cfg[CFG.N_SUB]), cfg[CFG.H], pj, ps, links, slip_f, mu_f, st[0:5],
-                   cfg[CFG.OMEGA_MAX], cfg[CFG.SPEED_MAX]):
+    if not advance(
+        x,
+        u_P,
+        g_V,
+        int(cfg[CFG.N_SUB]),
+        cfg[CFG.H],
+        pj,
+        ps,
+        links,
+        slip_f,
+        mu_f,
+        st[0:5],
+        cfg[CFG.OMEGA_MAX],
+        cfg[CFG.SPEED_MAX],
+    ):
         return 2, u_P, 0.0
     boundary(x, pj, ps, links, slip_f, mu_f, fo[FO.TORQUE], bo[BO.TRUE], fo[FO.FORCE], fo[FO.FRICTION])
     p_A = fo[FO.P_A]
     for j in range(n):
-        p_A[j] = actuator_pressure_kernel(x[2 * n + j], x[j], pj[PJ.V0, j], pj[PJ.D, j],
-                                          pj[PJ.C_A, j])  # eq. 16
+        p_A[j] = actuator_pressure_kernel(
+            x[2 * n + j], x[j], pj[PJ.V0, j], pj[PJ.D, j], pj[PJ.C_A, j]
+        )  # eq. 16
     p_VB = valve_block_pressure_kernel(x[3 * n], ps[PS.VB0], ps[PS.C_VB])  # eq. 16
     if cfg[CFG.IDEAL] != 0.0:  # ideal sensing: the true contact and torque
         for j in range(n):
             contact[j] = bo[BO.TRUE, j]
             M_est[j] = fo[FO.TORQUE, j]
     else:
-        detect_kernel(x[:n], p_A, pj[PJ.D], pj[PJ.M0], pj[PJ.K_EL], pj[PJ.B], pj[PJ.J_], pj[PJ.HI],
-                      cfg[CFG.ON], cfg[CFG.OFF], int(cfg[CFG.DEBOUNCE]), cfg[CFG.MARGIN], cfg[CFG.T_A],
-                      det_contact, count, phi_prev, w_prev, G_prev, M_est)
+        detect_kernel(
+            x[:n],
+            p_A,
+            pj[PJ.D],
+            pj[PJ.M0],
+            pj[PJ.K_EL],
+            pj[PJ.B],
+            pj[PJ.J_],
+            pj[PJ.HI],
+            cfg[CFG.ON],
+            cfg[CFG.OFF],
+            int(cfg[CFG.DEBOUNCE]),
+            cfg[CFG.MARGIN],
+            cfg[CFG.T_A],
+            det_contact,
+            count,
+            phi_prev,
+            w_prev,
+            G_prev,
+            M_est,
+        )
         if cfg[CFG.PER_FINGER] != 0.0:
             finger_contact_kernel(det_contact, finger, contact)
         else:
@@ -544,8 +724,9 @@ def _entry_points(digest: str):
     @composed
     @njit
     def advance_sample(x, u_P, g_V, n_sub, h, pj, ps, links, slip_f, mu_f, sup, omega_max, speed_max):
-        return len(digest) > 0 and advance(x, u_P, g_V, n_sub, h, pj, ps, links, slip_f, mu_f, sup,
-                                           omega_max, speed_max)
+        return len(digest) > 0 and advance(
+            x, u_P, g_V, n_sub, h, pj, ps, links, slip_f, mu_f, sup, omega_max, speed_max
+        )
 
     @composed
     @njit
@@ -555,12 +736,54 @@ def _entry_points(digest: str):
 
     @composed
     @njit
-    def sample(x, phi_ref, M_ref, M_est, contact, pj, ps, links, slip_f, mu_f, st, c, cfg, det_contact, count,
-               phi_prev, w_prev, G_prev, finger, fo, bo):
+    def sample(
+        x,
+        phi_ref,
+        M_ref,
+        M_est,
+        contact,
+        pj,
+        ps,
+        links,
+        slip_f,
+        mu_f,
+        st,
+        c,
+        cfg,
+        det_contact,
+        count,
+        phi_prev,
+        w_prev,
+        G_prev,
+        finger,
+        fo,
+        bo,
+    ):
         if len(digest) == 0:
             return 1, 0.0, 0.0
-        return gripper_step(x, phi_ref, M_ref, M_est, contact, pj, ps, links, slip_f, mu_f, st, c, cfg,
-                            det_contact, count, phi_prev, w_prev, G_prev, finger, fo, bo)
+        return gripper_step(
+            x,
+            phi_ref,
+            M_ref,
+            M_est,
+            contact,
+            pj,
+            ps,
+            links,
+            slip_f,
+            mu_f,
+            st,
+            c,
+            cfg,
+            det_contact,
+            count,
+            phi_prev,
+            w_prev,
+            G_prev,
+            finger,
+            fo,
+            bo,
+        )
 
     return advance_sample, sample_boundary, sample
 
@@ -594,13 +817,34 @@ class CompiledPlant:
             p.F_sup = (float(self._sup[1]), float(self._sup[2]))
             p.slip_dir = (float(self._sup[3]), float(self._sup[4]))
 
-    def advance(self, x: np.ndarray, u_P: float, g_V: np.ndarray, n_sub: int, h: float, omega_max: float,
-                speed_max: float) -> tuple[np.ndarray, bool]:
+    def advance(
+        self,
+        x: np.ndarray,
+        u_P: float,
+        g_V: np.ndarray,
+        n_sub: int,
+        h: float,
+        omega_max: float,
+        speed_max: float,
+    ) -> tuple[np.ndarray, bool]:
         """(the state after n_sub RK4 steps, a new array; whether it is finite and within the bounds)."""
         x = x.copy()
         slip_f, mu_f = self._friction_state()
-        ok = advance_sample(x, float(u_P), g_V, n_sub, h, self.pj, self.ps, self.links, slip_f, mu_f,
-                            self._sup, omega_max, speed_max)
+        ok = advance_sample(
+            x,
+            float(u_P),
+            g_V,
+            n_sub,
+            h,
+            self.pj,
+            self.ps,
+            self.links,
+            slip_f,
+            mu_f,
+            self._sup,
+            omega_max,
+            speed_max,
+        )
         self._store_support()
         return x, ok
 
@@ -617,8 +861,16 @@ class CompiledSampler:
     """Gripper.step as one compiled call (``gripper_step``), bound to a gripper's plant, integrator,
     controller and detector; their state stays theirs (read and written back around each call)."""
 
-    def __init__(self, compiled: CompiledPlant, integrator: Integrator, controller: Controller,
-                 detector: ContactDetector, ideal: bool, omega_max: float, speed_max: float) -> None:
+    def __init__(
+        self,
+        compiled: CompiledPlant,
+        integrator: Integrator,
+        controller: Controller,
+        detector: ContactDetector,
+        ideal: bool,
+        omega_max: float,
+        speed_max: float,
+    ) -> None:
         self.compiled = compiled
         self.controller = controller
         self.detector = detector
@@ -635,8 +887,9 @@ class CompiledSampler:
         self.n = compiled.plant.n
         self.finger = np.array(detector.finger, dtype=np.int64)  # writable: one compiled signature
 
-    def step(self, x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: np.ndarray,
-             contact: np.ndarray) -> tuple[int, np.ndarray, float, float, np.ndarray, np.ndarray]:
+    def step(
+        self, x: np.ndarray, phi_ref: np.ndarray, M_ref: np.ndarray, M_est: np.ndarray, contact: np.ndarray
+    ) -> tuple[int, np.ndarray, float, float, np.ndarray, np.ndarray]:
         """(status, the new state, u_P, p_VB, fo, bo); ``M_est`` and ``contact`` (the last measurement)
         are updated in place; see ``gripper_step``."""
         cp, ctl, det, st, n = self.compiled, self.controller, self.detector, self.st, self.n
@@ -651,9 +904,29 @@ class CompiledSampler:
             st[0], st[1], st[2] = plant.slip_sup, plant.F_sup[0], plant.F_sup[1]
             st[3], st[4] = plant.slip_dir
         st[5], st[6] = ctl.integral, ctl.direction
-        status, u_P, p_VB = sample(x, phi_ref, M_ref, M_est, contact, cp.pj, cp.ps, cp.links, slip_f, mu_f,
-                                   st, self.c, self.cfg, det.contact, det.count, det.phi_prev, det.w_prev,
-                                   det.G_prev, self.finger, fo, bo)
+        status, u_P, p_VB = sample(
+            x,
+            phi_ref,
+            M_ref,
+            M_est,
+            contact,
+            cp.pj,
+            cp.ps,
+            cp.links,
+            slip_f,
+            mu_f,
+            st,
+            self.c,
+            self.cfg,
+            det.contact,
+            det.count,
+            det.phi_prev,
+            det.w_prev,
+            det.G_prev,
+            self.finger,
+            fo,
+            bo,
+        )
         if plant.obj is not None:
             plant.slip_sup, plant.F_sup = bool(st[0] != 0.0), (float(st[1]), float(st[2]))
             plant.slip_dir = (float(st[3]), float(st[4]))

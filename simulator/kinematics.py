@@ -91,8 +91,11 @@ def chain_bounds(chain: np.ndarray) -> np.ndarray:
     for lk in range(n):
         js = np.flatnonzero(chain[lk])
         ls = np.flatnonzero(chain[:, lk])
-        if js[-1] != lk or not np.array_equal(js, np.arange(js[0], lk + 1)) or \
-                not np.array_equal(ls, np.arange(lk, ls[-1] + 1)):
+        if (
+            js[-1] != lk
+            or not np.array_equal(js, np.arange(js[0], lk + 1))
+            or not np.array_equal(ls, np.arange(lk, ls[-1] + 1))
+        ):
             raise ValueError(f"chain of link {lk} is not a consecutive run of joints ending at it")
         out[0, lk], out[1, lk] = js[0], ls[-1]
     return out
@@ -100,9 +103,19 @@ def chain_bounds(chain: np.ndarray) -> np.ndarray:
 
 @kernel_of(Kinematics.frames)
 @njit
-def frames_kernel(phi: np.ndarray, s: np.ndarray, L: np.ndarray, base_x: np.ndarray, base_y: np.ndarray,
-                  bounds: np.ndarray, serial: bool, Px: np.ndarray, Py: np.ndarray, ex: np.ndarray,
-                  ey: np.ndarray) -> None:
+def frames_kernel(
+    phi: np.ndarray,
+    s: np.ndarray,
+    L: np.ndarray,
+    base_x: np.ndarray,
+    base_y: np.ndarray,
+    bounds: np.ndarray,
+    serial: bool,
+    Px: np.ndarray,
+    Py: np.ndarray,
+    ex: np.ndarray,
+    ey: np.ndarray,
+) -> None:
     """``Kinematics.frames`` compiled: fills P (link start) and e (link vector) per link."""
     n = phi.size
     for lk in range(n):
@@ -126,9 +139,18 @@ def frames_kernel(phi: np.ndarray, s: np.ndarray, L: np.ndarray, base_x: np.ndar
 
 @kernel_of(Kinematics.point_velocity)
 @njit
-def point_velocity_kernel(rx: np.ndarray, ry: np.ndarray, omega: np.ndarray, Px: np.ndarray,
-                          Py: np.ndarray, s: np.ndarray, bounds: np.ndarray, serial: bool, vx: np.ndarray,
-                          vy: np.ndarray) -> None:
+def point_velocity_kernel(
+    rx: np.ndarray,
+    ry: np.ndarray,
+    omega: np.ndarray,
+    Px: np.ndarray,
+    Py: np.ndarray,
+    s: np.ndarray,
+    bounds: np.ndarray,
+    serial: bool,
+    vx: np.ndarray,
+    vy: np.ndarray,
+) -> None:
     """``Kinematics.point_velocity`` compiled: sum_j (-i s omega_j)(Q - P_j) at Q_l = P_l + r_l."""
     for lk in range(rx.size):
         if serial:
@@ -150,9 +172,18 @@ def point_velocity_kernel(rx: np.ndarray, ry: np.ndarray, omega: np.ndarray, Px:
 
 @kernel_of(Kinematics.generalized_torque)
 @njit
-def generalized_torque_kernel(Fx: np.ndarray, Fy: np.ndarray, rx: np.ndarray, ry: np.ndarray,
-                              Px: np.ndarray, Py: np.ndarray, s: np.ndarray, bounds: np.ndarray,
-                              serial: bool, tau: np.ndarray) -> None:
+def generalized_torque_kernel(
+    Fx: np.ndarray,
+    Fy: np.ndarray,
+    rx: np.ndarray,
+    ry: np.ndarray,
+    Px: np.ndarray,
+    Py: np.ndarray,
+    s: np.ndarray,
+    bounds: np.ndarray,
+    serial: bool,
+    tau: np.ndarray,
+) -> None:
     """``Kinematics.generalized_torque`` compiled: tau_j = F . dQ/dphi_j over the links downstream of j."""
     for j in range(rx.size):
         if serial:

@@ -53,8 +53,9 @@ def stop_reaction_kernel(alpha: float, at_lo: bool, at_hi: bool) -> float:
 
 @kernel_of(resting_on_stops)
 @njit
-def resting_on_stops_kernel(phi: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo: np.ndarray,
-                            at_hi: np.ndarray) -> bool:
+def resting_on_stops_kernel(
+    phi: np.ndarray, lo: np.ndarray, hi: np.ndarray, at_lo: np.ndarray, at_hi: np.ndarray
+) -> bool:
     """``resting_on_stops`` compiled: fills the masks, True if any joint rests on a stop."""
     any_stop = False
     for j in range(lo.size):

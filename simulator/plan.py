@@ -67,8 +67,9 @@ class Plan:
         return int(self.t_s.size)
 
 
-def contact_synergy_angle(params: GripperParams, obj: ObjectSpec, finger: int, tol_rad: float = 1e-9
-                          ) -> float | None:
+def contact_synergy_angle(
+    params: GripperParams, obj: ObjectSpec, finger: int, tol_rad: float = 1e-9
+) -> float | None:
     """Smallest lambda at which finger ``finger`` touches ``obj`` (None: never)."""
     kin = Kinematics(params)
     j = params.joint
@@ -87,14 +88,17 @@ def contact_synergy_angle(params: GripperParams, obj: ObjectSpec, finger: int, t
         return 0.0
     grid = np.linspace(0.0, hi, 1801)  # 0.05 degree steps, then bisection
     # the scan over the grid in one pass; the first touching step is then confirmed point by point
-    phi = np.clip(np.broadcast_to(grid, (params.n_joints, grid.size)), j.min_angle_rad[:, None],
-                  j.max_angle_rad[:, None])
+    phi = np.clip(
+        np.broadcast_to(grid, (params.n_joints, grid.size)),
+        j.min_angle_rad[:, None],
+        j.max_angle_rad[:, None],
+    )
     P, e = kin.frames_many(phi)
     *_, delta = finger_contacts(P, e, inv_L2[:, None], r_eff[:, None], complex(obj.x_m, obj.y_m))
     touching = np.flatnonzero(delta[idx].max(axis=0) > 0.0)
     first = int(touching[0]) if touching.size else grid.size
     prev = float(grid[max(first - 2, 0)])
-    for lam in grid[max(first - 1, 1):]:
+    for lam in grid[max(first - 1, 1) :]:
         if penetration(float(lam)) > 0.0:
             a, b = prev, float(lam)
             while b - a > tol_rad:
@@ -105,8 +109,9 @@ def contact_synergy_angle(params: GripperParams, obj: ObjectSpec, finger: int, t
     return None
 
 
-def contact_torques(params: GripperParams, obj: ObjectSpec, finger: int, lam: float
-                    ) -> tuple[np.ndarray, float]:
+def contact_torques(
+    params: GripperParams, obj: ObjectSpec, finger: int, lam: float
+) -> tuple[np.ndarray, float]:
     """For finger ``finger`` touching ``obj`` at synergy angle ``lam``: the joint torques that press the
     object with a unit normal force at the touching point (tau = J^T n, by virtual work; zero for joints
     beyond the touching link) and the x component of that force's direction."""
@@ -116,8 +121,13 @@ def contact_torques(params: GripperParams, obj: ObjectSpec, finger: int, lam: fl
     phi = np.zeros(params.n_joints)
     phi[idx] = lam
     P, e = kin.frames(np.clip(phi, j.min_angle_rad, j.max_angle_rad))
-    r, nv, dist, delta = finger_contacts(P, e, 1.0 / np.array(j.link_length_m) ** 2,
-                                         obj.radius_m + np.array(j.half_width_m), complex(obj.x_m, obj.y_m))
+    r, nv, dist, delta = finger_contacts(
+        P,
+        e,
+        1.0 / np.array(j.link_length_m) ** 2,
+        obj.radius_m + np.array(j.half_width_m),
+        complex(obj.x_m, obj.y_m),
+    )
     link = idx[int(np.argmax(delta[idx]))]
     F = np.zeros(params.n_joints, dtype=complex)
     F[link] = nv[link] / max(float(dist[link]), 1e-12)  # along the normal, from the finger to the centre
@@ -125,8 +135,9 @@ def contact_torques(params: GripperParams, obj: ObjectSpec, finger: int, lam: fl
     return np.where(np.isin(np.arange(params.n_joints), idx), tau, 0.0), float(F[link].real)
 
 
-def grasp_torques(params: GripperParams, obj: ObjectSpec, lam: np.ndarray, grasp_torque_Nm: float
-                  ) -> np.ndarray:
+def grasp_torques(
+    params: GripperParams, obj: ObjectSpec, lam: np.ndarray, grasp_torque_Nm: float
+) -> np.ndarray:
     """The plateau of M_r per joint (see the module doc): J^T f per finger with the sides balanced."""
     fingers = [(fi, f) for fi, f in enumerate(params.fingers) if not np.isnan(lam[f.joint_indices[0]])]
     count: dict[int, int] = {}
@@ -146,13 +157,19 @@ def _as_object(planned_object: Any) -> ObjectSpec:
         return planned_object.validated("planned_object")
     if isinstance(planned_object, tuple | list) and len(planned_object) == 3:
         return ObjectSpec(*map(float, planned_object)).validated("planned_object")
-    raise ParameterError(f"planned_object: expected an ObjectSpec or (radius_m, x_m, y_m), "
-                         f"got {planned_object!r}")
+    raise ParameterError(
+        f"planned_object: expected an ObjectSpec or (radius_m, x_m, y_m), got {planned_object!r}"
+    )
 
 
-def plan_grasp(gripper_params: str | Path | Mapping[str, Any] | GripperParams, planned_object: Any,
-               t_a_s: float | None = None, duration_s: float | None = None,
-               max_duration_s: float | None = None, **timing: float) -> Plan:
+def plan_grasp(
+    gripper_params: str | Path | Mapping[str, Any] | GripperParams,
+    planned_object: Any,
+    t_a_s: float | None = None,
+    duration_s: float | None = None,
+    max_duration_s: float | None = None,
+    **timing: float,
+) -> Plan:
     """The planned references for grasping ``planned_object``; see the module doc for the shape.
 
     ``timing`` overrides fields of the file's ``plan`` section (SI names of ``PlanParams``, e.g.
@@ -189,9 +206,11 @@ def plan_grasp(gripper_params: str | Path | Mapping[str, Any] | GripperParams, p
         duration_s = t_open + 0.5
     duration_s = check_number(duration_s, "duration_s", positive=True)
     if max_duration_s is not None and duration_s > max_duration_s:
-        raise ParameterError(f"the plan lasts {duration_s:,.1f} s (start, closing at close_speed, the torque "
-                             f"ramp, the hold and the opening), more than the {max_duration_s:g} s a run "
-                             "may last; shorten its phases or set a duration")
+        raise ParameterError(
+            f"the plan lasts {duration_s:,.1f} s (start, closing at close_speed, the torque "
+            f"ramp, the hold and the opening), more than the {max_duration_s:g} s a run "
+            "may last; shorten its phases or set a duration"
+        )
     k_max = round(duration_s / t_a) + 1
     t = np.arange(k_max) * t_a
 

@@ -12,8 +12,9 @@ def pump_flow(u_P: float, p_VB: float, pump: PumpParams) -> float:
     return pump_delivery(u_P, p_VB, pump.max_flow_m3_per_s, pump.max_pressure_Pa, pump.min_pressure_Pa)
 
 
-def pump_delivery(u_P: float, p_VB: float, max_flow: float, max_pressure: float, min_pressure: float
-                  ) -> float:
+def pump_delivery(
+    u_P: float, p_VB: float, max_flow: float, max_pressure: float, min_pressure: float
+) -> float:
     """Volume flow into the valve block, m^3/s (eq. 14), the pump's parameters unpacked; the one body of
     both paths (``pump_flow_kernel`` is its compiled twin).
 

@@ -33,6 +33,7 @@ class RunGeometry:
 
 def _segment_distance(a0: complex, a1: complex, b0: complex, b1: complex) -> float:
     """Distance between the segments a0-a1 and b0-b1 of the plane (0 if they cross)."""
+
     def cross(u: complex, v: complex) -> float:
         return (u.conjugate() * v).imag
 
@@ -51,8 +52,9 @@ def _segment_distance(a0: complex, a1: complex, b0: complex, b1: complex) -> flo
     return min(point(a0, b0, b1), point(a1, b0, b1), point(b0, a0, a1), point(b1, a0, a1))
 
 
-def run_geometry(params: GripperParams, obj: ObjectSpec, phi_rad: np.ndarray, object_xy_m: np.ndarray
-                 ) -> RunGeometry:
+def run_geometry(
+    params: GripperParams, obj: ObjectSpec, phi_rad: np.ndarray, object_xy_m: np.ndarray
+) -> RunGeometry:
     """The geometry of a run from its joint angles [k, joint] and object centres [k, 2].
 
     Opposed fingers are those of opposite closing directions: fingers on one side share a base line in
@@ -68,12 +70,18 @@ def run_geometry(params: GripperParams, obj: ObjectSpec, phi_rad: np.ndarray, ob
     r_eff = obj.radius_m + w
     inv_L2 = 1.0 / np.array(j.link_length_m) ** 2
     fingers = params.fingers
-    reach = np.array([sum(j.link_length_m[i] for i in f.joint_indices) + f.half_width_m + obj.radius_m
-                      for f in fingers])
+    reach = np.array(
+        [sum(j.link_length_m[i] for i in f.joint_indices) + f.half_width_m + obj.radius_m for f in fingers]
+    )
     bases = np.array([kin.base[f.joint_indices[0]] for f in fingers])
-    pairs = [(a, b) for ia, fa in enumerate(fingers) for fb in fingers[ia + 1:]
-             if fa.closing_direction != fb.closing_direction
-             for a in fa.joint_indices for b in fb.joint_indices]
+    pairs = [
+        (a, b)
+        for ia, fa in enumerate(fingers)
+        for fb in fingers[ia + 1 :]
+        if fa.closing_direction != fb.closing_direction
+        for a in fa.joint_indices
+        for b in fb.joint_indices
+    ]
     pen = np.zeros((n_k, params.n_joints))
     clearance = np.full(n_k, np.inf)
     below = np.zeros(n_k)
@@ -87,8 +95,9 @@ def run_geometry(params: GripperParams, obj: ObjectSpec, phi_rad: np.ndarray, ob
             clearance[k] = min(clearance[k], gap)
         if params.palm.enabled:
             below[k] = max(0.0, float(params.palm.y_m - np.minimum(P.imag, (P + e).imag).min()))
-    palm = np.maximum(obj.radius_m - (xy[:, 1] - params.palm.y_m), 0.0) if params.palm.enabled \
-        else np.zeros(n_k)
+    palm = (
+        np.maximum(obj.radius_m - (xy[:, 1] - params.palm.y_m), 0.0) if params.palm.enabled else np.zeros(n_k)
+    )
     excess = np.abs((xy[:, 0] + 1j * xy[:, 1])[:, None] - bases[None, :]) - reach[None, :]
     return RunGeometry(pen, palm, clearance, below, excess, tuple(f.name for f in fingers))
 
@@ -99,5 +108,8 @@ def torque_capacity_Nm(params: GripperParams, phi_rad: np.ndarray) -> np.ndarray
     above the block, nor the block above p_max) less the elastic return, p_max D - M_0 - k_el phi."""
     j = params.joint
     phi = np.asarray(phi_rad, dtype=float)
-    return (params.pump.max_pressure_Pa * np.array(j.actuator_displacement_m3_per_rad)
-            - np.array(j.return_preload_Nm) - np.array(j.return_stiffness_Nm_per_rad) * phi)
+    return (
+        params.pump.max_pressure_Pa * np.array(j.actuator_displacement_m3_per_rad)
+        - np.array(j.return_preload_Nm)
+        - np.array(j.return_stiffness_Nm_per_rad) * phi
+    )

@@ -34,37 +34,47 @@ def letter_names(kind: str, i: int) -> str:
     return kind + string.ascii_lowercase[i]
 
 
-def names(*, exclude_categories: CategoriesTuple = ("Cs", "Cc"), exclude_characters: str = "",
-          min_size: int = 0, max_size: int = 8) -> st.SearchStrategy[str]:
+def names(
+    *,
+    exclude_categories: CategoriesTuple = ("Cs", "Cc"),
+    exclude_characters: str = "",
+    min_size: int = 0,
+    max_size: int = 8,
+) -> st.SearchStrategy[str]:
     """Names of any text, identifiers or not; by default any XML 1.0 can hold (no surrogates, no
     control characters)."""
-    return st.text(st.characters(blacklist_categories=exclude_categories,
-                                 blacklist_characters=exclude_characters),
-                   min_size=min_size, max_size=max_size)
+    return st.text(
+        st.characters(blacklist_categories=exclude_categories, blacklist_characters=exclude_characters),
+        min_size=min_size,
+        max_size=max_size,
+    )
 
 
 @st.composite
-def nets(draw: st.DrawFn, *,
-         places: tuple[int, int] = (1, 4),
-         transitions: tuple[int, int] = (1, 5),
-         names: st.SearchStrategy[str] | None = None,
-         name_of: NameOf = index_names,
-         one_namespace: bool = False,
-         max_nodes: int | None = None,
-         net_name: str | st.SearchStrategy[str] = "random",
-         tokens: st.SearchStrategy[int] = _TOKENS,
-         max_capacity: int | None = None,
-         weights: st.SearchStrategy[int] = _WEIGHTS,
-         inputs: tuple[int, int] = (0, 2),
-         sources: bool = False,
-         outputs: int = 2,
-         nonincreasing: bool = False,
-         reads: int = 0,
-         inhibitors: int = 0,
-         inhibitor_weights: st.SearchStrategy[int] | None = None,
-         resets: int = 0,
-         priorities: st.SearchStrategy[int] | None = None,
-         dense_priorities: bool = False) -> Net:
+def nets(
+    draw: st.DrawFn,
+    *,
+    places: tuple[int, int] = (1, 4),
+    transitions: tuple[int, int] = (1, 5),
+    names: st.SearchStrategy[str] | None = None,
+    name_of: NameOf = index_names,
+    one_namespace: bool = False,
+    max_nodes: int | None = None,
+    net_name: str | st.SearchStrategy[str] = "random",
+    tokens: st.SearchStrategy[int] = _TOKENS,
+    max_capacity: int | None = None,
+    weights: st.SearchStrategy[int] = _WEIGHTS,
+    inputs: tuple[int, int] = (0, 2),
+    sources: bool = False,
+    outputs: int = 2,
+    nonincreasing: bool = False,
+    reads: int = 0,
+    inhibitors: int = 0,
+    inhibitor_weights: st.SearchStrategy[int] | None = None,
+    resets: int = 0,
+    priorities: st.SearchStrategy[int] | None = None,
+    dense_priorities: bool = False,
+) -> Net:
     """A random net of ``places`` and ``transitions`` (inclusive ranges of how many).
 
     Names: ``name_of(kind, index)`` unless ``names`` is given; then unique names drawn from it, places
@@ -83,8 +93,11 @@ def nets(draw: st.DrawFn, *,
     elif one_namespace:
         most = places[1] + transitions[1] if max_nodes is None else max_nodes
         every = draw(st.lists(names, min_size=places[0] + transitions[0], max_size=most, unique=True))
-        cut = draw(st.integers(max(places[0], len(every) - transitions[1]),
-                               min(places[1], len(every) - transitions[0])))
+        cut = draw(
+            st.integers(
+                max(places[0], len(every) - transitions[1]), min(places[1], len(every) - transitions[0])
+            )
+        )
         pnames, tnames = every[:cut], every[cut:]
     else:
         pnames = draw(st.lists(names, min_size=places[0], max_size=places[1], unique=True))
@@ -93,13 +106,15 @@ def nets(draw: st.DrawFn, *,
     plist = []
     for pname in pnames:
         initial = draw(tokens)
-        capacity = None if max_capacity is None else draw(st.none() | st.integers(max(initial, 1),
-                                                                                  max_capacity))
+        capacity = (
+            None if max_capacity is None else draw(st.none() | st.integers(max(initial, 1), max_capacity))
+        )
         plist.append(Place(pname, initial, capacity))
     idx = st.integers(0, n_p - 1)
 
-    def arcs(most: int, least: int = 0,
-             w: st.SearchStrategy[int] = weights) -> st.SearchStrategy[dict[int, int]]:
+    def arcs(
+        most: int, least: int = 0, w: st.SearchStrategy[int] = weights
+    ) -> st.SearchStrategy[dict[int, int]]:
         return st.dictionaries(idx, w, min_size=least, max_size=min(most, n_p))
 
     def pairs(arcs: dict[int, int]) -> tuple[tuple[int, int], ...]:
@@ -126,13 +141,23 @@ def nets(draw: st.DrawFn, *,
     return Net(name, tuple(plist), tuple(tlist))
 
 
-def reference_nets(*, plain: bool = False, max_places: int = 4,
-                   max_transitions: int = 5) -> st.SearchStrategy[Net]:
+def reference_nets(
+    *, plain: bool = False, max_places: int = 4, max_transitions: int = 5
+) -> st.SearchStrategy[Net]:
     """The explorer's differential tests' nets: weights mostly 1, one transition in four a source; unless
     ``plain``, capacities up to 4 and at most one read arc, inhibitor arc and reset per transition, and
     priorities 0..2 (mostly 0)."""
-    return nets(places=(1, max_places), transitions=(1, max_transitions),
-                tokens=st.sampled_from([0, 1, 1, 2, 3]), max_capacity=None if plain else 4,
-                weights=st.sampled_from([1, 1, 1, 2, 3]), inputs=(1, 2), sources=True, outputs=2,
-                reads=0 if plain else 1, inhibitors=0 if plain else 1, resets=0 if plain else 1,
-                priorities=None if plain else st.sampled_from([0, 0, 0, 1, 2]))
+    return nets(
+        places=(1, max_places),
+        transitions=(1, max_transitions),
+        tokens=st.sampled_from([0, 1, 1, 2, 3]),
+        max_capacity=None if plain else 4,
+        weights=st.sampled_from([1, 1, 1, 2, 3]),
+        inputs=(1, 2),
+        sources=True,
+        outputs=2,
+        reads=0 if plain else 1,
+        inhibitors=0 if plain else 1,
+        resets=0 if plain else 1,
+        priorities=None if plain else st.sampled_from([0, 0, 0, 1, 2]),
+    )

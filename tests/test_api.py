@@ -18,8 +18,9 @@ def test_the_package_docstring_examples_run() -> None:
 
 def test_the_readme_examples_run(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(ROOT)  # the examples name files relative to the checkout
-    failed, attempted = doctest.testfile(str(ROOT / "README.md"), module_relative=False,
-                                         optionflags=doctest.ELLIPSIS)
+    failed, attempted = doctest.testfile(
+        str(ROOT / "README.md"), module_relative=False, optionflags=doctest.ELLIPSIS
+    )
     assert attempted >= 10
     assert failed == 0
 

@@ -65,7 +65,7 @@ def _imports(path: Path, module: str | None = None) -> set[str]:
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
             names.add(node.module)
         elif isinstance(node, ast.ImportFrom):  # relative: resolve against this module's package
-            base = package[:len(package) - node.level + 1]
+            base = package[: len(package) - node.level + 1]
             names.add(".".join([*base, node.module] if node.module else base))
     return {n for n in names if n.split(".")[0] in ("petrigrasp", "simulator")}
 
@@ -108,24 +108,33 @@ def _private_imports(text: str) -> list[tuple[int, str]]:
     found = []
     for node in ast.walk(ast.parse(text)):
         if isinstance(node, ast.ImportFrom) and (
-                node.level or (node.module or "").split(".")[0] in ("petrigrasp", "simulator")):
-            found += [(node.lineno, a.name) for a in node.names
-                      if a.name.startswith("_") and not a.name.startswith("__")]
+            node.level or (node.module or "").split(".")[0] in ("petrigrasp", "simulator")
+        ):
+            found += [
+                (node.lineno, a.name)
+                for a in node.names
+                if a.name.startswith("_") and not a.name.startswith("__")
+            ]
     return found
 
 
 def test_no_module_imports_another_modules_private_names() -> None:
     """A name that starts with an underscore is its module's own (httpx's rule): another module that
     needs it needs it public."""
-    found = [f"{p.relative_to(ROOT)}:{line}: {name}" for p in _sources()
-             for line, name in _private_imports(p.read_text(encoding="utf-8"))]
+    found = [
+        f"{p.relative_to(ROOT)}:{line}: {name}"
+        for p in _sources()
+        for line, name in _private_imports(p.read_text(encoding="utf-8"))
+    ]
     assert found == []
 
 
 def test_the_private_import_scan_sees_function_local_and_relative_imports() -> None:
-    text = ("from petrigrasp.errors import InputError\nimport numpy as np\nfrom numpy import _core\n"
-            "def f():\n    from petrigrasp.analysis.properties import _hidden, tarjan\n"
-            "    from .sampled import _template\n")
+    text = (
+        "from petrigrasp.errors import InputError\nimport numpy as np\nfrom numpy import _core\n"
+        "def f():\n    from petrigrasp.analysis.properties import _hidden, tarjan\n"
+        "    from .sampled import _template\n"
+    )
     assert _private_imports(text) == [(5, "_hidden"), (6, "_template")]
 
 

@@ -7,8 +7,17 @@ import pytest
 from petrigrasp.limits import finite, integer
 
 
-@pytest.mark.parametrize(("text", "value"), [("0", 0), ("-0005", -5), ("+7", 7), (" 12 ", 12),
-                                             ("2147483647", 2**31 - 1), ("-2147483647", -(2**31 - 1))])
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("0", 0),
+        ("-0005", -5),
+        ("+7", 7),
+        (" 12 ", 12),
+        ("2147483647", 2**31 - 1),
+        ("-2147483647", -(2**31 - 1)),
+    ],
+)
 def test_integers_within_the_cap(text: str, value: int) -> None:
     assert integer(text, "weight") == value
 

@@ -25,7 +25,7 @@ def test_readme_nets_load_and_pass_check(text: str) -> None:
 
 def test_readme_rules_block_matches_the_shipped_net() -> None:
     grasp = (Path(__file__).resolve().parent.parent / "nets" / "grasp.pn").read_text(encoding="utf-8")
-    net_text = grasp[:grasp.index("rules table_I")]
+    net_text = grasp[: grasp.index("rules table_I")]
     for block in RULES:
         _, rules = loads_grasp(net_text + block, "README.md")
         assert rules is not None
@@ -34,9 +34,11 @@ def test_readme_rules_block_matches_the_shipped_net() -> None:
 
 def test_readme_error_example_is_what_the_code_prints() -> None:
     shown = next(b for b in BLOCKS if b.startswith("grasp.pn:5:39"))
-    source = ("net grasp over J = (thumb, forefinger)\n  signal C[j in J]: bool\n"
-              "  place approach[j in J] = 1\n  place wait_contact[j in J], grasp[j in J]\n"
-              "  trans early[j in J]: approach[j] -> aproach[j] when C[j]\nend\n")
+    source = (
+        "net grasp over J = (thumb, forefinger)\n  signal C[j in J]: bool\n"
+        "  place approach[j in J] = 1\n  place wait_contact[j in J], grasp[j in J]\n"
+        "  trans early[j in J]: approach[j] -> aproach[j] when C[j]\nend\n"
+    )
     with pytest.raises(DSLSemanticError) as info:
         loads(source, "grasp.pn")
     assert info.value.format() == shown.rstrip("\n")
@@ -97,8 +99,9 @@ def test_readme_console_examples_run_as_shown(block: str) -> None:
 
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
     for command, code, shown in _sessions(block):
-        done = subprocess.run(command, shell=True, cwd=ROOT, env=env, capture_output=True, text=True,
-                              timeout=120)
+        done = subprocess.run(
+            command, shell=True, cwd=ROOT, env=env, capture_output=True, text=True, timeout=120
+        )
         assert done.returncode == code, f"{command}: exit {done.returncode}\n{done.stderr}"
         assert _shown_in(shown, done.stdout.splitlines()), f"{command} printed:\n{done.stdout}"
 

@@ -28,6 +28,10 @@ def test_no_file_names_a_directory_outside_the_checkout() -> None:
 def test_the_contest_data_is_in_the_repository() -> None:
     tracked = set(_tracked())
     rel = MCC.relative_to(ROOT)
-    for name in ("oracle.csv", "formula_oracle.csv", "Kanban-PT-00005.pnml",
-                 "formulas/Kanban-PT-00005/CTLCardinality.xml"):
+    for name in (
+        "oracle.csv",
+        "formula_oracle.csv",
+        "Kanban-PT-00005.pnml",
+        "formulas/Kanban-PT-00005/CTLCardinality.xml",
+    ):
         assert f"{rel}/{name}" in tracked, name

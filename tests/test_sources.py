@@ -31,12 +31,20 @@ def test_a_non_utf8_byte_is_reported_at_its_line_and_column(tmp_path: Path) -> N
 
 @pytest.mark.parametrize("kind", ["directory", "missing", "fifo", "device"])
 def test_what_is_not_a_regular_file_is_refused_at_once(tmp_path: Path, kind: str) -> None:
-    path = {"directory": tmp_path, "missing": tmp_path / "none.pn", "fifo": tmp_path / "pipe",
-            "device": Path("/dev/zero")}[kind]
+    path = {
+        "directory": tmp_path,
+        "missing": tmp_path / "none.pn",
+        "fifo": tmp_path / "pipe",
+        "device": Path("/dev/zero"),
+    }[kind]
     if kind == "fifo":
         os.mkfifo(path)  # nobody writes to it: opening it must not wait
-    message = {"directory": "is a directory", "missing": "no such file", "fifo": "not a regular file",
-               "device": "not a regular file"}[kind]
+    message = {
+        "directory": "is a directory",
+        "missing": "no such file",
+        "fifo": "not a regular file",
+        "device": "not a regular file",
+    }[kind]
     with pytest.raises(SourceError, match=message):
         read_text(path)
 

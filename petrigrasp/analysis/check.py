@@ -80,8 +80,9 @@ class CheckExtension(Protocol):
 
     def monitors(self) -> Mapping[str, Expr]: ...
 
-    def check(self, space: SampledSpace, terminal: Sequence[int],
-              witness: Callable[[int], Witness]) -> tuple[ExtensionReport, list[Violation]]: ...
+    def check(
+        self, space: SampledSpace, terminal: Sequence[int], witness: Callable[[int], Witness]
+    ) -> tuple[ExtensionReport, list[Violation]]: ...
 
 
 # -- the one table of requirements -------------------------------------------------------------------
@@ -92,9 +93,11 @@ def _bounded(r: CheckResult) -> Violation | None:
     w = r.pumping
     if w is None:
         return Violation("bounded", message)
-    message += (f"; after {' '.join(map(quote, w.prefix)) or '(nothing)'}, repeating "
-                f"{' '.join(map(quote, w.repeat))} adds tokens to {', '.join(map(quote, w.pumped))} "
-                "each time")
+    message += (
+        f"; after {' '.join(map(quote, w.prefix)) or '(nothing)'}, repeating "
+        f"{' '.join(map(quote, w.repeat))} adds tokens to {', '.join(map(quote, w.pumped))} "
+        "each time"
+    )
     sequence = (*w.prefix, *w.repeat)
     return Violation("bounded", message, Witness(_reached(r.net, sequence), sequence))
 
@@ -116,8 +119,9 @@ def _deadlock_free(r: CheckResult) -> Violation | None:
     what = "markings outside the declared final ones" if r.net.final is not None else "markings"
     if r.semantics == "sampled":
         stuck = _count(d.unexpected, "terminal", what)
-        return Violation("deadlock-free", f"{stuck}: the controller is stuck whatever the environment does",
-                         d.witness)
+        return Violation(
+            "deadlock-free", f"{stuck}: the controller is stuck whatever the environment does", d.witness
+        )
     return Violation("deadlock-free", f"{_count(d.unexpected, 'reachable dead', what)}", d.witness)
 
 
@@ -132,8 +136,11 @@ def _live(r: CheckResult) -> Violation | None:
     if r.live is not False:
         return None
     name, w = next(iter(r.non_live.items()))
-    return Violation("live", f"{len(r.non_live)} transitions are not live; {quote(name)} can never fire "
-                     "again after the witness", w)
+    return Violation(
+        "live",
+        f"{len(r.non_live)} transitions are not live; {quote(name)} can never fire again after the witness",
+        w,
+    )
 
 
 def _quasi_live(r: CheckResult) -> Violation | None:
@@ -151,8 +158,9 @@ def _safe(r: CheckResult) -> Violation | None:
 def _reversible(r: CheckResult) -> Violation | None:
     if r.reversible is not False:
         return None
-    return Violation("reversible", "the initial marking cannot be reached again from the witness",
-                     r.irreversible_witness)
+    return Violation(
+        "reversible", "the initial marking cannot be reached again from the witness", r.irreversible_witness
+    )
 
 
 _Rule = tuple[Callable[[CheckResult], Violation | None], Callable[[CheckResult], object]]
@@ -199,8 +207,10 @@ def _why_undecided(r: CheckResult, name: str) -> str:
     if name == "live" and r.sampled is not None and r.sampled.symmetric:
         return "transitions of one joint are explored up to joint symmetry"
     if r.bounded is False and r.state_space is None:
-        return ("the net is unbounded, so its reachable markings are infinitely many, and neither its "
-                "structure nor its P-semiflows settle it")
+        return (
+            "the net is unbounded, so its reachable markings are infinitely many, and neither its "
+            "structure nor its P-semiflows settle it"
+        )
     return "the analysis did not answer it"
 
 
@@ -237,8 +247,12 @@ def _answer_queries(r: CheckResult) -> CheckResult:
         answers = [FormulaAnswer(q.name, str(q.formula), None, note=f"not decided: {why}") for q in queries]
         reach = [i for i, q in enumerate(queries) if Q.on_the_fly(r.net, (q,))]
         if reach and r.semantics == "pt":
-            found, _ = Q.answer(r.net, [queries[i] for i in reach], max_states=r.options.max_states,
-                                time_budget_s=r.options.time_budget_s)
+            found, _ = Q.answer(
+                r.net,
+                [queries[i] for i in reach],
+                max_states=r.options.max_states,
+                time_budget_s=r.options.time_budget_s,
+            )
             for i, a in zip(reach, found, strict=True):
                 if a.value is not None:
                     answers[i] = a
@@ -261,15 +275,21 @@ def semiflows_of(net: Net, kind: str, rows: int, time_s: float | None) -> _Found
     try:
         return tuple(compute(net, max_rows=rows, time_budget_s=time_s)), None
     except SemiflowBudgetExceeded as exc:
-        return None, (f"{kind}-semiflows not computed: {exc.rows:,} rows after {exc.elapsed_s:.2f} s "
-                      f"({exc.reason})")
+        return None, (
+            f"{kind}-semiflows not computed: {exc.rows:,} rows after {exc.elapsed_s:.2f} s ({exc.reason})"
+        )
 
 
 _T_SHARE_MIN_S = 0.25  # the T-semiflows' budget is never cut below this by the share rule
 
 
-def semiflows(net: Net, options: CheckOptions, p: _Found | None = None,
-              time_left_s: float | None = None, spent_s: float | None = None) -> Semiflows:
+def semiflows(
+    net: Net,
+    options: CheckOptions,
+    p: _Found | None = None,
+    time_left_s: float | None = None,
+    spent_s: float | None = None,
+) -> Semiflows:
     """The semiflows of a check: the P-semiflows ``p`` (computed here when not given), then the
     T-semiflows within ``options.semiflow_time_s``, ``time_left_s`` (what is left of the check's
     time budget) and, given ``spent_s`` (what the rest of the check took), at most that much again
@@ -316,31 +336,52 @@ def _unexpected_dead_states(net: Net, space: StateSpace) -> list[int]:
 
     names = [p.name for p in net.places]
     final = net.final
-    return [int(s) for s, m in zip(dead, space.markings_of(dead).tolist(), strict=True)
-            if not final.evaluate(Scope({}, dict(zip(names, m, strict=True))))]
+    return [
+        int(s)
+        for s, m in zip(dead, space.markings_of(dead).tolist(), strict=True)
+        if not final.evaluate(Scope({}, dict(zip(names, m, strict=True))))
+    ]
 
 
-def _pt_result(net: Net, options: CheckOptions, space: StateSpace, props: Properties,
-               flows: Semiflows) -> CheckResult:
+def _pt_result(
+    net: Net, options: CheckOptions, space: StateSpace, props: Properties, flows: Semiflows
+) -> CheckResult:
     unexpected = _unexpected_dead_states(net, space)
 
     def conv(w: object) -> Witness | None:
         return None if w is None else Witness(w.marking, w.sequence)  # type: ignore[attr-defined]
 
     return CheckResult(
-        net, options, 0.0, "pt", space=space,
-        state_space=StateSpaceSummary(props.states, props.edges, props.max_tokens_place,
-                                      props.max_tokens_marking),
+        net,
+        options,
+        0.0,
+        "pt",
+        space=space,
+        state_space=StateSpaceSummary(
+            props.states, props.edges, props.max_tokens_place, props.max_tokens_marking
+        ),
         bounded=True,
-        deadlock=Deadlock(bool(unexpected), props.dead_markings or 0, len(unexpected),
-                          _pt_witness(space, unexpected[0]) if unexpected else None),
-        quasi_live=props.quasi_live, dead_transitions=tuple(props.dead_transitions or ()),
-        live=props.live, non_live={t: conv(w) for t, w in (props.non_live or {}).items()},
-        one_safe=props.one_safe, unsafe_witness=conv(props.unsafe_witness),
-        stable_marking=props.stable_marking, stable_places=tuple(props.stable_places or ()),
-        reversible=props.reversible, irreversible_witness=conv(props.irreversible_witness),
-        home_state=props.home_state, place_bounds=dict(props.place_bounds or {}),
-        semiflows=flows, required=options.require)
+        deadlock=Deadlock(
+            bool(unexpected),
+            props.dead_markings or 0,
+            len(unexpected),
+            _pt_witness(space, unexpected[0]) if unexpected else None,
+        ),
+        quasi_live=props.quasi_live,
+        dead_transitions=tuple(props.dead_transitions or ()),
+        live=props.live,
+        non_live={t: conv(w) for t, w in (props.non_live or {}).items()},
+        one_safe=props.one_safe,
+        unsafe_witness=conv(props.unsafe_witness),
+        stable_marking=props.stable_marking,
+        stable_places=tuple(props.stable_places or ()),
+        reversible=props.reversible,
+        irreversible_witness=conv(props.irreversible_witness),
+        home_state=props.home_state,
+        place_bounds=dict(props.place_bounds or {}),
+        semiflows=flows,
+        required=options.require,
+    )
 
 
 def never_dead(net: Net, flows: Semiflows | None = None) -> Deadlock | None:
@@ -379,8 +420,9 @@ def never_dead(net: Net, flows: Semiflows | None = None) -> Deadlock | None:
 def _pt_base(net: Net, options: CheckOptions, flows: Semiflows) -> CheckResult:
     """The P/T result before any state is known: the semiflows, and the deadlock answer if the net's
     structure gives it."""
-    return CheckResult(net, options, 0.0, "pt", semiflows=flows, required=options.require,
-                       deadlock=never_dead(net, flows))
+    return CheckResult(
+        net, options, 0.0, "pt", semiflows=flows, required=options.require, deadlock=never_dead(net, flows)
+    )
 
 
 def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semiflows) -> CheckResult:
@@ -393,22 +435,38 @@ def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semi
     if isinstance(exc, UnboundedNet):  # a transition that only adds tokens can fire forever: definite
         return _generator_pumps(net, exc, base)
     if not net.is_monotone:
-        return replace(base, budget_message=f"{exc.message} (the net is not monotone, so Karp-Miller cannot "
-                       "decide boundedness)")
+        return replace(
+            base,
+            budget_message=f"{exc.message} (the net is not monotone, so Karp-Miller cannot "
+            "decide boundedness)",
+        )
     if flows.p is not None and covered_by_p_semiflows(net, flows.p):
-        return replace(base, bounded=True, budget_message=f"{exc.message} (the net is structurally bounded: "
-                       "P-semiflows cover every place)")
+        return replace(
+            base,
+            bounded=True,
+            budget_message=f"{exc.message} (the net is structurally bounded: P-semiflows cover every place)",
+        )
     try:
         cov = karp_miller(net, max_nodes=KARP_MILLER_MAX_NODES, time_budget_s=KARP_MILLER_TIME_S)
     except CoverabilityBudgetExceeded as km:
         if km.unbounded_places:  # omega already in some node: definite
-            return replace(base, bounded=False, unbounded_places=km.unbounded_places,
-                           pumping=_pumping(km.witness), budget_message=exc.message)
-        return replace(base, budget_message=f"{exc.message}; Karp-Miller coverability also ran out: "
-                       f"{km.message}")
+            return replace(
+                base,
+                bounded=False,
+                unbounded_places=km.unbounded_places,
+                pumping=_pumping(km.witness),
+                budget_message=exc.message,
+            )
+        return replace(
+            base, budget_message=f"{exc.message}; Karp-Miller coverability also ran out: {km.message}"
+        )
     if cov.bounded:
-        return replace(base, bounded=True, place_bounds=_bounds(cov), budget_message=f"{exc.message} "
-                       "(Karp-Miller: the net is bounded, but larger than the budget)")
+        return replace(
+            base,
+            bounded=True,
+            place_bounds=_bounds(cov),
+            budget_message=f"{exc.message} (Karp-Miller: the net is bounded, but larger than the budget)",
+        )
     return _coverability_unbounded(base, cov)
 
 
@@ -419,15 +477,23 @@ def _generator_pumps(net: Net, exc: UnboundedNet, base: CheckResult) -> CheckRes
 
     names = [t.name for t in net.transitions]
     pumped = tuple(net.places[p].name for p in exc.pumped)
-    result = replace(base, bounded=False, unbounded_places=pumped,
-                     pumping=Pumping(tuple(names[t] for t in exc.prefix), (names[exc.transition],), pumped))
+    result = replace(
+        base,
+        bounded=False,
+        unbounded_places=pumped,
+        pumping=Pumping(tuple(names[t] for t in exc.prefix), (names[exc.transition],), pumped),
+    )
     try:
-        cov = karp_miller(net, max_nodes=KARP_MILLER_AFTER_WITNESS_NODES,
-                          time_budget_s=KARP_MILLER_AFTER_WITNESS_S)
+        cov = karp_miller(
+            net, max_nodes=KARP_MILLER_AFTER_WITNESS_NODES, time_budget_s=KARP_MILLER_AFTER_WITNESS_S
+        )
     except CoverabilityBudgetExceeded as km:
         known = set(pumped) | set(km.unbounded_places)
-        return replace(result, unbounded_places=tuple(p.name for p in net.places if p.name in known),
-                       budget_message=f"{exc.message}; other places may be unbounded too: {km.message}")
+        return replace(
+            result,
+            unbounded_places=tuple(p.name for p in net.places if p.name in known),
+            budget_message=f"{exc.message}; other places may be unbounded too: {km.message}",
+        )
     return replace(result, unbounded_places=tuple(cov.unbounded_places), place_bounds=_bounds(cov))
 
 
@@ -449,8 +515,9 @@ def _unbounded_early(net: Net, options: CheckOptions, flows: Semiflows) -> Check
     except CoverabilityBudgetExceeded as km:
         if not km.unbounded_places:
             return None
-        return replace(base, bounded=False, unbounded_places=km.unbounded_places,
-                       pumping=_pumping(km.witness))
+        return replace(
+            base, bounded=False, unbounded_places=km.unbounded_places, pumping=_pumping(km.witness)
+        )
     return None if cov.bounded else _coverability_unbounded(base, cov)
 
 
@@ -461,8 +528,13 @@ def _bounds(cov: Coverability) -> dict[str, int | None]:
 
 def _coverability_unbounded(base: CheckResult, cov: Coverability) -> CheckResult:
     """Unbounded by a complete Karp-Miller graph: its unbounded places, bounds and pumping witness."""
-    return replace(base, bounded=False, unbounded_places=tuple(cov.unbounded_places),
-                   place_bounds=_bounds(cov), pumping=_pumping(cov.witness))
+    return replace(
+        base,
+        bounded=False,
+        unbounded_places=tuple(cov.unbounded_places),
+        place_bounds=_bounds(cov),
+        pumping=_pumping(cov.witness),
+    )
 
 
 def _pumping(w: object) -> Pumping | None:
@@ -488,8 +560,13 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
         by_name = semiflow_bounds(net, [dict(f) for f in p[0]])
         bounds = [by_name[pl.name] for pl in net.places]
     try:
-        space = explore(net, max_states=options.max_states, time_budget_s=_time_left(options, started),
-                        progress=options.progress, bounds=bounds)
+        space = explore(
+            net,
+            max_states=options.max_states,
+            time_budget_s=_time_left(options, started),
+            progress=options.progress,
+            bounds=bounds,
+        )
     except BudgetExceeded as exc:
         return _unbounded(net, exc, options, semiflows(net, options, p, _time_left(options, started)))
     props = analyse(net, space)
@@ -498,8 +575,9 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
 
 
 # -- the sampled path ---------------------------------------------------------------------------------
-def _check_sampled(net: Net, options: CheckOptions,
-                   extensions: Sequence[CheckExtension]) -> tuple[CheckResult, list[Violation]]:
+def _check_sampled(
+    net: Net, options: CheckOptions, extensions: Sequence[CheckExtension]
+) -> tuple[CheckResult, list[Violation]]:
     from petrigrasp.analysis.sampled import (
         analyse_sampled,
         describe_samples,
@@ -520,11 +598,24 @@ def _check_sampled(net: Net, options: CheckOptions,
     exact = "live" in required or not symmetric(net, _queries(net, options))
     symmetry: bool | str = False if exact else "auto"
     try:
-        space = explore_sampled(net, max_states=options.max_states, time_budget_s=options.time_budget_s,
-                                monitors=monitors or None, symmetry=symmetry, progress=options.progress)
+        space = explore_sampled(
+            net,
+            max_states=options.max_states,
+            time_budget_s=options.time_budget_s,
+            monitors=monitors or None,
+            symmetry=symmetry,
+            progress=options.progress,
+        )
     except BudgetExceeded as exc:
-        return CheckResult(net, options, 0.0, "sampled", required=required, budget_message=exc.message,
-                           semiflows=semiflows(net, options, time_left_s=_time_left(options, started))), []
+        return CheckResult(
+            net,
+            options,
+            0.0,
+            "sampled",
+            required=required,
+            budget_message=exc.message,
+            semiflows=semiflows(net, options, time_left_s=_time_left(options, started)),
+        ), []
     props = analyse_sampled(space)
     flows = semiflows(net, options, time_left_s=_time_left(options, started))
 
@@ -538,28 +629,50 @@ def _check_sampled(net: Net, options: CheckOptions,
     terminal = list(props.terminal_states)
     unexpected = [s for s in terminal if not is_final(s)]
     result = CheckResult(
-        net, options, 0.0, "sampled", space=space,
-        state_space=StateSpaceSummary(props.states, props.edges, props.max_tokens_place,
-                                      props.max_tokens_marking),
+        net,
+        options,
+        0.0,
+        "sampled",
+        space=space,
+        state_space=StateSpaceSummary(
+            props.states, props.edges, props.max_tokens_place, props.max_tokens_marking
+        ),
         bounded=True,
-        deadlock=Deadlock(bool(unexpected), len({space.markings[s] for s in terminal}),
-                          len({space.markings[s] for s in unexpected}),
-                          sampled_witness(space, unexpected[0]) if unexpected else None),
-        quasi_live=props.quasi_live, dead_transitions=tuple(props.dead_transitions),
-        live=props.live, non_live={t: conv(w) for t, w in props.non_live.items()},
-        one_safe=props.one_safe, unsafe_witness=conv(props.unsafe_witness),
-        reversible=props.reversible, irreversible_witness=conv(props.irreversible_witness),
-        place_bounds=dict(props.place_bounds), semiflows=flows,
-        sampled=SampledSummary(space.symmetric, net.joints,
-                               tuple(filter(None, map(conv, props.terminal_markings))), len(props.livelocks)),
-        required=required)
+        deadlock=Deadlock(
+            bool(unexpected),
+            len({space.markings[s] for s in terminal}),
+            len({space.markings[s] for s in unexpected}),
+            sampled_witness(space, unexpected[0]) if unexpected else None,
+        ),
+        quasi_live=props.quasi_live,
+        dead_transitions=tuple(props.dead_transitions),
+        live=props.live,
+        non_live={t: conv(w) for t, w in props.non_live.items()},
+        one_safe=props.one_safe,
+        unsafe_witness=conv(props.unsafe_witness),
+        reversible=props.reversible,
+        irreversible_witness=conv(props.irreversible_witness),
+        place_bounds=dict(props.place_bounds),
+        semiflows=flows,
+        sampled=SampledSummary(
+            space.symmetric,
+            net.joints,
+            tuple(filter(None, map(conv, props.terminal_markings))),
+            len(props.livelocks),
+        ),
+        required=required,
+    )
     extra: list[Violation] = []
     for lock in props.livelocks[:1]:
-        values = sorted(n if v is True else f"not {n}" if v is False else f"{n}={v}"
-                        for n, v in lock.signals.items())
+        values = sorted(
+            n if v is True else f"not {n}" if v is False else f"{n}={v}" for n, v in lock.signals.items()
+        )
         trigger = f"; it cycles in a sample that reads {', '.join(values)}"
-        extra.append(Violation("livelock", lock.message + trigger,
-                               Witness(lock.marking, describe_samples(lock.samples))))
+        extra.append(
+            Violation(
+                "livelock", lock.message + trigger, Witness(lock.marking, describe_samples(lock.samples))
+            )
+        )
     reports = []
     for e in extensions:
         report, found = e.check(space, terminal, lambda s: sampled_witness(space, s))
@@ -568,8 +681,9 @@ def _check_sampled(net: Net, options: CheckOptions,
     return replace(result, extensions=tuple(reports)), extra
 
 
-def run_check(net: Net, options: CheckOptions | None = None,
-              extensions: Sequence[CheckExtension] = ()) -> CheckResult:
+def run_check(
+    net: Net, options: CheckOptions | None = None, extensions: Sequence[CheckExtension] = ()
+) -> CheckResult:
     """Check ``net``: the sampled path for nets with signals or with ``extensions``, else the P/T path."""
     options = options or CheckOptions()
     started = time.perf_counter()

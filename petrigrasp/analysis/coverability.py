@@ -87,8 +87,9 @@ class Coverability:
         omega = (self.markings == OMEGA).any(axis=0) if len(self.markings) else np.zeros(0, dtype=bool)
         finite = np.where(self.markings == OMEGA, 0, self.markings)
         top = finite.max(axis=0) if len(self.markings) else np.zeros(len(self.places), dtype=np.int64)
-        bounds: dict[str, int | None] = {p: (None if omega[i] else int(top[i]))
-                                         for i, p in enumerate(self.places)}
+        bounds: dict[str, int | None] = {
+            p: (None if omega[i] else int(top[i])) for i, p in enumerate(self.places)
+        }
         object.__setattr__(self, "place_bounds", bounds)
         object.__setattr__(self, "unbounded_places", tuple(p for i, p in enumerate(self.places) if omega[i]))
         object.__setattr__(self, "bounded", not bool(omega.any()))
@@ -140,8 +141,9 @@ class CoverabilityBudgetExceeded(BudgetExceeded):
     """The Karp-Miller search ran out of nodes or time. What it had found is attached: places already
     known to be unbounded (omega in some node; that is definite) and a witness for one of them."""
 
-    def __init__(self, message: str, *, nodes: int, unbounded_places: tuple[str, ...],
-                 witness: PumpingWitness | None) -> None:
+    def __init__(
+        self, message: str, *, nodes: int, unbounded_places: tuple[str, ...], witness: PumpingWitness | None
+    ) -> None:
         super().__init__(message)
         self.nodes = nodes
         self.unbounded_places = unbounded_places
@@ -151,8 +153,12 @@ class CoverabilityBudgetExceeded(BudgetExceeded):
 def non_monotone_reasons(net: Net) -> list[str]:
     """Why Karp-Miller would be unsound on ``net`` (empty for a monotone net)."""
     reasons = []
-    for kind, test in (("inhibitor arcs", lambda t: t.inhibitors), ("reset arcs", lambda t: t.resets),
-                       ("guards", lambda t: t.guard is not None), ("priorities", lambda t: t.priority)):
+    for kind, test in (
+        ("inhibitor arcs", lambda t: t.inhibitors),
+        ("reset arcs", lambda t: t.resets),
+        ("guards", lambda t: t.guard is not None),
+        ("priorities", lambda t: t.priority),
+    ):
         names = [t.name for t in net.transitions if test(t)]
         if names:
             shown = ", ".join(names[:5]) + (", ..." if len(names) > 5 else "")
@@ -163,8 +169,9 @@ def non_monotone_reasons(net: Net) -> list[str]:
     return reasons
 
 
-def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
-                time_budget_s: float | None = None) -> Coverability:
+def karp_miller(
+    net: Net, *, max_nodes: int = DEFAULT_MAX_NODES, time_budget_s: float | None = None
+) -> Coverability:
     """The Karp-Miller coverability graph of a monotone net (see the module doc).
 
     Raises ``InputError`` for a net that is not monotone, and ``CoverabilityBudgetExceeded`` (a
@@ -175,7 +182,8 @@ def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
         raise InputError(
             f"net '{net.name}': Karp-Miller coverability is only sound for monotone nets (more tokens never "
             f"disable a transition), and this net has {'; '.join(reasons)}",
-            hint="read arcs are fine; remove the other features, or bound the exploration with a budget")
+            hint="read arcs are fine; remove the other features, or bound the exploration with a budget",
+        )
     n, nt = len(net.places), len(net.transitions)
     pnames = tuple(p.name for p in net.places)
     tnames = tuple(t.name for t in net.transitions)
@@ -216,12 +224,19 @@ def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
 
     def budget(what: str) -> CoverabilityBudgetExceeded:
         found = tuple(p for i, p in enumerate(pnames) if omega_seen[i])
-        known = (f"; places already known to be unbounded: {', '.join(found)}" if found
-                 else "; no unbounded place found so far")
+        known = (
+            f"; places already known to be unbounded: {', '.join(found)}"
+            if found
+            else "; no unbounded place found so far"
+        )
         return CoverabilityBudgetExceeded(
             f"net '{net.name}': the Karp-Miller search exceeded its {what} with {len(parent)} nodes, "
             f"{expanded} expanded and {len(queue)} waiting, at depth {len(path_of(len(parent) - 1)) - 1}"
-            f"{known}", nodes=len(parent), unbounded_places=found, witness=first)
+            f"{known}",
+            nodes=len(parent),
+            unbounded_places=found,
+            witness=first,
+        )
 
     while queue:
         x = queue.popleft()
@@ -253,9 +268,11 @@ def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
                         grow = np.flatnonzero(s > anc[a])
                         new = [pnames[i] for i in grow if pnames[i] not in witnesses]
                         if new:
-                            w = PumpingWitness(prefix=seq(path, 0, int(a)),
-                                        repeat=(*seq(path, int(a), len(path) - 1), tnames[t]),
-                                        pumped=tuple(pnames[i] for i in grow))
+                            w = PumpingWitness(
+                                prefix=seq(path, 0, int(a)),
+                                repeat=(*seq(path, int(a), len(path) - 1), tnames[t]),
+                                pumped=tuple(pnames[i] for i in grow),
+                            )
                             for p in new:
                                 witnesses[p] = w
                             if first is None:
@@ -299,5 +316,14 @@ def karp_miller(net: Net, *, max_nodes: int = DEFAULT_MAX_NODES,
     par.setflags(write=False)
     vi = np.array(via, dtype=np.int64)
     vi.setflags(write=False)
-    return Coverability(net_name=net.name, places=pnames, transitions=tnames, markings=out, parent=par,
-                        via=vi, edges=edges, witness=first, witnesses=dict(witnesses))
+    return Coverability(
+        net_name=net.name,
+        places=pnames,
+        transitions=tnames,
+        markings=out,
+        parent=par,
+        via=vi,
+        edges=edges,
+        witness=first,
+        witnesses=dict(witnesses),
+    )

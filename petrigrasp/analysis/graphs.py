@@ -17,11 +17,12 @@ if TYPE_CHECKING:  # pragma: no cover - annotations only
     from petrigrasp.analysis.statespace import StateSpace
 
 
-
 def _too_large(what: str, n: int, limit: int) -> None:
     if n > limit:
-        raise ModelError(f"{what} has {n:,} nodes; networkx views are built only up to {limit:,} "
-                         "(use the arrays, or pass limit=...)")
+        raise ModelError(
+            f"{what} has {n:,} nodes; networkx views are built only up to {limit:,} "
+            "(use the arrays, or pass limit=...)"
+        )
 
 
 def net_graph(net: Net) -> Any:
@@ -65,8 +66,12 @@ def sampled_graph(space: SampledSpace, limit: int = NETWORKX_LIMIT) -> Any:
         g.add_node(s, marking=space.net.marking_dict(Marking(m)), depth=space.depth[s])
     names = [t.name for t in space.net.transitions]
     for (a, b, fired), values in zip(space.edges, space.edge_signals, strict=True):
-        g.add_edge(a, b, signals=dict(zip(space.signal_names, values, strict=True)),
-                   fired=tuple(names[i] for i in fired))
+        g.add_edge(
+            a,
+            b,
+            signals=dict(zip(space.signal_names, values, strict=True)),
+            fired=tuple(names[i] for i in fired),
+        )
     return g
 
 

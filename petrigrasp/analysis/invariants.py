@@ -89,7 +89,7 @@ def _pack(supp: np.ndarray) -> np.ndarray:
     words = max(1, (n + 63) // 64)
     packed = np.packbits(supp, axis=1, bitorder="little")
     out = np.zeros((rows, words * 8), dtype=np.uint8)
-    out[:, :packed.shape[1]] = packed
+    out[:, : packed.shape[1]] = packed
     return out.view(np.uint64)
 
 
@@ -121,9 +121,9 @@ def _adjacent(old: np.ndarray, union: np.ndarray, deadline: float | None = None)
     chunk = max(1, 2_000_000 // max(1, old.shape[0] * old.shape[1]))
     for lo in range(0, union.shape[0], chunk):
         _check_time(deadline)
-        u = union[lo:lo + chunk]
+        u = union[lo : lo + chunk]
         inside = ((old[None, :, :] & ~u[:, None, :]) == 0).all(axis=2)
-        out[lo:lo + chunk] = inside.sum(axis=1) == 2
+        out[lo : lo + chunk] = inside.sum(axis=1) == 2
     return out
 
 
@@ -143,9 +143,9 @@ def _adjacent_sliced(old: np.ndarray, union: np.ndarray, deadline: float | None 
     block = max(64, (1 << 22) // n_bits // 64 * 64)  # pairs per transposition: 4 MB of unpacked bits
     for lo in range(0, n_pairs, block):  # lo is a multiple of 64, so of 8: whole bytes of ``sliced``
         _check_time(deadline)  # the transposition of many pairs takes long too
-        pair_bits = np.unpackbits(union[lo:lo + block].view(np.uint8), axis=1, bitorder="little")
+        pair_bits = np.unpackbits(union[lo : lo + block].view(np.uint8), axis=1, bitorder="little")
         packed = np.packbits(pair_bits.T, axis=1, bitorder="little")  # support bits x pairs/8
-        sliced[:n_bits, lo // 8:lo // 8 + packed.shape[1]] = packed
+        sliced[:n_bits, lo // 8 : lo // 8 + packed.shape[1]] = packed
     sliced[n_bits] = 0xFF  # every pair: pads the bit lists of rows with fewer bits
     sliced = sliced.view(np.uint64)
     row_bits = np.unpackbits(old.view(np.uint8), axis=1, bitorder="little").astype(bool)
@@ -158,15 +158,20 @@ def _adjacent_sliced(old: np.ndarray, union: np.ndarray, deadline: float | None 
     for lo in range(0, old.shape[0], step):
         if not lo % (64 * step):
             _check_time(deadline)
-        for inside in np.bitwise_and.reduce(sliced[bits[lo:lo + step]], axis=1):
+        for inside in np.bitwise_and.reduce(sliced[bits[lo : lo + step]], axis=1):
             three |= two & inside
             two |= one & inside
             one |= inside
     return ~np.unpackbits(three.view(np.uint8), bitorder="little")[:n_pairs].astype(bool)
 
 
-def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS, what: str = "semiflows",
-                      time_budget_s: float | None = None) -> list[tuple[int, ...]]:
+def minimal_semiflows(
+    matrix: np.ndarray,
+    *,
+    max_rows: int = DEFAULT_MAX_ROWS,
+    what: str = "semiflows",
+    time_budget_s: float | None = None,
+) -> list[tuple[int, ...]]:
     """The minimal-support non-negative integer ``y`` with ``y @ matrix == 0``, each with gcd 1.
 
     ``matrix`` is ``n x m`` with integer entries; the result is sorted by support (lexicographically on
@@ -201,7 +206,11 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS, w
         elapsed = time.perf_counter() - started
         return SemiflowBudgetExceeded(
             f"{what}: {rows} rows after {elapsed:.2f} s at column elimination {step} of {m} ({reason}); the "
-            "net may have very many minimal semiflows", rows=rows, elapsed_s=elapsed, reason=reason)
+            "net may have very many minimal semiflows",
+            rows=rows,
+            elapsed_s=elapsed,
+            reason=reason,
+        )
 
     def out_of_time() -> SemiflowBudgetExceeded:
         return cut(f"time budget {time_budget_s:.3g} s", table.shape[0])
@@ -234,8 +243,9 @@ def minimal_semiflows(matrix: np.ndarray, *, max_rows: int = DEFAULT_MAX_ROWS, w
         if n_pairs > 50 * max_rows:
             raise cut(f"{n_pairs} candidate pairs in one step, budget {50 * max_rows}", table.shape[0])
         if n_pairs * (n // 64 + 1) > _MAX_CELLS:  # the support words of the candidate pairs
-            raise cut(f"{n_pairs:,} candidate pairs of {n:,} columns, budget {_MAX_CELLS:,} words",
-                      table.shape[0])
+            raise cut(
+                f"{n_pairs:,} candidate pairs of {n:,} columns, budget {_MAX_CELLS:,} words", table.shape[0]
+            )
         if _past(deadline):  # the basis update above may have run past it
             raise out_of_time()
         supp = _pack(table[:, m:] != 0)
@@ -304,8 +314,13 @@ def reset_transitions(net: Net) -> frozenset[int]:
 
 
 # -- public API ---------------------------------------------------------------------------------------
-def p_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bool = False,
-                time_budget_s: float | None = None) -> list[Semiflow]:
+def p_semiflows(
+    net: Net,
+    *,
+    max_rows: int = DEFAULT_MAX_ROWS,
+    ignore_resets: bool = False,
+    time_budget_s: float | None = None,
+) -> list[Semiflow]:
     """The minimal-support P-semiflows of ``net`` as ``{place name: weight}`` (support only, gcd 1).
 
     Each gives the invariant ``sum(w * m(p)) == sum(w * m0(p))`` over all reachable markings. With reset
@@ -315,13 +330,19 @@ def p_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bo
     resets = frozenset() if ignore_resets else reset_places(net)
     rows = [i for i in range(len(net.places)) if i not in resets]
     c = np.asarray(net.incidence)[rows, :]
-    found = minimal_semiflows(c, max_rows=max_rows, what=f"P-semiflows of '{net.name}'",
-                              time_budget_s=time_budget_s)
+    found = minimal_semiflows(
+        c, max_rows=max_rows, what=f"P-semiflows of '{net.name}'", time_budget_s=time_budget_s
+    )
     return _named(found, [net.places[i].name for i in rows])
 
 
-def t_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bool = False,
-                time_budget_s: float | None = None) -> list[Semiflow]:
+def t_semiflows(
+    net: Net,
+    *,
+    max_rows: int = DEFAULT_MAX_ROWS,
+    ignore_resets: bool = False,
+    time_budget_s: float | None = None,
+) -> list[Semiflow]:
     """The minimal-support T-semiflows of ``net`` as ``{transition name: count}`` (support only, gcd 1).
 
     Each is a multiset of firings with zero total effect. With reset arcs, only semiflows avoiding the
@@ -330,8 +351,9 @@ def t_semiflows(net: Net, *, max_rows: int = DEFAULT_MAX_ROWS, ignore_resets: bo
     resets = frozenset() if ignore_resets else reset_transitions(net)
     cols = [i for i in range(len(net.transitions)) if i not in resets]
     c = np.asarray(net.incidence)[:, cols].T
-    found = minimal_semiflows(c, max_rows=max_rows, what=f"T-semiflows of '{net.name}'",
-                              time_budget_s=time_budget_s)
+    found = minimal_semiflows(
+        c, max_rows=max_rows, what=f"T-semiflows of '{net.name}'", time_budget_s=time_budget_s
+    )
     return _named(found, [net.transitions[i].name for i in cols])
 
 
@@ -373,9 +395,14 @@ def _first_violation(y: list[int], marks: np.ndarray, total0: int) -> tuple[int,
     return None
 
 
-def verify(net: Net, vectors: Iterable[Mapping[str, int]], *, kind: str = "p",
-           markings: np.ndarray | Iterable[Marking | Sequence[int]] | None = None,
-           ignore_resets: bool = False) -> list[str]:
+def verify(
+    net: Net,
+    vectors: Iterable[Mapping[str, int]],
+    *,
+    kind: str = "p",
+    markings: np.ndarray | Iterable[Marking | Sequence[int]] | None = None,
+    ignore_resets: bool = False,
+) -> list[str]:
     """Check semiflows against the net; the list of problems found (empty: all hold).
 
     ``kind="p"``: each ``y`` is non-negative and non-zero, ``y C == 0``, it avoids reset places (unless
@@ -408,8 +435,10 @@ def verify(net: Net, vectors: Iterable[Mapping[str, int]], *, kind: str = "p",
         bad = sorted(i for i in forbidden if y[i])
         if bad:
             names = [(net.places if kind == "p" else net.transitions)[i].name for i in bad]
-            problems.append(f"{label}: support includes reset {'places' if kind == 'p' else 'transitions'} "
-                            f"{names}; not an invariant of the net with its resets")
+            problems.append(
+                f"{label}: support includes reset {'places' if kind == 'p' else 'transitions'} "
+                f"{names}; not an invariant of the net with its resets"
+            )
         if kind == "p":
             effect = [sum(y[p] * cmat[p][t] for p in range(n)) for t in range(m)]
             nonzero = [net.transitions[t].name for t in range(m) if effect[t]]
@@ -419,8 +448,10 @@ def verify(net: Net, vectors: Iterable[Mapping[str, int]], *, kind: str = "p",
             hit = _first_violation(y, marks, total0)
             if hit is not None:
                 row = tuple(int(v) for v in marks[hit[0]])
-                problems.append(f"{label}: weighted sum {hit[1]} in marking {row} differs from "
-                                f"{total0} in the initial marking")
+                problems.append(
+                    f"{label}: weighted sum {hit[1]} in marking {row} differs from "
+                    f"{total0} in the initial marking"
+                )
         else:
             effect = [sum(cmat[p][t] * y[t] for t in range(m)) for p in range(n)]
             nonzero = [net.places[p].name for p in range(n) if effect[p]]
@@ -429,8 +460,9 @@ def verify(net: Net, vectors: Iterable[Mapping[str, int]], *, kind: str = "p",
     return problems
 
 
-def covered_by_p_semiflows(net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *,
-                           max_rows: int = DEFAULT_MAX_ROWS) -> bool:
+def covered_by_p_semiflows(
+    net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *, max_rows: int = DEFAULT_MAX_ROWS
+) -> bool:
     """Every place lies in the support of some P-semiflow: then the net is structurally bounded
     (bounded from every initial marking); the sum of the semiflows is a strictly positive invariant."""
     flows = p_semiflows(net, max_rows=max_rows) if semiflows is None else semiflows
@@ -451,8 +483,9 @@ def strictly_conservative(net: Net) -> bool:
     return not reset_places(net) and not np.asarray(net.incidence).sum(axis=0).any()
 
 
-def semiflow_bounds(net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *,
-                    max_rows: int = DEFAULT_MAX_ROWS) -> dict[str, int | None]:
+def semiflow_bounds(
+    net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *, max_rows: int = DEFAULT_MAX_ROWS
+) -> dict[str, int | None]:
     """Structural upper bounds from P-semiflows: ``m(p) <= floor(y . m0 / y(p))`` for every ``y`` with
     ``p`` in its support; None for a place no semiflow covers (not structurally bounded by them)."""
     flows = p_semiflows(net, max_rows=max_rows) if semiflows is None else list(semiflows)
@@ -468,8 +501,9 @@ def semiflow_bounds(net: Net, semiflows: Iterable[Mapping[str, int]] | None = No
     return bounds
 
 
-def semiflow_lower_bounds(net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *,
-                          max_rows: int = DEFAULT_MAX_ROWS) -> dict[str, int]:
+def semiflow_lower_bounds(
+    net: Net, semiflows: Iterable[Mapping[str, int]] | None = None, *, max_rows: int = DEFAULT_MAX_ROWS
+) -> dict[str, int]:
     """Structural lower bounds from P-semiflows: for every ``y`` with ``p`` in its support and every other
     place of the support bounded (``semiflow_bounds``), ``y(p) m(p) = y . m0 - sum_q y(q) m(q)
     >= y . m0 - sum_q y(q) ub(q)`` in every reachable marking; 0 where no semiflow gives more."""

@@ -41,8 +41,9 @@ _LARGE_GRAPH = 1_000_000  # edges beyond which searches run in scipy's compiled 
 # BFS levels beyond which they do too: narrow levels go in plain Python, one state at a time, and past
 # this depth that costs more than importing scipy (benchmarks/README.md, the 1,000,001-state chain)
 _DEEP_GRAPH = 300_000
-ALL_PROPERTIES = frozenset({"deadlock", "quasi_live", "live", "one_safe", "stable_marking", "reversible",
-                            "home_state", "bounds"})
+ALL_PROPERTIES = frozenset(
+    {"deadlock", "quasi_live", "live", "one_safe", "stable_marking", "reversible", "home_state", "bounds"}
+)
 
 
 @dataclass(frozen=True)
@@ -94,8 +95,9 @@ def witness(space: StateSpace, state: int) -> StateWitness:
     return w
 
 
-def analyse(net_or_space, space: StateSpace | None = None, *,
-            properties: Iterable[str] = ALL_PROPERTIES) -> Properties:
+def analyse(
+    net_or_space, space: StateSpace | None = None, *, properties: Iterable[str] = ALL_PROPERTIES
+) -> Properties:
     """Compute the selected ``properties`` (names from ``ALL_PROPERTIES``) of an explored state space.
 
     Accepts ``analyse(space)`` or ``analyse(net, space)``.
@@ -135,12 +137,19 @@ def analyse(net_or_space, space: StateSpace | None = None, *,
     if wanted & {"live", "reversible", "home_state"}:
         out.update(_graph_properties(space, dead_states, fired, wanted))
 
-    return Properties(net=net.name, states=n, edges=space.n_edges, max_tokens_place=space.max_tokens_place,
-                      max_tokens_marking=space.max_tokens_marking, **out)  # type: ignore[arg-type]
+    return Properties(
+        net=net.name,
+        states=n,
+        edges=space.n_edges,
+        max_tokens_place=space.max_tokens_place,
+        max_tokens_marking=space.max_tokens_marking,
+        **out,  # type: ignore[arg-type]
+    )
 
 
-def _graph_properties(space: StateSpace, dead_states: np.ndarray, fired: np.ndarray,
-                      wanted: set[str]) -> dict[str, object]:
+def _graph_properties(
+    space: StateSpace, dead_states: np.ndarray, fired: np.ndarray, wanted: set[str]
+) -> dict[str, object]:
     names = [t.name for t in space.net.transitions]
     n = space.n_states
     out: dict[str, object] = {}
@@ -217,8 +226,12 @@ def reverse_csr(space: StateSpace) -> _Adjacency:
         indptr: np.ndarray = np.zeros(n + 1, dtype=itype)
         counts = indptr[1:]
         for a in range(0, n_e, _COUNT_EDGES):  # bincount casts to int64: a block, not 8 B every edge
-            np.add(counts, np.bincount(space.dst[a:a + _COUNT_EDGES], minlength=n), out=counts,
-                   casting="unsafe")
+            np.add(
+                counts,
+                np.bincount(space.dst[a : a + _COUNT_EDGES], minlength=n),
+                out=counts,
+                casting="unsafe",
+            )
         np.cumsum(counts, out=counts)
         del counts
         trim_heap()  # the counts' int64 blocks are freed: not resident beside the indices
@@ -259,8 +272,16 @@ def _compiled_transpose(space: StateSpace) -> _Adjacency | None:
         indptr = np.empty(n + 1, dtype=itype)
         indices = np.empty(space.n_edges, dtype=itype)
         values = np.ones(space.n_edges, dtype=bool)
-        _sparsetools.csr_tocsc(n, n, space.indptr.astype(itype, copy=False),
-                               space.dst.astype(itype, copy=False), values, indptr, indices, values)
+        _sparsetools.csr_tocsc(
+            n,
+            n,
+            space.indptr.astype(itype, copy=False),
+            space.dst.astype(itype, copy=False),
+            values,
+            indptr,
+            indices,
+            values,
+        )
         return _Adjacency(indptr, indices)
     except Exception:  # pragma: no cover - depends on scipy internals
         return None
@@ -294,8 +315,9 @@ def _scipy_bfs_count(rev: _Adjacency, start: int, n: int) -> int | None:
 
         node_list = np.empty(n, dtype=np.int32)
         predecessors = np.full(n, -9999, dtype=np.int32)
-        return int(_traversal._breadth_first_directed(start, rev.indices, rev.indptr, node_list,
-                                                      predecessors))
+        return int(
+            _traversal._breadth_first_directed(start, rev.indices, rev.indptr, node_list, predecessors)
+        )
     except Exception:  # pragma: no cover - depends on scipy internals
         return None
 
@@ -328,7 +350,7 @@ def backward_reachable(space: StateSpace, targets: Iterable[int]) -> np.ndarray:
             while todo and len(todo) <= _PY_FRONTIER:
                 nxt = []
                 for v in todo:
-                    for u in ix[ip[v]:ip[v + 1]]:
+                    for u in ix[ip[v] : ip[v + 1]]:
                         if not visited[u]:
                             visited[u] = 1
                             nxt.append(u)
@@ -433,7 +455,7 @@ def _edge_blocks(space: StateSpace, sources: int = 1 << 18):
     for lo in range(0, space.n_states, sources):
         hi = min(lo + sources, space.n_states)
         a, b = int(indptr[lo]), int(indptr[hi])
-        src = np.repeat(np.arange(lo, hi, dtype=np.int32), np.diff(indptr[lo:hi + 1]))
+        src = np.repeat(np.arange(lo, hi, dtype=np.int32), np.diff(indptr[lo : hi + 1]))
         yield src, space.dst[a:b], space.transition[a:b]
 
 

@@ -212,9 +212,10 @@ class Evaluator:
         real = list(run.prefix)
         w = g.witness(real)
         if all(x < 0 for x in run.cycle):  # the path ends in a dead state
-            return FormulaAnswer(query.name, str(e), value, w, None, role,
-                                 "the path ends in a dead marking: a maximal path")
-        loop = g.witness([*real, *run.cycle]).sequence[len(w.sequence):]
+            return FormulaAnswer(
+                query.name, str(e), value, w, None, role, "the path ends in a dead marking: a maximal path"
+            )
+        loop = g.witness([*real, *run.cycle]).sequence[len(w.sequence) :]
         return FormulaAnswer(query.name, str(e), value, w, loop, role)
 
     # -- CTL ----------------------------------------------------------------------------------------
@@ -281,8 +282,11 @@ class Evaluator:
     # -- answers at the initial state ---------------------------------------------------------------
     def holds(self, e: Expr) -> bool:
         """``e`` in the initial state; a top-level ``EF``/``AG`` of a predicate reads no edges."""
-        if isinstance(e, PathQuantifier) and isinstance(e.path, Finally | Globally) \
-                and is_state_formula(e.path.operand):
+        if (
+            isinstance(e, PathQuantifier)
+            and isinstance(e.path, Finally | Globally)
+            and is_state_formula(e.path.operand)
+        ):
             z = self.sat(e.path.operand)
             if isinstance(e.path, Finally) and e.quantifier == "E":
                 return bool(z.any())
@@ -301,8 +305,9 @@ class Evaluator:
             if isinstance(e, Bound):
                 v = self.values(e.operand)
                 best = int(np.argmax(v))
-                return FormulaAnswer(query.name, str(e), int(v[best]),
-                                     self.g.witness(self.g.tree_path(best)), role="witness")
+                return FormulaAnswer(
+                    query.name, str(e), int(v[best]), self.g.witness(self.g.tree_path(best)), role="witness"
+                )
             value = self.holds(e)
         except (Unsupported, ModelError) as exc:  # e.g. a signal the state does not keep
             return FormulaAnswer(query.name, str(e), None, note=f"not supported: {exc}")
@@ -310,21 +315,34 @@ class Evaluator:
         return FormulaAnswer(query.name, str(e), value, w, loop, role, note)
 
 
-_COMPARE = {"==": np.equal, "!=": np.not_equal, "<": np.less, "<=": np.less_equal, ">": np.greater,
-            ">=": np.greater_equal}
+_COMPARE = {
+    "==": np.equal,
+    "!=": np.not_equal,
+    "<": np.less,
+    "<=": np.less_equal,
+    ">": np.greater,
+    ">=": np.greater_equal,
+}
 
 
 def _same_width(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A constant side in the other side's integer type when it fits, so a comparison of a byte-wide
     count does not widen the whole array to 64 bits."""
+
     def fit(const: np.ndarray, like: np.ndarray) -> np.ndarray:
-        if const.strides == (0,) and like.strides != (0,) and const.dtype.kind in "ui" \
-                and like.dtype.kind in "ui" and const.size:
+        if (
+            const.strides == (0,)
+            and like.strides != (0,)
+            and const.dtype.kind in "ui"
+            and like.dtype.kind in "ui"
+            and const.size
+        ):
             c = int(const[0])
             info = np.iinfo(like.dtype)
             if info.min <= c <= info.max:
                 return np.broadcast_to(np.asarray(c, dtype=like.dtype), const.shape)
         return const
+
     return fit(a, b), fit(b, a)
 
 
@@ -410,11 +428,11 @@ def _lasso(ev: Evaluator, inside: np.ndarray) -> tuple[Witness, tuple[str, ...] 
     s = 0
     while s not in seen:
         seen.add(s)
-        succ = g.dst[int(g.indptr[s]):int(g.indptr[s + 1])]
+        succ = g.dst[int(g.indptr[s]) : int(g.indptr[s + 1])]
         s = int(succ[inside[succ]].min())
     prefix = forward_path(g, single(g.n, s), inside)
     w = g.witness(prefix)
-    loop = g.witness(prefix + _cycle(g, s, inside)).sequence[len(w.sequence):]
+    loop = g.witness(prefix + _cycle(g, s, inside)).sequence[len(w.sequence) :]
     return w, loop, None
 
 
@@ -453,8 +471,11 @@ def _symmetry_groups(net: Net, queries: Sequence[Query]) -> list[tuple[list[int]
     return out
 
 
-def evaluate(space: StateSpace | SampledSpace | Graph, queries: Sequence[Query],
-             progress: Callable[[int], None] | None = None) -> tuple[FormulaAnswer, ...]:
+def evaluate(
+    space: StateSpace | SampledSpace | Graph,
+    queries: Sequence[Query],
+    progress: Callable[[int], None] | None = None,
+) -> tuple[FormulaAnswer, ...]:
     """Answer ``queries`` (in order) over one completely explored state space."""
     if getattr(space, "complete", True) is False:
         raise ModelError("the state space was not explored completely; use answer() for on-the-fly queries")
@@ -483,8 +504,13 @@ def _evaluate_symmetric(ev: Evaluator, net: Net, queries: Sequence[Query]) -> tu
         if bad:
             for i in idx:
                 q = queries[i]
-                out[i] = FormulaAnswer(q.name, str(q.formula), None, note="not decided: it names joints "
-                                       "unlike each other, and the space was explored up to joint symmetry")
+                out[i] = FormulaAnswer(
+                    q.name,
+                    str(q.formula),
+                    None,
+                    note="not decided: it names joints "
+                    "unlike each other, and the space was explored up to joint symmetry",
+                )
             continue
         if len(idx) == 1:
             out[idx[0]] = ev.answer(queries[idx[0]])
@@ -497,17 +523,24 @@ def _evaluate_symmetric(ev: Evaluator, net: Net, queries: Sequence[Query]) -> tu
             joint = BoolOp("and", tuple(formulas))
         a = ev.answer(Query("", joint))
         note = "answered for all joints together, up to joint symmetry" + (
-            "; the path shows it for one of them" if a.witness is not None else "")
+            "; the path shows it for one of them" if a.witness is not None else ""
+        )
         for i in idx:
             q = queries[i]
-            out[i] = FormulaAnswer(q.name, str(q.formula), a.value, a.witness, a.loop, a.role,
-                                   note if a.note is None else f"{note}; {a.note}")
+            out[i] = FormulaAnswer(
+                q.name,
+                str(q.formula),
+                a.value,
+                a.witness,
+                a.loop,
+                a.role,
+                note if a.note is None else f"{note}; {a.note}",
+            )
     return tuple(a for a in out if a is not None)
 
 
 def _is_ag(e: Expr) -> bool:
     return isinstance(e, PathQuantifier) and e.quantifier == "A" and isinstance(e.path, Globally)
-
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -549,8 +582,9 @@ def _reachability(e: Expr) -> tuple[bool, Expr] | None:
     exploration can decide as it goes; None for any other formula."""
     while isinstance(e, Not):
         e = e.operand
-    if isinstance(e, PathQuantifier) and is_predicate(e.path.operand if isinstance(e.path, Finally | Globally)
-                                                      else e.path):
+    if isinstance(e, PathQuantifier) and is_predicate(
+        e.path.operand if isinstance(e.path, Finally | Globally) else e.path
+    ):
         if isinstance(e.path, Finally) and e.quantifier == "E":
             return True, e.path.operand
         if isinstance(e.path, Globally) and e.quantifier == "A":
@@ -572,8 +606,9 @@ def on_the_fly(net: Net, queries: Sequence[Query]) -> bool:
     return True
 
 
-def answer(net: Net, queries: Sequence[Query], *, max_states: int = 5_000_000,
-           time_budget_s: float | None = None) -> tuple[tuple[FormulaAnswer, ...], StateSpace | None]:
+def answer(
+    net: Net, queries: Sequence[Query], *, max_states: int = 5_000_000, time_budget_s: float | None = None
+) -> tuple[tuple[FormulaAnswer, ...], StateSpace | None]:
     """Answer ``queries`` for a P/T ``net``, exploring its state space as far as needed.
 
     When every query is a reachability query (``on_the_fly``), each BFS level is checked as it is
@@ -588,8 +623,10 @@ def answer(net: Net, queries: Sequence[Query], *, max_states: int = 5_000_000,
         try:
             space = explore(net, max_states=max_states, time_budget_s=time_budget_s)
         except BudgetExceeded as exc:
-            return tuple(FormulaAnswer(q.name, str(q.formula), None, note=f"not decided: {exc.message}")
-                         for q in queries), None
+            return tuple(
+                FormulaAnswer(q.name, str(q.formula), None, note=f"not decided: {exc.message}")
+                for q in queries
+            ), None
         return evaluate(space, queries), space
     goals = [_reachability(q.formula) for q in queries]
     found: dict[int, int] = {}  # query index -> first state (BFS order) that decides it
@@ -608,14 +645,18 @@ def answer(net: Net, queries: Sequence[Query], *, max_states: int = 5_000_000,
     try:
         space = explore(net, max_states=max_states, time_budget_s=time_budget_s, stop=stop)
     except BudgetExceeded as exc:
-        return tuple(_decided(q, g, found.get(i), None, exc.message) for i, (q, g) in
-                     enumerate(zip(queries, goals, strict=True))), None
-    return tuple(_decided(q, g, found.get(i), space, None) for i, (q, g) in
-                 enumerate(zip(queries, goals, strict=True))), space
+        return tuple(
+            _decided(q, g, found.get(i), None, exc.message)
+            for i, (q, g) in enumerate(zip(queries, goals, strict=True))
+        ), None
+    return tuple(
+        _decided(q, g, found.get(i), space, None) for i, (q, g) in enumerate(zip(queries, goals, strict=True))
+    ), space
 
 
-def _decided(q: Query, goal: tuple[bool, Expr] | None, state: int | None, space: StateSpace | None,
-             budget: str | None) -> FormulaAnswer:
+def _decided(
+    q: Query, goal: tuple[bool, Expr] | None, state: int | None, space: StateSpace | None, budget: str | None
+) -> FormulaAnswer:
     """The answer to a reachability query from what the exploration found."""
     assert goal is not None
     existential = goal[0]
@@ -631,9 +672,20 @@ def _decided(q: Query, goal: tuple[bool, Expr] | None, state: int | None, space:
     value = existential if flips % 2 == 0 else not existential
     role = "witness" if value else "counterexample"
     if space is None:
-        return FormulaAnswer(q.name, str(q.formula), value, role=role,
-                             note=f"decided on the fly; its path was lost when the budget ran out ({budget})")
+        return FormulaAnswer(
+            q.name,
+            str(q.formula),
+            value,
+            role=role,
+            note=f"decided on the fly; its path was lost when the budget ran out ({budget})",
+        )
     w = PTGraph(space)
-    note = None if space.complete else ("decided on the fly: the exploration stopped after "
-                                        f"{space.n_states:,} states (BFS depth {space.max_depth})")
+    note = (
+        None
+        if space.complete
+        else (
+            "decided on the fly: the exploration stopped after "
+            f"{space.n_states:,} states (BFS depth {space.max_depth})"
+        )
+    )
     return FormulaAnswer(q.name, str(q.formula), value, w.witness(w.tree_path(state)), role=role, note=note)

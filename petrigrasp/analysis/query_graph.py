@@ -351,8 +351,10 @@ class SampledGraph(Graph):
         if name in self.memory:
             i = self.memory[name]
             return np.array([m[i] for m in self.space.memory])
-        raise ModelError(f"signal '{name}' is not part of the sampled state: the environment chooses it "
-                         "afresh in every sample (only signals with env rules, or read by them, are kept)")
+        raise ModelError(
+            f"signal '{name}' is not part of the sampled state: the environment chooses it "
+            "afresh in every sample (only signals with env rules, or read by them, are kept)"
+        )
 
     def fireable(self, names: tuple[str, ...]) -> np.ndarray:
         ti = self.space.net.transition_index
@@ -367,8 +369,9 @@ class SampledGraph(Graph):
         from petrigrasp.model.net import Marking
 
         space = self.space
-        choices = [dict(zip(space.signal_names, space.edge_signals[int(self.order[e])], strict=True))
-                   for e in edges]
+        choices = [
+            dict(zip(space.signal_names, space.edge_signals[int(self.order[e])], strict=True)) for e in edges
+        ]
         samples, concrete = replay_choices(space, choices)
         return Witness(space.net.marking_dict(Marking(concrete)), describe_samples(samples))
 
@@ -394,9 +397,9 @@ class SampledGraph(Graph):
         return path
 
 
-
-def forward_path(g: Graph, goal: np.ndarray, through: np.ndarray | None, start: int = 0,
-                  *, nonempty: bool = False) -> list[int]:
+def forward_path(
+    g: Graph, goal: np.ndarray, through: np.ndarray | None, start: int = 0, *, nonempty: bool = False
+) -> list[int]:
     """The edges of a shortest path from ``start`` to a ``goal`` state whose states before the goal are
     all ``through`` (None: any), of one edge at least if ``nonempty`` (a cycle back to ``start``);
     breadth-first, one level per pass. The goal is reachable (the callers know)."""

@@ -193,25 +193,33 @@ def automaton(f: F) -> Automaton:
     succ: list[list[int]] = [[] for _ in ordered]
     initial = []
     for (lits, _next), (ident, incoming) in ordered:
-        labels.append((frozenset(x[1] for x in lits if x[0] == "ap"),
-                       frozenset(x[1] for x in lits if x[0] == "nap")))
+        labels.append(
+            (frozenset(x[1] for x in lits if x[0] == "ap"), frozenset(x[1] for x in lits if x[0] == "nap"))
+        )
         for src in incoming:
             if src == INIT:
                 initial.append(ident)
             else:
                 succ[src].append(ident)
     untils = {x for (old, _n), _ in ordered for x in old if x[0] == "U"}
-    accepting = tuple(frozenset(ident for (old, _n), (ident, _i) in ordered if u not in old or u[2] in old)
-                      for u in sorted(untils, key=repr))
-    return _reduce(Automaton(tuple(labels), tuple(tuple(sorted(s)) for s in succ), tuple(sorted(initial)),
-                             accepting))
+    accepting = tuple(
+        frozenset(ident for (old, _n), (ident, _i) in ordered if u not in old or u[2] in old)
+        for u in sorted(untils, key=repr)
+    )
+    return _reduce(
+        Automaton(tuple(labels), tuple(tuple(sorted(s)) for s in succ), tuple(sorted(initial)), accepting)
+    )
 
 
 def _reduce(aut: Automaton) -> Automaton:
     """Merge nodes that read the same letters, have the same successors and lie in the same acceptance
     sets (they are interchangeable in every run), until none are left: the tableau makes many."""
-    labels, succ, initial, accepting = list(aut.labels), [set(x) for x in aut.succ], set(aut.initial), \
-        [set(a) for a in aut.accepting]
+    labels, succ, initial, accepting = (
+        list(aut.labels),
+        [set(x) for x in aut.succ],
+        set(aut.initial),
+        [set(a) for a in aut.accepting],
+    )
     alive = set(range(len(labels)))
     while True:
         seen: dict[tuple, int] = {}
@@ -231,10 +239,12 @@ def _reduce(aut: Automaton) -> Automaton:
         accepting = [a - set(rename) for a in accepting]
     order = sorted(alive)
     new = {old: k for k, old in enumerate(order)}
-    return Automaton(tuple(labels[i] for i in order),
-                     tuple(tuple(sorted(new[j] for j in succ[i])) for i in order),
-                     tuple(sorted(new[j] for j in initial)),
-                     tuple(frozenset(new[j] for j in a) for a in accepting))
+    return Automaton(
+        tuple(labels[i] for i in order),
+        tuple(tuple(sorted(new[j] for j in succ[i])) for i in order),
+        tuple(sorted(new[j] for j in initial)),
+        tuple(frozenset(new[j] for j in a) for a in accepting),
+    )
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -249,8 +259,14 @@ class Lasso:
     cycle: tuple[int, ...]
 
 
-def accepting_run(n: int, indptr: np.ndarray, dst: np.ndarray, dead: np.ndarray,
-                  letter: Callable[[int], np.ndarray], aut: Automaton) -> Lasso | None:
+def accepting_run(
+    n: int,
+    indptr: np.ndarray,
+    dst: np.ndarray,
+    dead: np.ndarray,
+    letter: Callable[[int], np.ndarray],
+    aut: Automaton,
+) -> Lasso | None:
     """An accepting lasso of the product of the graph (states ``0..n-1``, 0 initial, a self-loop added at
     every ``dead`` state) with ``aut``, or None when there is none: no path is in its language.
 
@@ -302,8 +318,9 @@ def accepting_run(n: int, indptr: np.ndarray, dst: np.ndarray, dead: np.ndarray,
         new = s2[keep] * q + node[keep]
         total += new.size
         if total > MAX_PRODUCT_EDGES:
-            raise TooLarge(f"the product with the formula's automaton has more than "
-                           f"{MAX_PRODUCT_EDGES:,} edges")
+            raise TooLarge(
+                f"the product with the formula's automaton has more than {MAX_PRODUCT_EDGES:,} edges"
+            )
         ps.append(src[rep2][keep])
         pd.append(new)
         pg.append(ge[rep2][keep])
@@ -320,8 +337,10 @@ def accepting_run(n: int, indptr: np.ndarray, dst: np.ndarray, dead: np.ndarray,
         def number(x: np.ndarray) -> np.ndarray:
             return renumber[x]
     else:
+
         def number(x: np.ndarray) -> np.ndarray:
             return np.searchsorted(ids, x)
+
     none = np.zeros(0, dtype=np.int64)
     p_src = np.concatenate([number(np.concatenate([*ps, none])), np.full(starts.size, root)])
     p_dst = np.concatenate([number(np.concatenate([*pd, none])), number(starts)])
@@ -348,8 +367,17 @@ def accepting_run(n: int, indptr: np.ndarray, dst: np.ndarray, dead: np.ndarray,
     return _lasso(m + 1, p_indptr, p_dst, p_gid, comp, root, good_nodes, aut, node_of)
 
 
-def _lasso(size: int, indptr: np.ndarray, dst: np.ndarray, gid: np.ndarray, comp: np.ndarray, root: int,
-           good_nodes: np.ndarray, aut: Automaton, node_of: np.ndarray) -> Lasso:
+def _lasso(
+    size: int,
+    indptr: np.ndarray,
+    dst: np.ndarray,
+    gid: np.ndarray,
+    comp: np.ndarray,
+    root: int,
+    good_nodes: np.ndarray,
+    aut: Automaton,
+    node_of: np.ndarray,
+) -> Lasso:
     """A shortest path from the root into an accepting component, then a cycle in it through every
     acceptance set (breadth-first searches over the product)."""
     from petrigrasp.analysis.query_graph import Graph, forward_path

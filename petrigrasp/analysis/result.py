@@ -32,8 +32,10 @@ def parse_require(text: str | None) -> frozenset[str]:
     names = frozenset(n.strip() for n in text.split(",") if n.strip())
     for n in sorted(names):
         if n not in REQUIREMENTS:
-            raise InputError(f"--require: unknown property '{n}'; known: {', '.join(REQUIREMENTS)}",
-                             hint=did_you_mean(n, REQUIREMENTS))
+            raise InputError(
+                f"--require: unknown property '{n}'; known: {', '.join(REQUIREMENTS)}",
+                hint=did_you_mean(n, REQUIREMENTS),
+            )
     return names
 
 
@@ -62,8 +64,9 @@ class CheckOptions:
     def __post_init__(self) -> None:
         unknown = sorted(self.require - set(REQUIREMENTS))
         if unknown:
-            raise InputError(f"unknown required properties {', '.join(unknown)}; "
-                             f"known: {', '.join(REQUIREMENTS)}")
+            raise InputError(
+                f"unknown required properties {', '.join(unknown)}; known: {', '.join(REQUIREMENTS)}"
+            )
 
 
 @dataclass(frozen=True)

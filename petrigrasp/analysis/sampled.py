@@ -147,8 +147,14 @@ class SampledSpace:
                 adj[a].append(e)
             self.__dict__["_adjacency"] = adj
         names = self.net.transitions
-        return [(self.edges[e][1], dict(zip(self.signal_names, self.edge_signals[e], strict=True)),
-                 tuple(names[i].name for i in self.edges[e][2])) for e in adj[state]]
+        return [
+            (
+                self.edges[e][1],
+                dict(zip(self.signal_names, self.edge_signals[e], strict=True)),
+                tuple(names[i].name for i in self.edges[e][2]),
+            )
+            for e in adj[state]
+        ]
 
 
 @dataclass(frozen=True)
@@ -212,11 +218,14 @@ class _Diamond:
                 break
             # additive changes commute; a change to a place the other reads (its enabling) or resets
             # does not
-            independent = not (self.writes[a] & (self.reads[b] | self.resets[b])) and \
-                not (self.writes[b] & (self.reads[a] | self.resets[a]))
+            independent = not (self.writes[a] & (self.reads[b] | self.resets[b])) and not (
+                self.writes[b] & (self.reads[a] | self.resets[a])
+            )
             if not independent and self.effect[a] != self.effect[b]:
-                reason = (f"transitions '{ts[a].name}' and '{ts[b].name}' can both be enabled in one sample "
-                          "and interfere, so the firing order inside a sample may matter")
+                reason = (
+                    f"transitions '{ts[a].name}' and '{ts[b].name}' can both be enabled in one sample "
+                    "and interfere, so the firing order inside a sample may matter"
+                )
         self.cache[ready] = reason
         return reason
 
@@ -291,8 +300,9 @@ class _Model:
                     self.remembered_local.append(name)
                 elif j is None:
                     self.remembered_global.append(name)
-            self.local_mem = {j: [rename_joints(x, {first: j, j: first}) for x in self.remembered_local]
-                              for j in joints}
+            self.local_mem = {
+                j: [rename_joints(x, {first: j, j: first}) for x in self.remembered_local] for j in joints
+            }
             # the hot path (every successor's key): each joint's slots read by one C call
             self._place_getters = [_getter(self.local_places[j]) for j in joints]
             self._mem_getters = [_getter(self.local_mem[j]) for j in joints]
@@ -316,8 +326,9 @@ class _Model:
         """Each joint's local state in joint order: its places' counts and its remembered values."""
         return [(pg(m), mg(s)) for pg, mg in zip(self._place_getters, self._mem_getters, strict=True)]
 
-    def permute(self, m: tuple[int, ...], mem: Mapping[str, Value], order: list[str]
-                ) -> tuple[tuple[int, ...], dict[str, Value]]:
+    def permute(
+        self, m: tuple[int, ...], mem: Mapping[str, Value], order: list[str]
+    ) -> tuple[tuple[int, ...], dict[str, Value]]:
         """Move joint ``order[i]`` to position ``joints[i]``: marking and remembered values."""
         rm = list(m)
         rmem = dict(mem)
@@ -367,8 +378,12 @@ def _choices(model: _Model, m: tuple[int, ...], current: dict[str, Value]):
         # joints with equal local vectors: only how many of them see each local valuation matters
         local_axes = [model.allowed(x, m, current) for x in model.local_signals[members[0]]]
         per_joint = list(itertools.product(*local_axes))
-        group_opts.append([(members, tuple(per_joint[i] for i in combo)) for combo in
-                           itertools.combinations_with_replacement(range(len(per_joint)), len(members))])
+        group_opts.append(
+            [
+                (members, tuple(per_joint[i] for i in combo))
+                for combo in itertools.combinations_with_replacement(range(len(per_joint)), len(members))
+            ]
+        )
     for gvals in itertools.product(*glob_axes):
         base = dict(zip(model.global_signals, gvals, strict=True))
         for combo in itertools.product(*group_opts):
@@ -379,10 +394,15 @@ def _choices(model: _Model, m: tuple[int, ...], current: dict[str, Value]):
             yield val
 
 
-def explore_sampled(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: float | None = None,
-                    symmetry: bool | str = "auto",
-                    monitors: Mapping[str, Expr] | None = None,
-                    progress: Callable[[int, int], None] | None = None) -> SampledSpace:
+def explore_sampled(
+    net: Net,
+    *,
+    max_states: int = DEFAULT_MAX_STATES,
+    time_budget_s: float | None = None,
+    symmetry: bool | str = "auto",
+    monitors: Mapping[str, Expr] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SampledSpace:
     """Explore the sampled semantics (module docstring). ``symmetry``: True (required; error if the
     check fails), False, or "auto" (used when the check passes and the net has more than 3 joints).
     ``progress(states, depth)`` is called at most every 0.1 s.
@@ -422,19 +442,28 @@ def _monitor_symmetry(net: Net, monitors: tuple[tuple[str, Expr], ...]) -> str |
     return None
 
 
-def _update_monitors(model: _Model, m: tuple[int, ...], val: Mapping[str, Value],
-                     old: Mapping[str, Value]) -> dict[str, Value]:
+def _update_monitors(
+    model: _Model, m: tuple[int, ...], val: Mapping[str, Value], old: Mapping[str, Value]
+) -> dict[str, Value]:
     """The observer bits after a sample that ended in ``m`` under ``val``."""
     if not model.monitors:
         return {}
     scope = Scope(signals=val, places=dict(zip(model.pnames, m, strict=True)))
-    return {name: bool(old.get(name, False)) or bool(fn(scope))  # type: ignore[arg-type]
-            for name, fn in model.monitor_fns}
+    return {
+        name: bool(old.get(name, False)) or bool(fn(scope))  # type: ignore[arg-type]
+        for name, fn in model.monitor_fns
+    }
 
 
-def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, start: float,
-             monitors: tuple[tuple[str, Expr], ...] = (),
-             progress: Callable[[int, int], None] | None = None) -> SampledSpace:
+def _explore(
+    net: Net,
+    use_sym: bool,
+    max_states: int,
+    deadline: float | None,
+    start: float,
+    monitors: tuple[tuple[str, Expr], ...] = (),
+    progress: Callable[[int, int], None] | None = None,
+) -> SampledSpace:
     time_budget_s = None if deadline is None else deadline - start
     next_progress = start + _PROGRESS_S
     model = _Model(net, use_sym, monitors)
@@ -444,9 +473,11 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
             continue
         low, high = sig.domain
         if high - low >= MAX_SIGNAL_VALUES:
-            raise BudgetExceeded(f"signal '{x}' ranges over {high - low + 1:,} values ({low}..{high}); the "
-                                 f"analysis tries each in every sample, at most {MAX_SIGNAL_VALUES:,}",
-                                 hint="narrow the signal's domain")
+            raise BudgetExceeded(
+                f"signal '{x}' ranges over {high - low + 1:,} values ({low}..{high}); the "
+                f"analysis tries each in every sample, at most {MAX_SIGNAL_VALUES:,}",
+                hint="narrow the signal's domain",
+            )
     diamond = _Diamond(net) if use_sym else None
     ready_cache: dict[tuple, list[FastTransition]] = {}
     guard_cache: dict[tuple, bool] = {}
@@ -493,8 +524,9 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
             return (m, tuple([val[x] for x in model.remembered])), None
         return model.canonical(m, val)
 
-    def representative(m: tuple[int, ...], val: Mapping[str, Value], order: list[str] | None
-                       ) -> tuple[tuple[int, ...], dict[str, Value]]:
+    def representative(
+        m: tuple[int, ...], val: Mapping[str, Value], order: list[str] | None
+    ) -> tuple[tuple[int, ...], dict[str, Value]]:
         """The state's marking and remembered signals, joints sorted by local vector (only for the states
         a key is new for: most successors reach a known state)."""
         mem = {x: val[x] for x in model.remembered}
@@ -525,10 +557,12 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
         locked: set[tuple] = set()
         for n_choice, val in enumerate(_choices(model, m, current), 1):
             if n_choice % 1024 == 0 and deadline is not None and time.perf_counter() > deadline:
-                raise BudgetExceeded(f"time budget of {time_budget_s:g} s exhausted after {len(markings)} "
-                                     f"sampled states, in the middle of {n_choice:,} signal valuations of "
-                                     "one",
-                                     hint="raise the budget, or check fewer signals or joints")
+                raise BudgetExceeded(
+                    f"time budget of {time_budget_s:g} s exhausted after {len(markings)} "
+                    f"sampled states, in the middle of {n_choice:,} signal valuations of "
+                    "one",
+                    hint="raise the budget, or check fewer signals or joints",
+                )
             gvt, ready = ready_for(full(val))
             res = step_cache.get(gvt)
             if res is None:
@@ -551,7 +585,9 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
                 if did >= max_states:
                     raise BudgetExceeded(
                         f"sampled state space exceeds {max_states} states (BFS depth {depth[sid] + 1}, "
-                        f"{len(edges)} edges so far)", hint="raise --max-states, or check fewer joints")
+                        f"{len(edges)} edges so far)",
+                        hint="raise --max-states, or check fewer joints",
+                    )
                 ids[k] = did
                 rm, rmem = representative(m2, val2, order)
                 markings.append(rm)
@@ -568,19 +604,34 @@ def _explore(net: Net, use_sym: bool, max_states: int, deadline: float | None, s
                 next_progress = now + _PROGRESS_S
                 progress(len(markings), depth[sid])
             if deadline is not None and now > deadline:
-                raise BudgetExceeded(f"time budget of {time_budget_s:g} s exhausted after {len(markings)} "
-                                     f"sampled states", hint="raise the budget, or check fewer joints")
-    return SampledSpace(net, tuple(markings), tuple(tuple(mm[x] for x in model.remembered) for mm in memory),
-                        model.remembered, tuple(edges), tuple(edge_signals), model.chosen, tuple(parent),
-                        tuple(parent_choice), tuple(depth),
-                        tuple(livelocks), use_sym, time.perf_counter() - start, monitors)
+                raise BudgetExceeded(
+                    f"time budget of {time_budget_s:g} s exhausted after {len(markings)} sampled states",
+                    hint="raise the budget, or check fewer joints",
+                )
+    return SampledSpace(
+        net,
+        tuple(markings),
+        tuple(tuple(mm[x] for x in model.remembered) for mm in memory),
+        model.remembered,
+        tuple(edges),
+        tuple(edge_signals),
+        model.chosen,
+        tuple(parent),
+        tuple(parent_choice),
+        tuple(depth),
+        tuple(livelocks),
+        use_sym,
+        time.perf_counter() - start,
+        monitors,
+    )
 
 
 # ---------------------------------------------------------------------------------------------------
 # Witnesses and properties
 # ---------------------------------------------------------------------------------------------------
-def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = None
-           ) -> tuple[tuple[WitnessSample, ...], tuple[int, ...]]:
+def replay(
+    space: SampledSpace, state: int, extra: Mapping[str, Value] | None = None
+) -> tuple[tuple[WitnessSample, ...], tuple[int, ...]]:
     """A concrete sample sequence from the initial state to (an image under joint permutation of)
     ``state``, replayable with ``model.semantics.step``; then optionally one more sample ``extra``
     (given for the representative of ``state``). Returns the samples and the concrete marking."""
@@ -594,8 +645,9 @@ def replay(space: SampledSpace, state: int, extra: Mapping[str, Value] | None = 
     return replay_choices(space, choices)
 
 
-def replay_choices(space: SampledSpace, choices: Sequence[Mapping[str, Value] | None]
-                   ) -> tuple[tuple[WitnessSample, ...], tuple[int, ...]]:
+def replay_choices(
+    space: SampledSpace, choices: Sequence[Mapping[str, Value] | None]
+) -> tuple[tuple[WitnessSample, ...], tuple[int, ...]]:
     """Replay concretely, from the initial state, one sample per valuation of ``choices``, each given for
     the representative state it leaves (as on the edges and in ``parent_choice``): any path of the
     explored graph, not only the BFS tree's. Returns the samples and the concrete marking."""
@@ -618,8 +670,11 @@ def replay_choices(space: SampledSpace, choices: Sequence[Mapping[str, Value] | 
             val = {rename_joints(x, perm): v for x, v in val.items()}
         full_val = {**fixed, **val}
         res = step(net, Marking(m), full_val)
-        samples.append(WitnessSample({x: full_val[x] for x in model.chosen},
-                              tuple(net.transitions[i].name for i in res.fired)))
+        samples.append(
+            WitnessSample(
+                {x: full_val[x] for x in model.chosen}, tuple(net.transitions[i].name for i in res.fired)
+            )
+        )
         m = res.marking.counts
         full_val = {**full_val, **_update_monitors(model, m, full_val, mem)}
         mem = {x: full_val[x] for x in model.remembered}
@@ -660,8 +715,9 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
         succ[a].append(b)
         fired_any.update(fired)
     # terminal (the generalised deadlock): no state with a different marking is reachable
-    moving = backward_closure(space, (a for a in range(n)
-                                      if any(space.markings[b] != space.markings[a] for b in succ[a])))
+    moving = backward_closure(
+        space, (a for a in range(n) if any(space.markings[b] != space.markings[a] for b in succ[a]))
+    )
     terminal_states = [a for a in range(n) if a not in moving]
     seen_markings: dict[tuple[int, ...], int] = {}
     for a in terminal_states:  # BFS order: the first state of each marking has the shortest witness
@@ -675,9 +731,11 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
         return witnesses[a]
 
     term = [witness_of(a) for _mk, a in sorted(seen_markings.items(), key=lambda kv: kv[1])]
+
     # orbits of transitions under symmetry: fired on an edge of some representative
     def orbit(i: int) -> str:
         return template_name(names[i], net.joints) if space.symmetric else names[i]
+
     fired_orbits = {orbit(i) for i in fired_any}
     dead = tuple(nm for i, nm in enumerate(names) if orbit(i) not in fired_orbits)
     # liveness: every bottom SCC fires the transition (orbit)
@@ -713,16 +771,26 @@ def analyse_sampled(space: SampledSpace) -> SampledProperties:
         samples, concrete = replay(space, sid)
         locks.append(LivelockFinding(net.marking_dict(Marking(concrete)), samples, val, msg))
     return SampledProperties(
-        net=net.name, states=n, edges=space.n_edges, symmetric=space.symmetric,
-        terminal=bool(terminal_states), terminal_markings=tuple(term),
+        net=net.name,
+        states=n,
+        edges=space.n_edges,
+        symmetric=space.symmetric,
+        terminal=bool(terminal_states),
+        terminal_markings=tuple(term),
         terminal_states=tuple(terminal_states),
-        quasi_live=not dead, dead_transitions=dead, live=live, non_live=non_live,
-        one_safe=max(bounds, default=0) <= 1, unsafe_witness=unsafe_w,
-        reversible=away is None, irreversible_witness=None if away is None else witness_of(away),
+        quasi_live=not dead,
+        dead_transitions=dead,
+        live=live,
+        non_live=non_live,
+        one_safe=max(bounds, default=0) <= 1,
+        unsafe_witness=unsafe_w,
+        reversible=away is None,
+        irreversible_witness=None if away is None else witness_of(away),
         place_bounds={p.name: b for p, b in zip(net.places, bounds, strict=True)},
         max_tokens_place=max(bounds, default=0),
         max_tokens_marking=max((sum(mk) for mk in space.markings), default=0),
-        livelocks=tuple(locks))
+        livelocks=tuple(locks),
+    )
 
 
 def _sccs(succ: list[list[int]]) -> list[int]:

@@ -23,8 +23,9 @@ BRACKET = re.compile(r"\[([^\[\]]+)\]")
 
 def joint_of(name: str, joints: Sequence[str]) -> str | bool | None:
     """The joint a name belongs to, None if global, False if it names several joints."""
-    found = {part.strip() for group in BRACKET.findall(name) for part in group.split(",")
-             if part.strip() in joints}
+    found = {
+        part.strip() for group in BRACKET.findall(name) for part in group.split(",") if part.strip() in joints
+    }
     if len(found) > 1:
         return False
     return next(iter(found)) if found else None
@@ -32,16 +33,20 @@ def joint_of(name: str, joints: Sequence[str]) -> str | bool | None:
 
 def rename_joints(name: str, perm: Mapping[str, str]) -> str:
     """``name`` with the joints in its brackets renamed by ``perm``."""
+
     def sub(mt: re.Match) -> str:
         parts = [perm.get(p.strip(), p.strip()) for p in mt.group(1).split(",")]
         return "[" + ",".join(parts) + "]"
+
     return BRACKET.sub(sub, name)
 
 
 def template_name(name: str, joints: Sequence[str]) -> str:
     """``name`` with every joint in its brackets replaced by ``*``: the template its instances share."""
-    return BRACKET.sub(lambda mt: "[" + ",".join("*" if p.strip() in joints else p for p in
-                                                 mt.group(1).split(",")) + "]", name)
+    return BRACKET.sub(
+        lambda mt: "[" + ",".join("*" if p.strip() in joints else p for p in mt.group(1).split(",")) + "]",
+        name,
+    )
 
 
 def canonical(e: Expr) -> Expr:
@@ -93,12 +98,23 @@ def net_signature(net: Net, perm: Mapping[str, str]) -> tuple:
         return frozenset((rename_joints(pn[p], perm), w) for p, w in a)
 
     trans = frozenset(
-        (rename_joints(t.name, perm), arcs(t.inputs), arcs(t.outputs), arcs(t.reads), arcs(t.inhibitors),
-         frozenset(rename_joints(pn[p], perm) for p in t.resets), renamed_or_none(t.guard, perm), t.priority)
-        for t in net.transitions)
+        (
+            rename_joints(t.name, perm),
+            arcs(t.inputs),
+            arcs(t.outputs),
+            arcs(t.reads),
+            arcs(t.inhibitors),
+            frozenset(rename_joints(pn[p], perm) for p in t.resets),
+            renamed_or_none(t.guard, perm),
+            t.priority,
+        )
+        for t in net.transitions
+    )
     sigs = frozenset((rename_joints(s.name, perm), s.kind, s.domain, s.initial) for s in net.signals)
-    env = frozenset((rename_joints(r.signal, perm), renamed_or_none(r.rise, perm),
-                     renamed_or_none(r.fall, perm)) for r in net.environment)
+    env = frozenset(
+        (rename_joints(r.signal, perm), renamed_or_none(r.rise, perm), renamed_or_none(r.fall, perm))
+        for r in net.environment
+    )
     return places, trans, sigs, env
 
 

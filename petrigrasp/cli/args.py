@@ -16,13 +16,16 @@ def joints(text: str) -> int | tuple[str, ...]:
     if text.isdigit():
         n = int(text) if len(text) <= 6 else MAX_JOINTS + 1
         if not 1 <= n <= MAX_JOINTS:
-            raise argparse.ArgumentTypeError(f"expected a joint count from 1 to {MAX_JOINTS}, got "
-                                             f"{_short(text)}")
+            raise argparse.ArgumentTypeError(
+                f"expected a joint count from 1 to {MAX_JOINTS}, got {_short(text)}"
+            )
         return n
     names = tuple(n.strip() for n in text.split(","))
     if not names or not all(_NAME.fullmatch(n) for n in names):
-        raise argparse.ArgumentTypeError(f"expected a joint count or comma-separated joint names (letters, "
-                                         f"digits and _, not starting with a digit), got {_short(text)}")
+        raise argparse.ArgumentTypeError(
+            f"expected a joint count or comma-separated joint names (letters, "
+            f"digits and _, not starting with a digit), got {_short(text)}"
+        )
     if len(set(names)) != len(names):
         raise argparse.ArgumentTypeError(f"a joint is named twice in {_short(text)}")
     if len(names) > MAX_JOINTS:
@@ -36,8 +39,9 @@ def positive_int(text: str) -> int:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {_short(text)}") from None
     if value <= 0 or len(text.strip()) > 18:
-        raise argparse.ArgumentTypeError(f"expected a positive integer of at most 18 digits, got "
-                                         f"{_short(text)}")
+        raise argparse.ArgumentTypeError(
+            f"expected a positive integer of at most 18 digits, got {_short(text)}"
+        )
     return value
 
 
@@ -67,12 +71,22 @@ SIMULATION_TIME_BUDGET_S = 120.0  # grasp.runner.DEFAULT_TIME_BUDGET_S, without 
 
 def time_budget(parser: argparse.ArgumentParser) -> None:
     """``--time-budget`` of the simulation commands: per run, checked before it and during it."""
-    parser.add_argument("--time-budget", type=seconds, default=SIMULATION_TIME_BUDGET_S, metavar="SECONDS",
-                        help=f"wall-clock budget of each run (default {SIMULATION_TIME_BUDGET_S:g} s); a run "
-                             "whose parameters need more is refused before it starts")
+    parser.add_argument(
+        "--time-budget",
+        type=seconds,
+        default=SIMULATION_TIME_BUDGET_S,
+        metavar="SECONDS",
+        help=f"wall-clock budget of each run (default {SIMULATION_TIME_BUDGET_S:g} s); a run "
+        "whose parameters need more is refused before it starts",
+    )
 
 
 def variants(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--variant", metavar="NAME=NET.pn[:RULES]", action="append", default=[],
-                        help="a coordination variant to run every scenario under (repeatable; default: the "
-                             "scenario's own net, named by the net's name)")
+    parser.add_argument(
+        "--variant",
+        metavar="NAME=NET.pn[:RULES]",
+        action="append",
+        default=[],
+        help="a coordination variant to run every scenario under (repeatable; default: the "
+        "scenario's own net, named by the net's name)",
+    )

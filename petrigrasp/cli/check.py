@@ -13,31 +13,71 @@ DEFAULT_TIME_BUDGET_S = 120.0
 
 
 def add_parser(sub: Any) -> None:
-    check = sub.add_parser("check", help="analyse a net: state space, deadlocks, liveness, invariants",
-                           description="Analyse a .pn (DSL), .pnml or Tina .net file, or standard input (-).")
+    check = sub.add_parser(
+        "check",
+        help="analyse a net: state space, deadlocks, liveness, invariants",
+        description="Analyse a .pn (DSL), .pnml or Tina .net file, or standard input (-).",
+    )
     check.add_argument("net", metavar="NET", help="a .pn, .pnml or .net file; - for standard input")
-    check.add_argument("--input-format", choices=READ_FORMATS, default=None,
-                       help="the format of NET, whatever its name (needed for -)")
-    check.add_argument("--joints", type=A.joints, default=None,
-                       help="instantiate a template net over N joints (j1..jN) or named joints a,b,c")
-    check.add_argument("--net-name", dest="net_name", default=None,
-                       help="which net of a .pn file holding several (default: the first)")
-    check.add_argument("--max-states", type=A.positive_int, default=DEFAULT_MAX_STATES,
-                       help=f"state budget of the exploration (default {DEFAULT_MAX_STATES:,})")
-    check.add_argument("--time-budget", type=A.seconds, default=DEFAULT_TIME_BUDGET_S, metavar="SECONDS",
-                       help=f"wall-clock budget of the exploration (default {DEFAULT_TIME_BUDGET_S:g} s)")
+    check.add_argument(
+        "--input-format",
+        choices=READ_FORMATS,
+        default=None,
+        help="the format of NET, whatever its name (needed for -)",
+    )
+    check.add_argument(
+        "--joints",
+        type=A.joints,
+        default=None,
+        help="instantiate a template net over N joints (j1..jN) or named joints a,b,c",
+    )
+    check.add_argument(
+        "--net-name",
+        dest="net_name",
+        default=None,
+        help="which net of a .pn file holding several (default: the first)",
+    )
+    check.add_argument(
+        "--max-states",
+        type=A.positive_int,
+        default=DEFAULT_MAX_STATES,
+        help=f"state budget of the exploration (default {DEFAULT_MAX_STATES:,})",
+    )
+    check.add_argument(
+        "--time-budget",
+        type=A.seconds,
+        default=DEFAULT_TIME_BUDGET_S,
+        metavar="SECONDS",
+        help=f"wall-clock budget of the exploration (default {DEFAULT_TIME_BUDGET_S:g} s)",
+    )
     check.add_argument("--format", choices=("text", "json", "markdown"), default="text")
-    check.add_argument("--dot", metavar="FILE", default=None,
-                       help="write the net as DOT to FILE, and the state space, when small, to FILE.rg.dot")
-    check.add_argument("--require", default=None, metavar="PROPS",
-                       help="comma-separated properties whose violation gives exit 1: bounded, "
-                            "deadlock-free, live, quasi-live, safe, reversible "
-                            "(default: bounded,deadlock-free)")
-    check.add_argument("--formulas", action="append", default=[], metavar="FILE.xml",
-                       help="answer every formula of a Model Checking Contest property file (repeatable)")
+    check.add_argument(
+        "--dot",
+        metavar="FILE",
+        default=None,
+        help="write the net as DOT to FILE, and the state space, when small, to FILE.rg.dot",
+    )
+    check.add_argument(
+        "--require",
+        default=None,
+        metavar="PROPS",
+        help="comma-separated properties whose violation gives exit 1: bounded, "
+        "deadlock-free, live, quasi-live, safe, reversible "
+        "(default: bounded,deadlock-free)",
+    )
+    check.add_argument(
+        "--formulas",
+        action="append",
+        default=[],
+        metavar="FILE.xml",
+        help="answer every formula of a Model Checking Contest property file (repeatable)",
+    )
     check.add_argument("--quiet", action="store_true", help="no progress messages on stderr")
-    check.add_argument("--verbose", action="store_true",
-                       help="text report: every terminal marking and non-live transition, lines uncut")
+    check.add_argument(
+        "--verbose",
+        action="store_true",
+        help="text report: every terminal marking and non-live transition, lines uncut",
+    )
     check.set_defaults(func=run)
 
 
@@ -48,8 +88,10 @@ def load(args: argparse.Namespace) -> tuple[Any, Any]:
     from petrigrasp.sources import read_text
 
     if args.input_format is None and named_format(args.net) is None:
-        raise InputError(f"NET {args.net!r} does not name its format; give it with --input-format "
-                         f"({', '.join(READ_FORMATS)})")
+        raise InputError(
+            f"NET {args.net!r} does not name its format; give it with --input-format "
+            f"({', '.join(READ_FORMATS)})"
+        )
     fmt = format_of(args.net, args.input_format)
     if fmt == "pn":
         from petrigrasp.dsl import loads_grasp
@@ -82,9 +124,14 @@ def run(args: argparse.Namespace) -> int:
 
         formulas = tuple(q for path in args.formulas for q in read_formulas(path, net))
     line = ProgressLine(not args.quiet, delay_s=2.0)
-    options = CheckOptions(max_states=args.max_states, time_budget_s=args.time_budget, require=require,
-                           progress=exploration(line), formulas=formulas,
-                           formula_progress=counter(line, "formulas") if formulas else None)
+    options = CheckOptions(
+        max_states=args.max_states,
+        time_budget_s=args.time_budget,
+        require=require,
+        progress=exploration(line),
+        formulas=formulas,
+        formula_progress=counter(line, "formulas") if formulas else None,
+    )
     if rules is not None:
         from petrigrasp.grasp.checks import check_coordination
 

@@ -20,20 +20,26 @@ if TYPE_CHECKING:  # pragma: no cover - annotations only
 
 
 def add_parser(sub: Any) -> None:
-    cmp = sub.add_parser("compare",
-                         help="Tables III and IV: each scenario under every variant and without LC",
-                         description="Run each SCENARIO under every coordination variant (default: its own "
-                                     "net) and once without coordination; print ours beside the paper's "
-                                     "Tables III and IV, then the summary per variant.")
+    cmp = sub.add_parser(
+        "compare",
+        help="Tables III and IV: each scenario under every variant and without LC",
+        description="Run each SCENARIO under every coordination variant (default: its own "
+        "net) and once without coordination; print ours beside the paper's "
+        "Tables III and IV, then the summary per variant.",
+    )
     cmp.add_argument("scenarios", metavar="SCENARIO", nargs="+")
     A.variants(cmp)
     cmp.add_argument("--format", choices=("text", "json", "markdown"), default="text")
     cmp.add_argument("--plot-dir", metavar="DIR", help="write Fig. 3 of every run")
-    cmp.add_argument("--summary", metavar="FILE.md|FILE.json", default=None,
-                     help="also write the variant summary to FILE")
+    cmp.add_argument(
+        "--summary", metavar="FILE.md|FILE.json", default=None, help="also write the variant summary to FILE"
+    )
     cmp.add_argument("--force", action="store_true", help="run variants whose nets fail their checks")
-    cmp.add_argument("--strict", action="store_true",
-                     help="exit 2 on a scenario value outside its plausible range, before any run")
+    cmp.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit 2 on a scenario value outside its plausible range, before any run",
+    )
     A.time_budget(cmp)
     cmp.set_defaults(func=run)
 
@@ -48,17 +54,25 @@ class Comparison:
     skipped: list[VariantCheck]
 
 
-def compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, force: bool = False,
-            time_budget_s: float | None = None, variants: Sequence[VariantSpec] = ()
-            ) -> list[dict[str, Any]]:
+def compare(
+    paths: Sequence[str | Path],
+    plot_dir: str | Path | None = None,
+    force: bool = False,
+    time_budget_s: float | None = None,
+    variants: Sequence[VariantSpec] = (),
+) -> list[dict[str, Any]]:
     """The rows of ``run_compare``."""
     return run_compare(paths, plot_dir, force, time_budget_s, variants).rows
 
 
-def run_compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None, force: bool = False,
-                time_budget_s: float | None = None, variants: Sequence[VariantSpec] = (),
-                on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None
-                ) -> Comparison:
+def run_compare(
+    paths: Sequence[str | Path],
+    plot_dir: str | Path | None = None,
+    force: bool = False,
+    time_budget_s: float | None = None,
+    variants: Sequence[VariantSpec] = (),
+    on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None,
+) -> Comparison:
     """Run each scenario under every variant (default: its own net) and once without coordination, on
     the same plan; the annotated rows in that order (and plots, when ``plot_dir`` is given). Every
     scenario is validated and every variant checked before the first run; a variant whose net fails its
@@ -103,10 +117,12 @@ def run_compare(paths: Sequence[str | Path], plot_dir: str | Path | None = None,
             if v.variant in skip_names:
                 continue
             own = sc.coordination is not None and _same_net(v.coordination, sc.coordination)
-            results.append((run(v, True, plan=plan, force=True, runs=total, time_budget_s=time_budget_s),
-                            own))
-        results.append((run(sc, False, plan=plan, force=force, runs=total, time_budget_s=time_budget_s),
-                        True))
+            results.append(
+                (run(v, True, plan=plan, force=True, runs=total, time_budget_s=time_budget_s), own)
+            )
+        results.append(
+            (run(sc, False, plan=plan, force=force, runs=total, time_budget_s=time_budget_s), True)
+        )
     if plot_dir is not None:  # after every run: a run that fails leaves no figures behind
         out = Path(plot_dir)
         out.mkdir(parents=True, exist_ok=True)
@@ -123,8 +139,12 @@ def _same_net(a: Any, b: Any) -> bool:
     from petrigrasp.grasp.scenario import load_net_ref
 
     (na, ra), (nb, rb) = load_net_ref(a), load_net_ref(b)
-    return bool(a.path == b.path and na.name == nb.name and ra.name == rb.name
-                and ra.param_values(a.params_dict) == rb.param_values(b.params_dict))
+    return bool(
+        a.path == b.path
+        and na.name == nb.name
+        and ra.name == rb.name
+        and ra.param_values(a.params_dict) == rb.param_values(b.params_dict)
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -141,8 +161,9 @@ def run(args: argparse.Namespace) -> int:
         check_summary_path(args.summary)
     for path in args.scenarios:
         warn_implausible(path, [load_scenario(path)], args.strict)
-    result = run_compare(args.scenarios, args.plot_dir, args.force, args.time_budget, specs,
-                         on_checked=report_checks)
+    result = run_compare(
+        args.scenarios, args.plot_dir, args.force, args.time_budget, specs, on_checked=report_checks
+    )
     summary = summarize(result.rows, result.checks, result.skipped, point=lambda r: r["scenario"])
     if args.format == "json":
         print(json.dumps({"rows": result.rows, **summary}, indent=2))

@@ -35,7 +35,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         raise ValueError(f"unknown command {only!r}; known: {', '.join(COMMANDS)}")
     parser = argparse.ArgumentParser(
         prog="petrigrasp",
-        description="Petri-net grasp coordination: check nets, convert them, run the gripper scenarios.")
+        description="Petri-net grasp coordination: check nets, convert them, run the gripper scenarios.",
+    )
     parser.add_argument("--version", action="version", version=f"petrigrasp {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:

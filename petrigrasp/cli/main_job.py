@@ -43,8 +43,9 @@ def check_nets(paths: Sequence[Path]) -> tuple[bool, list[str]]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m petrigrasp.cli.main_job",
-                                     description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m petrigrasp.cli.main_job", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--out", default=str(ROOT / "out"), help="directory for tables and plots")
     parser.add_argument("--scenarios", default=str(ROOT / "scenarios"), help="directory of scenario-N.yaml")
     parser.add_argument("--no-plots", action="store_true")
@@ -78,8 +79,10 @@ def _run(scen_dir: Path, out: Path, plots: bool) -> int:
     print(render_compare(rows, "text"))
     write_atomic(out / "tables.md", render_compare(rows, "markdown") + "\n")
     write_atomic(out / "tables.json", json.dumps({"rows": rows}, indent=2) + "\n")
-    print(f"\n12 runs in {time.perf_counter() - started:.1f} s; wrote {out}/tables.md, tables.json"
-          + (" and the plots" if plots else ""))
+    print(
+        f"\n12 runs in {time.perf_counter() - started:.1f} s; wrote {out}/tables.md, tables.json"
+        + (" and the plots" if plots else "")
+    )
     script = Path(sys.executable).parent / "petrigrasp"
     if script.exists():
         activate = f"{_shown(script.parent)}/activate"

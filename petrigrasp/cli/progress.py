@@ -73,7 +73,9 @@ def counter(line: ProgressLine, what: str, width: int = 30):
         elapsed = time.monotonic() - line.started
         eta = elapsed / frac - elapsed if frac > 0 else 0.0
         bar = "#" * round(frac * width)
-        line.show(f"  {what} {done:>6}/{total}  {frac:4.0%}  [{bar.ljust(width, '.')}]  eta {eta:5.0f} s",
-                  force=done >= total)
+        line.show(
+            f"  {what} {done:>6}/{total}  {frac:4.0%}  [{bar.ljust(width, '.')}]  eta {eta:5.0f} s",
+            force=done >= total,
+        )
 
     return progress

@@ -11,21 +11,40 @@ from petrigrasp.cli import args as A
 
 
 def add_parser(sub: Any) -> None:
-    sim = sub.add_parser("simulate", help="run one scenario on the bundled gripper, print the metrics",
-                         description="Run SCENARIO.yaml closed loop (paper eqs. 18-22 metrics).")
+    sim = sub.add_parser(
+        "simulate",
+        help="run one scenario on the bundled gripper, print the metrics",
+        description="Run SCENARIO.yaml closed loop (paper eqs. 18-22 metrics).",
+    )
     sim.add_argument("scenario", metavar="SCENARIO", help="a scenario YAML file")
-    sim.add_argument("--coordination", type=A.on_off, default=True, metavar="on|off",
-                     help="with the coordination net (on, default) or the uncoordinated baseline (off)")
+    sim.add_argument(
+        "--coordination",
+        type=A.on_off,
+        default=True,
+        metavar="on|off",
+        help="with the coordination net (on, default) or the uncoordinated baseline (off)",
+    )
     sim.add_argument("--format", choices=("text", "json"), default="text")
-    sim.add_argument("--plot", metavar="FILE.png", default=None,
-                     help="write Fig. 3 of the run, every joint (.png, .svg or .pdf)")
-    sim.add_argument("--plot-scene", metavar="FILE.png", default=None,
-                     help="write the paper's Fig. 5: hand and object at the start and at the grasp")
+    sim.add_argument(
+        "--plot",
+        metavar="FILE.png",
+        default=None,
+        help="write Fig. 3 of the run, every joint (.png, .svg or .pdf)",
+    )
+    sim.add_argument(
+        "--plot-scene",
+        metavar="FILE.png",
+        default=None,
+        help="write the paper's Fig. 5: hand and object at the start and at the grasp",
+    )
     sim.add_argument("--trace", metavar="FILE.csv", default=None, help="write the trace, one row per sample")
     sim.add_argument("--force", action="store_true", help="run a coordination net that fails its checks")
-    sim.add_argument("--strict", action="store_true",
-                     help="exit 2 on a value outside its plausible range (before the run) or when the run "
-                          "leaves what the model represents (valid: false)")
+    sim.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit 2 on a value outside its plausible range (before the run) or when the run "
+        "leaves what the model represents (valid: false)",
+    )
     A.time_budget(sim)
     sim.set_defaults(func=run)
 

@@ -14,34 +14,70 @@ from petrigrasp.errors import EXIT_VIOLATED
 
 
 def add_parser(sub: Any) -> None:
-    sw = sub.add_parser("sweep", help="a grid of perturbed scenarios under every variant: robustness map",
-                        description="Vary any numeric key of the scenario over a grid, run every point under "
-                                    "each coordination variant and the uncoordinated baseline in parallel, "
-                                    "write a CSV table, a robustness map and a summary per variant.")
+    sw = sub.add_parser(
+        "sweep",
+        help="a grid of perturbed scenarios under every variant: robustness map",
+        description="Vary any numeric key of the scenario over a grid, run every point under "
+        "each coordination variant and the uncoordinated baseline in parallel, "
+        "write a CSV table, a robustness map and a summary per variant.",
+    )
     sw.add_argument("scenario", metavar="SCENARIO")
-    sw.add_argument("--vary", metavar="KEY=START:STOP:N|v1,v2,...", action="append", default=[],
-                    help="N values from START to STOP, or the values listed; KEY any numeric key of the "
-                         "scenario (--list-keys prints them)")
+    sw.add_argument(
+        "--vary",
+        metavar="KEY=START:STOP:N|v1,v2,...",
+        action="append",
+        default=[],
+        help="N values from START to STOP, or the values listed; KEY any numeric key of the "
+        "scenario (--list-keys prints them)",
+    )
     A.variants(sw)
-    sw.add_argument("--coordination", choices=("on", "off", "both"), default="both",
-                    help="on: the variants only; off: the baseline only; both (default)")
+    sw.add_argument(
+        "--coordination",
+        choices=("on", "off", "both"),
+        default="both",
+        help="on: the variants only; off: the baseline only; both (default)",
+    )
     sw.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
-    sw.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                    help="run on the dask.distributed cluster whose scheduler listens at ADDRESS "
-                         "(e.g. tcp://host:8786) instead of local processes")
-    sw.add_argument("--connect-timeout", type=A.seconds, default=30.0, metavar="SECONDS",
-                    help="how long to wait for the scheduler (default 30 s)")
+    sw.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="run on the dask.distributed cluster whose scheduler listens at ADDRESS "
+        "(e.g. tcp://host:8786) instead of local processes",
+    )
+    sw.add_argument(
+        "--connect-timeout",
+        type=A.seconds,
+        default=30.0,
+        metavar="SECONDS",
+        help="how long to wait for the scheduler (default 30 s)",
+    )
     sw.add_argument("--csv", metavar="FILE.csv", default=None, help="the table (default: out/sweep-NAME.csv)")
-    sw.add_argument("--plot", metavar="FILE.png|.svg|.pdf", default=None,
-                    help="the robustness map, a panel per variant (default: out/sweep-NAME.png)")
-    sw.add_argument("--plot-diff", metavar="A,B", default=None,
-                    help="add a panel comparing variants A and B point by point")
-    sw.add_argument("--summary", metavar="FILE.md|FILE.json", default=None,
-                    help="write the variant summary (default: beside the CSV, NAME-summary.md)")
+    sw.add_argument(
+        "--plot",
+        metavar="FILE.png|.svg|.pdf",
+        default=None,
+        help="the robustness map, a panel per variant (default: out/sweep-NAME.png)",
+    )
+    sw.add_argument(
+        "--plot-diff",
+        metavar="A,B",
+        default=None,
+        help="add a panel comparing variants A and B point by point",
+    )
+    sw.add_argument(
+        "--summary",
+        metavar="FILE.md|FILE.json",
+        default=None,
+        help="write the variant summary (default: beside the CSV, NAME-summary.md)",
+    )
     sw.add_argument("--list-keys", action="store_true", help="print the keys --vary accepts and exit")
     sw.add_argument("--force", action="store_true", help="run variants whose nets fail their checks")
-    sw.add_argument("--strict", action="store_true",
-                    help="exit 2 when a grid point holds a value outside its plausible range, before any run")
+    sw.add_argument(
+        "--strict",
+        action="store_true",
+        help="exit 2 when a grid point holds a value outside its plausible range, before any run",
+    )
     sw.add_argument("--quiet", action="store_true", help="no progress line on stderr")
     A.time_budget(sw)
     sw.set_defaults(func=run)
@@ -71,8 +107,9 @@ def run(args: argparse.Namespace) -> int:
     from petrigrasp.report.summary import check_summary_path, render_summary, summary_file
 
     if not args.vary:
-        raise SweepSpecError("--vary: give at least one KEY=START:STOP:N or KEY=v1,v2,... "
-                             "(--list-keys prints the keys)")
+        raise SweepSpecError(
+            "--vary: give at least one KEY=START:STOP:N or KEY=v1,v2,... (--list-keys prints the keys)"
+        )
     varies = [parse_vary(v) for v in args.vary]
     specs = [parse_variant(v) for v in args.variant]
     if args.jobs is not None and args.jobs < 1:
@@ -80,8 +117,10 @@ def run(args: argparse.Namespace) -> int:
     modes = {"on": [True], "off": [False], "both": [True, False]}[args.coordination]
     total = len(grid(varies)) * ((len(specs) or 1) * (True in modes) + (False in modes))
     if total > MAX_SWEEP_RUNS:
-        raise SweepSpecError(f"the grid has {total:,} runs, more than the sweep limit of {MAX_SWEEP_RUNS:,} "
-                             "(a run takes about 0.15 s of one core)")
+        raise SweepSpecError(
+            f"the grid has {total:,} runs, more than the sweep limit of {MAX_SWEEP_RUNS:,} "
+            "(a run takes about 0.15 s of one core)"
+        )
     if args.scheduler is not None and args.jobs is not None:
         raise SweepSpecError("--jobs and --scheduler exclude each other: the cluster's workers run the grid")
     diff = _diff_pair(args.plot_diff)
@@ -96,11 +135,21 @@ def run(args: argparse.Namespace) -> int:
     check_outputs([csv_path, png_path, summary_path], inputs, create=True)
     check_plot_path(png_path)
     line = ProgressLine(not args.quiet)
-    result = run_sweep(source, varies, modes, args.jobs, progress=counter(line, "sweep"),
-                       scheduler=args.scheduler, time_budget_s=args.time_budget, variants=specs,
-                       force=args.force, on_checked=report_checks, connect_timeout_s=args.connect_timeout,
-                       on_planned=lambda scs: warn_implausible(args.scenario, scs, args.strict),
-                       connecting=lambda m: print(f"petrigrasp: {m}", file=sys.stderr, flush=True))
+    result = run_sweep(
+        source,
+        varies,
+        modes,
+        args.jobs,
+        progress=counter(line, "sweep"),
+        scheduler=args.scheduler,
+        time_budget_s=args.time_budget,
+        variants=specs,
+        force=args.force,
+        on_checked=report_checks,
+        connect_timeout_s=args.connect_timeout,
+        on_planned=lambda scs: warn_implausible(args.scenario, scs, args.strict),
+        connecting=lambda m: print(f"petrigrasp: {m}", file=sys.stderr, flush=True),
+    )
     line.clear()
     rows = result.rows
     if diff is not None:
@@ -112,16 +161,23 @@ def run(args: argparse.Namespace) -> int:
         p.parent.mkdir(parents=True, exist_ok=True)
     summary = summarize(rows, result.variants, result.skipped)
     figure = figure_sweep(rows, result.keys, title=f"{name}: " + " x ".join(result.keys), diff=diff)
-    write_files([(csv_path, sweep_csv(rows, result.keys)), (png_path, rendered(figure, png_path)),
-                 (summary_path, summary_file(summary, summary_path))])  # all three or none
+    write_files(
+        [
+            (csv_path, sweep_csv(rows, result.keys)),
+            (png_path, rendered(figure, png_path)),
+            (summary_path, summary_file(summary, summary_path)),
+        ]
+    )  # all three or none
     print(render_summary(summary, "text"))
     print(f"wrote {csv_path}, {png_path} and {summary_path}", file=sys.stderr)
     errors = sum(1 for r in rows if r.get("error"))
     code = 0
     if errors:
         first = next(r["error"] for r in rows if r.get("error"))
-        print(f"petrigrasp: {errors} of {len(rows)} run(s) failed (first: {first}); see the 'error' column",
-              file=sys.stderr)
+        print(
+            f"petrigrasp: {errors} of {len(rows)} run(s) failed (first: {first}); see the 'error' column",
+            file=sys.stderr,
+        )
         code = EXIT_VIOLATED
     if result.skipped:
         code = EXIT_VIOLATED
@@ -147,7 +203,9 @@ def report_checks(checks: list[Any], skipped: list[Any]) -> None:
         if c.passed:
             continue
         ran = c in checks
-        print(f"petrigrasp: variant '{c.spec.name}' ({c.spec.net}, rules {c.rules}): the net fails its "
-              f"checks; {'running it anyway (--force)' if ran else 'skipped (--force runs it anyway)'}",
-              file=sys.stderr)
+        print(
+            f"petrigrasp: variant '{c.spec.name}' ({c.spec.net}, rules {c.rules}): the net fails its "
+            f"checks; {'running it anyway (--force)' if ran else 'skipped (--force runs it anyway)'}",
+            file=sys.stderr,
+        )
         print(render_check(c.result, "text"), file=sys.stderr)

@@ -19,8 +19,21 @@ if TYPE_CHECKING:
     from petrigrasp.dsl import syntax as S
     from petrigrasp.dsl.resolve import Joints
 
-__all__ = ["Document", "UnknownNet", "load", "load_all", "load_document", "load_grasp", "load_rules", "loads",
-           "loads_all", "loads_document", "loads_grasp", "loads_rules", "parse"]
+__all__ = [
+    "Document",
+    "UnknownNet",
+    "load",
+    "load_all",
+    "load_document",
+    "load_grasp",
+    "load_rules",
+    "loads",
+    "loads_all",
+    "loads_document",
+    "loads_grasp",
+    "loads_rules",
+    "parse",
+]
 
 
 class UnknownNet(DSLSemanticError):
@@ -42,8 +55,11 @@ class Document:
             if n.name == name:
                 return n
         names = ", ".join(n.name for n in self.nets)
-        raise UnknownNet(f"no net '{name}' in the file (it declares: {names})", Span(filename, 1, 1),
-                         hint=did_you_mean(name, [n.name for n in self.nets]))
+        raise UnknownNet(
+            f"no net '{name}' in the file (it declares: {names})",
+            Span(filename, 1, 1),
+            hint=did_you_mean(name, [n.name for n in self.nets]),
+        )
 
     def rules_for(self, net: str) -> Rules | None:
         """The rules block for ``net`` (the first, if there are several)."""
@@ -65,14 +81,22 @@ def _rules_blocks(source: S.SourceFile, text: str) -> tuple[Rules, ...]:
     out = []
     for block in source.rules:
         if block.name in seen:
-            raise DSLSemanticError(f"rules '{block.name}' are declared twice (first at line "
-                                   f"{seen[block.name]})", block.span, source=text)
+            raise DSLSemanticError(
+                f"rules '{block.name}' are declared twice (first at line {seen[block.name]})",
+                block.span,
+                source=text,
+            )
         seen[block.name] = block.span.line
         if block.net not in nets:
             hint = did_you_mean(block.net, list(nets)) or (
-                f"the file declares: {', '.join(nets)}" if nets else "declare the net in the same file")
-            raise DSLSemanticError(f"rules '{block.name}' are for net '{block.net}', which this file "
-                                   "does not declare", block.net_span, source=text, hint=hint)
+                f"the file declares: {', '.join(nets)}" if nets else "declare the net in the same file"
+            )
+            raise DSLSemanticError(
+                f"rules '{block.name}' are for net '{block.net}', which this file does not declare",
+                block.net_span,
+                source=text,
+                hint=hint,
+            )
         out.append(resolve_rules(block, nets[block.net], text))
     return tuple(out)
 
@@ -103,8 +127,11 @@ def _resolve_document(text: str, filename: str | None, joints: Joints) -> Docume
     seen: dict[str, int] = {}
     for block in source.nets:
         if block.name in seen:
-            raise DSLSemanticError(f"net '{block.name}' is declared twice (first at line {seen[block.name]})",
-                                   block.span, source=text)
+            raise DSLSemanticError(
+                f"net '{block.name}' is declared twice (first at line {seen[block.name]})",
+                block.span,
+                source=text,
+            )
         seen[block.name] = block.span.line
     nets = tuple(resolve(block, joints, text) for block in source.nets)
     return Document(nets, _rules_blocks(source, text))
@@ -131,12 +158,16 @@ def loads_rules(text: str, filename: str | None = None, name: str | None = None)
         if r.name == name:
             return r
     declared = ", ".join(r.name for r in doc.rules)
-    raise DSLSemanticError(f"no rules '{name}' in the file (it declares: {declared})",
-                           Span(filename, 1, 1), hint=did_you_mean(name, [r.name for r in doc.rules]))
+    raise DSLSemanticError(
+        f"no rules '{name}' in the file (it declares: {declared})",
+        Span(filename, 1, 1),
+        hint=did_you_mean(name, [r.name for r in doc.rules]),
+    )
 
 
-def loads_grasp(text: str, filename: str | None = None, joints: Joints = None,
-                net: str | None = None) -> tuple[Net, Rules | None]:
+def loads_grasp(
+    text: str, filename: str | None = None, joints: Joints = None, net: str | None = None
+) -> tuple[Net, Rules | None]:
     """A coordination net and its rules (None when the file has none for it)."""
     doc = loads_document(text, filename, joints)
     n = doc.net(net, filename)

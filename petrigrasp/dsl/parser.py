@@ -18,8 +18,14 @@ from petrigrasp.errors import DSLSemanticError, DSLSyntaxError, Span, did_you_me
 from petrigrasp.limits import MAX_NESTING, finite, integer
 
 # Names of terminals as a user reads them in "expected one of" lists.
-_READABLE = {"NAME": "a name", "INT": "an integer", "FLOAT": "a number", "COMP_OP": "a comparison",
-             "AGG_FUNC": "all/any/count", "$END": "end of file"}
+_READABLE = {
+    "NAME": "a name",
+    "INT": "an integer",
+    "FLOAT": "a number",
+    "COMP_OP": "a comparison",
+    "AGG_FUNC": "all/any/count",
+    "$END": "end of file",
+}
 
 
 @cache
@@ -58,8 +64,13 @@ def _unquote(tok: Token) -> Token:
 
 @cache
 def _parser(strict: bool = False) -> Lark:
-    options = {"parser": "lalr", "lexer": "basic", "propagate_positions": True, "maybe_placeholders": False,
-               "lexer_callbacks": {"NAME": _unquote}}
+    options = {
+        "parser": "lalr",
+        "lexer": "basic",
+        "propagate_positions": True,
+        "maybe_placeholders": False,
+        "lexer_callbacks": {"NAME": _unquote},
+    }
     if strict:  # the grammar test: built from the source every time, refusing any conflict
         return Lark(grammar_text(), strict=True, **options)
     path = cache_file()
@@ -133,8 +144,11 @@ def _children(node: object) -> list[object]:
     """The syntax nodes directly inside ``node`` (in declaration order)."""
     names = _FIELDS.get(type(node))
     if names is None:
-        names = _FIELDS[type(node)] = tuple(f.name for f in fields(node)  # type: ignore[arg-type]
-                                            if f.name != "span")
+        names = _FIELDS[type(node)] = tuple(
+            f.name
+            for f in fields(node)  # type: ignore[arg-type]
+            if f.name != "span"
+        )
     out: list[object] = []
     for name in names:
         value = getattr(node, name)
@@ -157,10 +171,13 @@ def _walk(stmt: object, text: str) -> None:
         for child in _children(node):
             level = depth + isinstance(child, _EXPRESSIONS)
             if level > MAX_NESTING:
-                raise DSLSemanticError(f"expression too deeply nested: more than {MAX_NESTING} levels of "
-                                       "operators", child.span, source=text,  # type: ignore[attr-defined]
-                                       hint="a chain of 'and' or 'or' counts as one level; name parts of "
-                                            "the condition or split it")
+                raise DSLSemanticError(
+                    f"expression too deeply nested: more than {MAX_NESTING} levels of operators",
+                    child.span,  # type: ignore[attr-defined]
+                    source=text,
+                    hint="a chain of 'and' or 'or' counts as one level; name parts of "
+                    "the condition or split it",
+                )
             stack.append((child, level))
 
 
@@ -175,8 +192,12 @@ def _no_temporal(node: object, text: str) -> None:
     elif isinstance(node, S.XCall) and node.func == "fireable":
         what = "fireable(...)"
     if what is not None:
-        raise DSLSemanticError(f"{what} belong in 'property' statements", node.span,  # type: ignore[attr-defined]
-                               source=text, hint="write 'property NAME: FORMULA' inside the net")
+        raise DSLSemanticError(
+            f"{what} belong in 'property' statements",
+            node.span,  # type: ignore[attr-defined]
+            source=text,
+            hint="write 'property NAME: FORMULA' inside the net",
+        )
 
 
 def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> DSLSyntaxError:
@@ -243,8 +264,9 @@ class _ToSyntax(Transformer_NonRecursive):
         statements: list = []
         for stmt in c[2:]:
             statements.extend(stmt if isinstance(stmt, list) else [stmt])
-        return S.RulesBlock(str(name), str(net), _tok_span(net, self.filename), tuple(statements),
-                            self._span(meta))
+        return S.RulesBlock(
+            str(name), str(net), _tok_span(net, self.filename), tuple(statements), self._span(meta)
+        )
 
     def param_decl(self, meta: Any, c: list) -> list:
         return c
@@ -379,7 +401,7 @@ class _ToSyntax(Transformer_NonRecursive):
             i += 1
         inputs, outputs = c[i], c[i + 1]
         guard, priority = None, 0
-        for extra in c[i + 2:]:
+        for extra in c[i + 2 :]:
             if extra[0] == "guard":
                 guard = extra[1]
             else:
@@ -428,7 +450,7 @@ class _ToSyntax(Transformer_NonRecursive):
         name = str(c[0])
         binder = c[1] if len(c) > 1 and isinstance(c[1], S.Binder) else None
         rise = fall = None
-        for clause in c[1 + (binder is not None):]:
+        for clause in c[1 + (binder is not None) :]:
             kind, expr, span = clause
             if kind == "rise":
                 if rise is not None:
@@ -566,4 +588,3 @@ class _ToSyntax(Transformer_NonRecursive):
 
     def paren(self, meta: Any, c: list) -> Any:
         return c[0]
-

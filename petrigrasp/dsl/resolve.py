@@ -71,7 +71,9 @@ def _joint_names(joints: Joints, block: S.NetBlock) -> tuple[str, ...]:
                 return ()
             raise DSLSemanticError(
                 f"net '{block.name}' is a template over '{block.index_set}' without default members; "
-                f"give them as 'over {block.index_set} = (a, b)' or with --joints", block.span)
+                f"give them as 'over {block.index_set} = (a, b)' or with --joints",
+                block.span,
+            )
         members = block.members
     elif isinstance(joints, int):
         if not 1 <= joints <= MAX_JOINTS:
@@ -80,14 +82,17 @@ def _joint_names(joints: Joints, block: S.NetBlock) -> tuple[str, ...]:
     else:
         members = tuple(joints)
     if len(members) > MAX_JOINTS:
-        raise DSLSemanticError(f"{len(members)} joints: a template takes at most {MAX_JOINTS} (a five-finger "
-                               "hand has about 20)", block.span)
+        raise DSLSemanticError(
+            f"{len(members)} joints: a template takes at most {MAX_JOINTS} (a five-finger hand has about 20)",
+            block.span,
+        )
     if len(set(members)) != len(members):
         dup = next(m for m in members if members.count(m) > 1)
         raise DSLSemanticError(f"joint '{dup}' is listed twice in '{block.index_set}'", block.span)
     if block.index_set is None and joints is not None:
-        raise DSLSemanticError(f"net '{block.name}' is not a template ('over ...'); it takes no joints",
-                               block.span)
+        raise DSLSemanticError(
+            f"net '{block.name}' is not a template ('over ...'); it takes no joints", block.span
+        )
     return members
 
 
@@ -112,8 +117,11 @@ class _Resolver:
     # -- index sets and names ------------------------------------------------------------------
     def _check_set(self, set_name: str, span: Span) -> None:
         if self.set_name is None:
-            raise self.error(f"unknown index set '{set_name}': net '{self.block.name}' declares none "
-                             f"(write 'net {self.block.name} over {set_name} = (...)')", span)
+            raise self.error(
+                f"unknown index set '{set_name}': net '{self.block.name}' declares none "
+                f"(write 'net {self.block.name} over {set_name} = (...)')",
+                span,
+            )
         if set_name != self.set_name:
             raise self.error(f"unknown index set '{set_name}'", span, f"did you mean '{self.set_name}'?")
 
@@ -126,8 +134,9 @@ class _Resolver:
     def _declare(self, name: str, fam: _Family) -> None:
         if name in self.families:
             prev = self.families[name]
-            raise self.error(f"'{name}' is already declared as a {prev.kind} at line {prev.span.line}",
-                             fam.span)
+            raise self.error(
+                f"'{name}' is already declared as a {prev.kind} at line {prev.span.line}", fam.span
+            )
         if self.set_name is not None and name == self.set_name:
             raise self.error(f"'{name}' is the name of the index set", fam.span)
         self.families[name] = fam
@@ -146,21 +155,30 @@ class _Resolver:
         hint = did_you_mean(index, [*env, *self.members])
         raise self.error(
             f"template index '{index}' is out of range: not a bound variable nor a member of "
-            f"{self.set_name} = ({', '.join(self.members)})", span, hint)
+            f"{self.set_name} = ({', '.join(self.members)})",
+            span,
+            hint,
+        )
 
     def _lookup(self, ref: S.NodeRef, env: dict[str, str], want: tuple[str, ...]) -> tuple[_Family, str]:
         fam = self.families.get(ref.name)
         if fam is None:
             candidates = [n for n, f in self.families.items() if f.kind in want]
-            raise self.error(f"unknown {' or '.join(want)} '{ref.name}'", ref.span,
-                             did_you_mean(ref.name, candidates))
+            raise self.error(
+                f"unknown {' or '.join(want)} '{ref.name}'", ref.span, did_you_mean(ref.name, candidates)
+            )
         if fam.kind not in want:
-            hint = (f"a guard reads signals; test a place with a read arc ('{ref.name}?1') instead"
-                    if fam.kind == "place" and want == ("signal",) else None)
+            hint = (
+                f"a guard reads signals; test a place with a read arc ('{ref.name}?1') instead"
+                if fam.kind == "place" and want == ("signal",)
+                else None
+            )
             raise self.error(f"'{ref.name}' is a {fam.kind}, expected a {' or '.join(want)}", ref.span, hint)
         if fam.indexed and ref.index is None:
-            raise self.error(f"'{ref.name}' is declared over {self.set_name}; write {ref.name}[...] "
-                             f"or all({ref.name})", ref.span)
+            raise self.error(
+                f"'{ref.name}' is declared over {self.set_name}; write {ref.name}[...] or all({ref.name})",
+                ref.span,
+            )
         if not fam.indexed and ref.index is not None:
             raise self.error(f"'{ref.name}' is not indexed; write it without [{ref.index}]", ref.span)
         member = None if ref.index is None else self._member(ref.index, env, ref.span)
@@ -170,14 +188,16 @@ class _Resolver:
     def declare_place(self, d: S.PlaceDecl) -> None:
         self._declare(d.name, _Family("place", d.binder is not None, d.span))
         if d.initial < 0:
-            raise self.error(f"place '{d.name}': initial marking must not be negative, got {d.initial}",
-                             d.span)
+            raise self.error(
+                f"place '{d.name}': initial marking must not be negative, got {d.initial}", d.span
+            )
         if d.capacity is not None:
             if d.capacity < 1:
                 raise self.error(f"place '{d.name}': capacity must be positive, got {d.capacity}", d.span)
             if d.initial > d.capacity:
-                raise self.error(f"place '{d.name}': initial marking {d.initial} exceeds its capacity "
-                                 f"{d.capacity}", d.span)
+                raise self.error(
+                    f"place '{d.name}': initial marking {d.initial} exceeds its capacity {d.capacity}", d.span
+                )
         for env in self._instances(d.binder):
             member = env.get(d.binder.var) if d.binder else None
             self.places.append(Place(self._instance_name(d.name, member), d.initial, d.capacity, d.span))
@@ -187,20 +207,30 @@ class _Resolver:
         initial: bool | int | float
         if d.kind == "bool":
             if d.initial is not None and not isinstance(d.initial, bool):
-                raise self.error(f"signal '{d.name}' is bool; its initial value must be true or false",
-                                 d.span)
+                raise self.error(
+                    f"signal '{d.name}' is bool; its initial value must be true or false", d.span
+                )
             initial = bool(d.initial) if d.initial is not None else False
         else:
             if isinstance(d.initial, bool):
                 raise self.error(f"signal '{d.name}' is {d.kind}; its initial value must be a number", d.span)
             initial = d.initial if d.initial is not None else (d.domain[0] if d.domain else 0)
             if d.domain is not None and not d.domain[0] <= initial <= d.domain[1]:
-                raise self.error(f"signal '{d.name}': initial value {initial} outside "
-                                 f"{d.domain[0]}..{d.domain[1]}", d.span)
+                raise self.error(
+                    f"signal '{d.name}': initial value {initial} outside {d.domain[0]}..{d.domain[1]}", d.span
+                )
         for env in self._instances(d.binder):
             member = env.get(d.binder.var) if d.binder else None
-            self.signals.append(Signal(self._instance_name(d.name, member), d.kind, d.domain, initial,
-                                       d.name if d.binder else None, d.span))
+            self.signals.append(
+                Signal(
+                    self._instance_name(d.name, member),
+                    d.kind,
+                    d.domain,
+                    initial,
+                    d.name if d.binder else None,
+                    d.span,
+                )
+            )
 
     def declare_transition(self, d: S.TransDecl) -> None:
         self._declare(d.name, _Family("transition", d.binder is not None, d.span))
@@ -226,14 +256,24 @@ class _Resolver:
                         resets.add(p)
             for arc in d.outputs:
                 if arc.kind != "normal":
-                    raise self.error(f"a {arc.kind} arc goes from a place into a transition; put it left "
-                                     "of '->'", arc.span)
+                    raise self.error(
+                        f"a {arc.kind} arc goes from a place into a transition; put it left of '->'", arc.span
+                    )
                 outputs.extend(self._arc_instances(arc, env))
             guard = self.expr(d.guard, env, "guard") if d.guard is not None else None
-            self.transitions.append(Transition(
-                name=name, inputs=_merge(inputs), outputs=_merge(outputs), reads=_merge(reads),
-                inhibitors=_merge(inhibitors), resets=tuple(sorted(resets)), guard=guard,
-                priority=d.priority, span=d.span))
+            self.transitions.append(
+                Transition(
+                    name=name,
+                    inputs=_merge(inputs),
+                    outputs=_merge(outputs),
+                    reads=_merge(reads),
+                    inhibitors=_merge(inhibitors),
+                    resets=tuple(sorted(resets)),
+                    guard=guard,
+                    priority=d.priority,
+                    span=d.span,
+                )
+            )
 
     def _arc_instances(self, arc: S.ArcDecl, env: dict[str, str]) -> list[tuple[int, int]]:
         if arc.weight <= 0:
@@ -259,9 +299,11 @@ class _Resolver:
         if fam.signal_kind != "bool":
             raise self.error(f"env rules constrain bool signals; '{d.signal}' is {fam.signal_kind}", d.span)
         if fam.indexed != (d.binder is not None):
-            raise self.error(f"signal '{d.signal}' is {'' if fam.indexed else 'not '}indexed; write "
-                             "env " + (f"{d.signal}[j in {self.set_name}]" if fam.indexed else d.signal),
-                             d.span)
+            raise self.error(
+                f"signal '{d.signal}' is {'' if fam.indexed else 'not '}indexed; write "
+                "env " + (f"{d.signal}[j in {self.set_name}]" if fam.indexed else d.signal),
+                d.span,
+            )
         for env in self._instances(d.binder):
             member = env.get(d.binder.var) if d.binder else None
             name = self._instance_name(d.signal, member)
@@ -311,9 +353,12 @@ class _Resolver:
         self._want_bool(t, x, "property")
         for name in e.signals():
             if name not in self._remembered:
-                raise self.error(f"signal '{name}' is not part of the analysed state: the environment "
-                                 "chooses it afresh in every sample", x.span,
-                                 "a property may read a signal with 'env' rules, or one they read")
+                raise self.error(
+                    f"signal '{name}' is not part of the analysed state: the environment "
+                    "chooses it afresh in every sample",
+                    x.span,
+                    "a property may read a signal with 'env' rules, or one they read",
+                )
         return e
 
     def _transitions(self, a: S.SyntaxExpr, env: dict[str, str]) -> list[str]:
@@ -370,14 +415,17 @@ class _Resolver:
             family = self.families.get(x.family)
             if family is None or family.kind not in want:
                 hint = did_you_mean(x.family, [n for n, f in self.families.items() if f.kind in want])
-                raise self.error(f"{x.func}({x.family}): '{x.family}' is not a {' or '.join(want)} family",
-                                 x.span, hint)
+                raise self.error(
+                    f"{x.func}({x.family}): '{x.family}' is not a {' or '.join(want)} family", x.span, hint
+                )
             if not family.indexed:
-                raise self.error(f"{x.func}({x.family}): '{x.family}' is not declared over an index set",
-                                 x.span)
+                raise self.error(
+                    f"{x.func}({x.family}): '{x.family}' is not declared over an index set", x.span
+                )
             if family.kind == "signal" and family.signal_kind != "bool":
-                raise self.error(f"{x.func}({x.family}) needs bool signals; '{x.family}' is "
-                                 f"{family.signal_kind}", x.span)
+                raise self.error(
+                    f"{x.func}({x.family}) needs bool signals; '{x.family}' is {family.signal_kind}", x.span
+                )
             ctor: type[SignalRef] | type[PlaceRef] = SignalRef if family.kind == "signal" else PlaceRef
             operands = tuple(ctor(self._instance_name(x.family, m)) for m in self.members)
             return Aggregate(x.func, x.family, operands), "num" if x.func == "count" else "bool"
@@ -435,8 +483,17 @@ class _Resolver:
                 self.build_property(d)
         if not self.places:
             raise self.error(f"net '{self.block.name}' declares no places", self.block.span)
-        return Net(self.block.name, tuple(self.places), tuple(self.transitions), tuple(self.signals),
-                   tuple(self.rules), self.members, self.final, self.source, tuple(self.properties))
+        return Net(
+            self.block.name,
+            tuple(self.places),
+            tuple(self.transitions),
+            tuple(self.signals),
+            tuple(self.rules),
+            self.members,
+            self.final,
+            self.source,
+            tuple(self.properties),
+        )
 
 
 def _temporal_inside(x: object) -> bool:

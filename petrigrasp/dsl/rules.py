@@ -38,12 +38,25 @@ from petrigrasp.model.expr import (
     Value,
 )
 
-_BUILTINS = {"k": "the current sample", "k_max": "the plan length", "phi_r": "a trajectory of the plan",
-             "M_r": "a trajectory of the plan", "M_z": "a measurement", "phi": "a phase rule's output",
-             "M": "a phase rule's output"}
+_BUILTINS = {
+    "k": "the current sample",
+    "k_max": "the plan length",
+    "phi_r": "a trajectory of the plan",
+    "M_r": "a trajectory of the plan",
+    "M_z": "a measurement",
+    "phi": "a phase rule's output",
+    "M": "a phase rule's output",
+}
 _UNIT_OF = {"phi_r": "rad", "M_r": "Nm", "M_z": "Nm"}
-_DESCRIBE = {"Nm": "Nm (a torque)", "rad": "rad (an angle)", "s": "s (a time)", "samples": "samples",
-             "1": "a plain number", "lit": "a plain number", "bool": "a condition"}
+_DESCRIBE = {
+    "Nm": "Nm (a torque)",
+    "rad": "rad (an angle)",
+    "s": "s (a time)",
+    "samples": "samples",
+    "1": "a plain number",
+    "lit": "a plain number",
+    "bool": "a condition",
+}
 _BUILTIN_SIGNS = {"M_hold": (">", "eq. 7"), "M_release": ("<", "eqs. 9, 12")}
 
 
@@ -132,15 +145,26 @@ class _RulesResolver:
         signals = [self._signal(self.signal_decls[n]) for n in self.signal_decls]
         phases = self._phases(phase_decls)
         requirements = self._requirements(requires)
-        return R.Rules(b.name, b.net, tuple(self.params.values()), tuple(requirements),
-                       tuple(self.markers.values()), tuple(signals), tuple(phases), b.span, self.source)
+        return R.Rules(
+            b.name,
+            b.net,
+            tuple(self.params.values()),
+            tuple(requirements),
+            tuple(self.markers.values()),
+            tuple(signals),
+            tuple(phases),
+            b.span,
+            self.source,
+        )
 
     def _declare_signal(self, d: S.RSignalDecl) -> None:
         if d.name not in self.signal_families:
             known = list(self.signal_families)
-            raise self.error(f"signal '{d.name}' is not declared in net '{self.netblock.name}'", d.span,
-                             did_you_mean(d.name, known) or
-                             f"declare it in the net: 'signal {d.name}: bool'")
+            raise self.error(
+                f"signal '{d.name}' is not declared in net '{self.netblock.name}'",
+                d.span,
+                did_you_mean(d.name, known) or f"declare it in the net: 'signal {d.name}: bool'",
+            )
         if d.name in self.signal_decls:
             prev = self.signal_decls[d.name]
             raise self.error(f"signal '{d.name}' is already computed at line {prev.span.line}", d.span)
@@ -164,10 +188,13 @@ class _RulesResolver:
             if state.get(n) == 2:
                 return
             if state.get(n) == 1:
-                cycle = [*path[path.index(n):], n]
+                cycle = [*path[path.index(n) :], n]
                 d = self.marker_decls[cycle[0]]
-                raise self.error(f"marker '{cycle[0]}' depends on itself: {' -> '.join(cycle)}; no marker "
-                                 "of the cycle can be defined first", d.span)
+                raise self.error(
+                    f"marker '{cycle[0]}' depends on itself: {' -> '.join(cycle)}; no marker "
+                    "of the cycle can be defined first",
+                    d.span,
+                )
             state[n] = 1
             for m in sorted(deps[n], key=lambda x: self.marker_decls[x].span.line):
                 visit(m, [*path, n])
@@ -180,8 +207,10 @@ class _RulesResolver:
             d = self.marker_decls[n]
             e, t = self.expr(d.condition, _Scope("marker", bound=d.var, owner=f"marker '{n}'"))
             if t.unit != "bool":
-                raise self.error(f"marker '{n}': 'first {d.var} where' needs a condition; compare this "
-                                 "number, e.g. '> 0'", d.condition.span)
+                raise self.error(
+                    f"marker '{n}': 'first {d.var} where' needs a condition; compare this number, e.g. '> 0'",
+                    d.condition.span,
+                )
             kind = "event" if t.reads & {"signal", "place", "now", "measured"} else "plan"
             scope = "joint" if t.joint else "global"
             depends = R.markers_read(e)
@@ -193,11 +222,13 @@ class _RulesResolver:
         scope = _Scope("signal", joint_ok=indexed, owner=f"signal '{d.name}'")
         e, t = self.expr(d.value, scope)
         if kind == "bool" and t.unit != "bool":
-            raise self.error(f"signal '{d.name}' is bool in net '{self.netblock.name}'; give a condition",
-                             d.value.span)
+            raise self.error(
+                f"signal '{d.name}' is bool in net '{self.netblock.name}'; give a condition", d.value.span
+            )
         if kind != "bool" and t.unit == "bool":
-            raise self.error(f"signal '{d.name}' is {kind} in net '{self.netblock.name}'; give a number",
-                             d.value.span)
+            raise self.error(
+                f"signal '{d.name}' is {kind} in net '{self.netblock.name}'; give a number", d.value.span
+            )
         self.computed.append(d.name)
         return R.ComputedSignal(d.name, e, "joint" if indexed else "global", d.span)
 
@@ -208,20 +239,30 @@ class _RulesResolver:
         out: list[R.PhaseRule] = []
         for d in decls:
             if d.family not in self.place_families:
-                raise self.error(f"phase '{d.family}' is not a place of net '{self.netblock.name}'", d.span,
-                                 did_you_mean(d.family, families))
+                raise self.error(
+                    f"phase '{d.family}' is not a place of net '{self.netblock.name}'",
+                    d.span,
+                    did_you_mean(d.family, families),
+                )
             if not self.place_families[d.family]:
-                raise self.error(f"'{d.family}' is a single place, not a phase of each joint (declare it "
-                                 f"over {self.netblock.index_set or 'the joint set'})", d.span)
+                raise self.error(
+                    f"'{d.family}' is a single place, not a phase of each joint (declare it "
+                    f"over {self.netblock.index_set or 'the joint set'})",
+                    d.span,
+                )
             if d.family in seen:
-                raise self.error(f"phase '{d.family}' already has a rule at line {seen[d.family].span.line}",
-                                 d.span)
+                raise self.error(
+                    f"phase '{d.family}' already has a rule at line {seen[d.family].span.line}", d.span
+                )
             seen[d.family] = d
             targets: dict[str, Expr] = {}
             for a in d.assigns:
                 if a.target not in ("phi", "M"):
-                    raise self.error(f"a phase rule sets 'phi' (phi_s, rad) and 'M' (M_s, Nm), not "
-                                     f"'{a.target}'", a.span, did_you_mean(a.target, ["phi", "M"]))
+                    raise self.error(
+                        f"a phase rule sets 'phi' (phi_s, rad) and 'M' (M_s, Nm), not '{a.target}'",
+                        a.span,
+                        did_you_mean(a.target, ["phi", "M"]),
+                    )
                 if a.target in targets:
                     raise self.error(f"phase '{d.family}' sets '{a.target}' twice", a.span)
                 e, t = self.expr(a.value, _Scope("phase", owner=f"phase '{d.family}'"))
@@ -238,10 +279,12 @@ class _RulesResolver:
         missing = [f for f in families if f not in seen]
         if missing:
             plural = "s" if len(missing) > 1 else ""
-            raise self.error(f"rules '{self.block.name}' give no rule for phase{plural} "
-                             f"{', '.join(repr(m) for m in missing)} of net '{self.netblock.name}'",
-                             self.block.span,
-                             f"add 'phase {missing[0]}: phi = ...; M = ...'")
+            raise self.error(
+                f"rules '{self.block.name}' give no rule for phase{plural} "
+                f"{', '.join(repr(m) for m in missing)} of net '{self.netblock.name}'",
+                self.block.span,
+                f"add 'phase {missing[0]}: phi = ...; M = ...'",
+            )
         return out
 
     # -- sign constraints ------------------------------------------------------------------------------
@@ -251,8 +294,9 @@ class _RulesResolver:
         for d in decls:
             e, t = self.expr(d.predicate, _Scope("require", joint_ok=False, owner="a requirement"))
             if t.unit != "bool":
-                raise self.error("'require' needs a condition on parameters, e.g. M_hold > 0 Nm",
-                                 d.predicate.span)
+                raise self.error(
+                    "'require' needs a condition on parameters, e.g. M_hold > 0 Nm", d.predicate.span
+                )
             mentioned |= R.params_of(e)
             out.append(R.Requirement(e, _text(self.source, d.predicate.span), False, d.span))
         for name, (op, eq) in _BUILTIN_SIGNS.items():
@@ -260,8 +304,9 @@ class _RulesResolver:
             if p is None or name in mentioned:
                 continue
             if p.unit not in ("Nm", "1"):
-                raise self.error(f"parameter '{name}' is a torque ({eq}); give it in Nm",
-                                 p.span or self.block.span)
+                raise self.error(
+                    f"parameter '{name}' is a torque ({eq}); give it in Nm", p.span or self.block.span
+                )
             pred = Compare(op, R.ParamRef(name), Const(0))
             out.append(R.Requirement(pred, f"{name} {op} 0 Nm ({eq})", True, p.span))
         values: dict[str, Value] = {}
@@ -273,8 +318,13 @@ class _RulesResolver:
                 names = sorted(R.params_of(r.predicate))
                 span = self.param_spans[names[0]] if names else (r.span or self.block.span)
                 shown = ", ".join(f"{n} = {values[n]:g}" for n in names)
-                where = "built in, per the paper" if r.builtin else f"required at line {r.span.line}" \
-                    if r.span else "required"
+                where = (
+                    "built in, per the paper"
+                    if r.builtin
+                    else f"required at line {r.span.line}"
+                    if r.span
+                    else "required"
+                )
                 raise self.error(f"sign constraint {r.text} does not hold: {shown}", span, where)
         return out
 
@@ -285,17 +335,28 @@ class _RulesResolver:
 
     def _per_joint(self, what: str, x: S.SyntaxExpr, sc: _Scope) -> None:
         if not sc.joint_ok:
-            raise self.error(f"{what} is per joint; {sc.owner} is one value for all joints: aggregate over "
-                             "the joints with all(...) or any(...)", x.span)
+            raise self.error(
+                f"{what} is per joint; {sc.owner} is one value for all joints: aggregate over "
+                "the joints with all(...) or any(...)",
+                x.span,
+            )
 
     def _constant_only(self, name: str, x: S.SyntaxExpr, sc: _Scope) -> None:
         if sc.where in ("param", "require"):
-            raise self.error(f"'{name}' is not a constant; {sc.owner} may read numbers and parameters only",
-                             x.span)
+            raise self.error(
+                f"'{name}' is not a constant; {sc.owner} may read numbers and parameters only", x.span
+            )
 
     def _visible(self, sc: _Scope) -> list[str]:
-        names = [*self.params, *self.marker_decls, *self.place_families, *self.signal_families,
-                 "k", "k_max", *_UNIT_OF]
+        names = [
+            *self.params,
+            *self.marker_decls,
+            *self.place_families,
+            *self.signal_families,
+            "k",
+            "k_max",
+            *_UNIT_OF,
+        ]
         if sc.bound:
             names.append(sc.bound)
         return names
@@ -333,10 +394,12 @@ class _RulesResolver:
             self._constant_only(name, x, sc)
             indexed, kind = self.signal_families[name]
             if name in self.signal_decls and sc.where == "signal" and name not in self.computed:
-                raise self.error(f"signal '{name}' is computed later (line "
-                                 f"{self.signal_decls[name].span.line}); a computed signal reads earlier "
-                                 "ones",
-                                 x.span)
+                raise self.error(
+                    f"signal '{name}' is computed later (line "
+                    f"{self.signal_decls[name].span.line}); a computed signal reads earlier "
+                    "ones",
+                    x.span,
+                )
             if indexed:
                 self._per_joint(f"signal '{name}'", x, sc)
             unit = "bool" if kind == "bool" else "1"
@@ -363,11 +426,15 @@ class _RulesResolver:
             _, reads = _merge(it)
             return R.Traj(name, ie), _Typed(_UNIT_OF[name], True, reads)
         if name in self.signal_families or name == "M_z":
-            now = isinstance(index, S.XRef) and index.ref.index is None and (
-                index.ref.name == "k" or index.ref.name == sc.bound)
+            now = (
+                isinstance(index, S.XRef)
+                and index.ref.index is None
+                and (index.ref.name == "k" or index.ref.name == sc.bound)
+            )
             if not now:
-                raise self.error(f"'{name}' is known at the current sample only; write {name} or {name}[k]",
-                                 x.span)
+                raise self.error(
+                    f"'{name}' is known at the current sample only; write {name} or {name}[k]", x.span
+                )
             e, t = self._name(name, x, sc)
             return e, t
         if name in self.place_families:
@@ -439,8 +506,9 @@ class _RulesResolver:
             elif rt.unit in ("lit", "1"):
                 unit = lt.unit
             else:
-                raise self.error(f"a product of {lt.unit} and {rt.unit} has no unit here; scale by a plain "
-                                 "number", x.span)
+                raise self.error(
+                    f"a product of {lt.unit} and {rt.unit} has no unit here; scale by a plain number", x.span
+                )
             return _binary("*", le, re_), _Typed(unit, joint, reads)
         if x.op in ("+", "-"):
             for t, side in ((lt, x.left), (rt, x.right)):
@@ -463,8 +531,9 @@ class _RulesResolver:
             return a.unit
         if "bool" in (a.unit, b.unit):
             raise self.error(f"'{op}' joins a condition and a number", x.span)
-        raise self.error(f"units do not match: '{op}' between {_DESCRIBE[a.unit]} and {_DESCRIBE[b.unit]}",
-                         x.span)
+        raise self.error(
+            f"units do not match: '{op}' between {_DESCRIBE[a.unit]} and {_DESCRIBE[b.unit]}", x.span
+        )
 
     def _want_bool(self, t: _Typed, x: S.SyntaxExpr, op: str) -> None:
         if t.unit != "bool":
@@ -474,8 +543,13 @@ class _RulesResolver:
         inner = _Scope(sc.where, sc.bound, True, sc.owner)
         if isinstance(x, S.XAggregate):
             name = x.family
-            indexed = (self.place_families[name] if name in self.place_families
-                       else self.signal_families[name][0] if name in self.signal_families else True)
+            indexed = (
+                self.place_families[name]
+                if name in self.place_families
+                else self.signal_families[name][0]
+                if name in self.signal_families
+                else True
+            )
             if not indexed:
                 raise self.error(f"{x.func}({name}): '{name}' is not declared over the joints", x.span)
             operand: S.SyntaxExpr = S.XRef(S.NodeRef(name, None, x.span), x.span)
@@ -493,9 +567,11 @@ class _RulesResolver:
         if f == "defined":
             a = x.args[0] if n == 1 else None
             if not (isinstance(a, S.XRef) and a.ref.index is None and a.ref.name in self.marker_decls):
-                raise self.error("defined(...) takes one marker name", x.span,
-                                 did_you_mean(a.ref.name, list(self.marker_decls))
-                                 if isinstance(a, S.XRef) else None)
+                raise self.error(
+                    "defined(...) takes one marker name",
+                    x.span,
+                    did_you_mean(a.ref.name, list(self.marker_decls)) if isinstance(a, S.XRef) else None,
+                )
             m = self.markers[a.ref.name]
             if m.scope == "joint":
                 self._per_joint(f"marker '{m.name}'", a, sc)
@@ -513,14 +589,16 @@ class _RulesResolver:
         args = tuple(e for e, _ in resolved)
         if f == "samples":
             if ts[0].unit != "s":
-                raise self.error(f"samples(...) converts a time in s; this is {_DESCRIBE[ts[0].unit]}",
-                                 x.args[0].span)
+                raise self.error(
+                    f"samples(...) converts a time in s; this is {_DESCRIBE[ts[0].unit]}", x.args[0].span
+                )
             return R.Call(f, args), _Typed("samples", joint, reads)
         if f == "clamp" and n == 1:
             if ts[0].unit not in ("samples", "lit"):
-                raise self.error(f"clamp(x) keeps a sample index in 1..k_max; this is "
-                                 f"{_DESCRIBE[ts[0].unit]}",
-                                 x.args[0].span)
+                raise self.error(
+                    f"clamp(x) keeps a sample index in 1..k_max; this is {_DESCRIBE[ts[0].unit]}",
+                    x.args[0].span,
+                )
             return R.Call(f, args), _Typed("samples", joint, reads)
         unit = ts[0]
         for t, a in zip(ts[1:], x.args[1:], strict=True):
@@ -565,7 +643,7 @@ def _text(source: str | None, span: Span) -> str:
     if source is None or span.end_line != span.line or span.end_column is None:
         return "the requirement"
     line = source.splitlines()[span.line - 1]
-    return line[span.column - 1:span.end_column - 1]
+    return line[span.column - 1 : span.end_column - 1]
 
 
 def resolve_rules(block: S.RulesBlock, net: S.NetBlock, source: str | None = None) -> R.Rules:

@@ -153,8 +153,23 @@ class XDeadlock:
     span: Span
 
 
-SyntaxExpr = (XNumber | XBool | XRef | XAggregate | XAggregateExpr | XIndex | XCall | XCond | XSize | XUnary
-              | XBinary | XBoolOp | XTemporal | XUntil | XDeadlock)
+SyntaxExpr = (
+    XNumber
+    | XBool
+    | XRef
+    | XAggregate
+    | XAggregateExpr
+    | XIndex
+    | XCall
+    | XCond
+    | XSize
+    | XUnary
+    | XBinary
+    | XBoolOp
+    | XTemporal
+    | XUntil
+    | XDeadlock
+)
 
 UNITS = ("Nm", "mNm", "rad", "mrad", "deg", "s", "ms", "samples")
 # units written as a multiple of the SI unit the rules compute in: unit -> (SI unit, factor)

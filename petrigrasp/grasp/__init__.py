@@ -7,14 +7,14 @@ from petrigrasp.grasp.plant import PlantSample, SampledPlant
 from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event, RunTrace, SampleRecord
 
 __all__ = [
-           "PHASE3_NOT_REACHED",
-           "CoordinationRefused",
-           "Coordinator",
-           "Event",
-           "PlantSample",
-           "References",
-           "RunTrace",
-           "SampleRecord",
-           "SampledPlant",
-           "closed_loop",
+    "PHASE3_NOT_REACHED",
+    "CoordinationRefused",
+    "Coordinator",
+    "Event",
+    "PlantSample",
+    "References",
+    "RunTrace",
+    "SampleRecord",
+    "SampledPlant",
+    "closed_loop",
 ]

@@ -54,66 +54,111 @@ class CoordinationChecks:
     def monitors(self) -> dict[str, Expr]:
         return monitors(self.net, self.rules)
 
-    def check(self, space: SampledSpace, terminal: Sequence[int],
-              witness: Callable[[int], Witness]) -> tuple[ExtensionReport, list[Violation]]:
+    def check(
+        self, space: SampledSpace, terminal: Sequence[int], witness: Callable[[int], Witness]
+    ) -> tuple[ExtensionReport, list[Violation]]:
         net, rules = self.net, self.rules
         joints = net.joints
         families = [p.family for p in rules.phases]
         cell = {(f, j): net.place_index[f"{f}[{j}]"] for f in families for j in joints}
         violations: list[Violation] = []
 
-        bad_phase = next((s for s, m in enumerate(space.markings)
-                          if any(sum(m[cell[(f, j)]] for f in families) != 1 for j in joints)), None)
+        bad_phase = next(
+            (
+                s
+                for s, m in enumerate(space.markings)
+                if any(sum(m[cell[(f, j)]] for f in families) != 1 for j in joints)
+            ),
+            None,
+        )
         if bad_phase is not None:
-            violations.append(Violation("phases", "a joint is not in exactly one phase place",
-                                        witness(bad_phase)))
+            violations.append(
+                Violation("phases", "a joint is not in exactly one phase place", witness(bad_phase))
+            )
 
         # the final phase: reachable at all, and from every reachable state
         final = net.final
-        is_final = [final is not None and bool(final.evaluate(Scope({}, dict(zip(
-            (p.name for p in net.places), m, strict=True))))) for m in space.markings]
+        is_final = [
+            final is not None
+            and bool(final.evaluate(Scope({}, dict(zip((p.name for p in net.places), m, strict=True)))))
+            for m in space.markings
+        ]
         can = backward_closure(space, (i for i, f in enumerate(is_final) if f))
         stuck = next((i for i in range(space.n_states) if i not in can), None)
         if final is None:
             violations.append(Violation("final", "the net declares no final markings ('final ...')"))
         elif not any(is_final):
-            violations.append(Violation("final", f"no reachable marking satisfies the final predicate "
-                                        f"{final}"))
+            violations.append(
+                Violation("final", f"no reachable marking satisfies the final predicate {final}")
+            )
         elif stuck is not None:
-            violations.append(Violation("final", "from the witness no environment behaviour reaches the "
-                                        f"final predicate {final}", witness(stuck)))
+            violations.append(
+                Violation(
+                    "final",
+                    f"from the witness no environment behaviour reaches the final predicate {final}",
+                    witness(stuck),
+                )
+            )
         bad_terminal = [s for s in terminal if not is_final[s]]
 
         # the paper's feedback "phase 3 not reached" to the superior level
         fb = net.place_index.get(FEEDBACK_PLACE)
         hit = None if fb is None else next((s for s, m in enumerate(space.markings) if m[fb] > 0), None)
         if fb is None:
-            violations.append(Violation("feedback", f"the net has no place '{FEEDBACK_PLACE}', so the "
-                                        "outcome 'phase 3 not reached' cannot be reported to the superior "
-                                        "level"))
+            violations.append(
+                Violation(
+                    "feedback",
+                    f"the net has no place '{FEEDBACK_PLACE}', so the "
+                    "outcome 'phase 3 not reached' cannot be reported to the superior "
+                    "level",
+                )
+            )
         elif hit is None:
-            violations.append(Violation("feedback", f"'{FEEDBACK_PLACE}' is never marked: the outcome "
-                                        "'phase 3 not reached' is not reachable"))
+            violations.append(
+                Violation(
+                    "feedback",
+                    f"'{FEEDBACK_PLACE}' is never marked: the outcome 'phase 3 not reached' is not reachable",
+                )
+            )
 
         marker_violations = self._markers(space, cell, families, witness)
         violations += marker_violations
         findings = (
             Finding("one_phase_per_joint", "every joint in exactly one phase", bad_phase is None),
             Finding("final_reachable", "final phase reachable", any(is_final)),
-            Finding("final_always_reachable", "final phase reachable from every state",
-                    any(is_final) and stuck is None),
+            Finding(
+                "final_always_reachable",
+                "final phase reachable from every state",
+                any(is_final) and stuck is None,
+            ),
             Finding("only_final_terminal", "only declared final markings are terminal", not bad_terminal),
-            Finding("markers_defined", "every marker a phase reads is defined on every path to it",
-                    not marker_violations),
-            Finding("phase3_not_reached", "'phase 3 not reached' is reported to the superior level",
-                    hit is not None, None if hit is None else witness(hit)),
+            Finding(
+                "markers_defined",
+                "every marker a phase reads is defined on every path to it",
+                not marker_violations,
+            ),
+            Finding(
+                "phase3_not_reached",
+                "'phase 3 not reached' is reported to the superior level",
+                hit is not None,
+                None if hit is None else witness(hit),
+            ),
         )
-        report = ExtensionReport(self.name, f"coordination checks (rules {rules.name})",
-                                 {"rules": rules.name, "phases": tuple(families)}, findings)
+        report = ExtensionReport(
+            self.name,
+            f"coordination checks (rules {rules.name})",
+            {"rules": rules.name, "phases": tuple(families)},
+            findings,
+        )
         return report, violations
 
-    def _markers(self, space: SampledSpace, cell: dict[tuple[str, str], int], families: list[str],
-                 witness: Callable[[int], Witness]) -> list[Violation]:
+    def _markers(
+        self,
+        space: SampledSpace,
+        cell: dict[tuple[str, str], int],
+        families: list[str],
+        witness: Callable[[int], Witness],
+    ) -> list[Violation]:
         """Every marker a phase reads is defined on every path to the phase (one violation per phase and
         marker, with the first joint found)."""
         net, rules = self.net, self.rules
@@ -129,15 +174,31 @@ class CoordinationChecks:
                 for j in net.joints:
                     bit = marker if event.scope != "joint" else f"{marker}[{j}]"
                     if bit not in mem_index:  # a condition the net cannot decide (it reads the plan or time)
-                        out.append(Violation("markers", f"phase '{family}' reads marker '{marker}', whose "
-                                             "condition cannot be decided from the net"))
+                        out.append(
+                            Violation(
+                                "markers",
+                                f"phase '{family}' reads marker '{marker}', whose "
+                                "condition cannot be decided from the net",
+                            )
+                        )
                         break
-                    state = next((s for s, m in enumerate(space.markings)
-                                  if m[cell[(family, j)]] > 0 and not space.memory[s][mem_index[bit]]), None)
+                    state = next(
+                        (
+                            s
+                            for s, m in enumerate(space.markings)
+                            if m[cell[(family, j)]] > 0 and not space.memory[s][mem_index[bit]]
+                        ),
+                        None,
+                    )
                     if state is not None:
-                        out.append(Violation("markers", f"phase '{family}' reads marker '{marker}', which is "
-                                             f"not defined on this path to a marking with '{family}[{j}]'",
-                                             witness(state)))
+                        out.append(
+                            Violation(
+                                "markers",
+                                f"phase '{family}' reads marker '{marker}', which is "
+                                f"not defined on this path to a marking with '{family}[{j}]'",
+                                witness(state),
+                            )
+                        )
                         break
         return out
 

@@ -91,14 +91,28 @@ class Coordinator:
     refused unless ``force``.
     """
 
-    def __init__(self, net: Net, rules: Rules, plan_phi_r: np.ndarray, plan_M_r: np.ndarray,
-                 joints: Sequence[str], t_a_s: float, params: Mapping[str, float] | None = None, *,
-                 participating: Sequence[str] | None = None, contact_signal: str = "C",
-                 failure_place: str = "failed", check: CheckResult | None = None,
-                 force: bool = False) -> None:
+    def __init__(
+        self,
+        net: Net,
+        rules: Rules,
+        plan_phi_r: np.ndarray,
+        plan_M_r: np.ndarray,
+        joints: Sequence[str],
+        t_a_s: float,
+        params: Mapping[str, float] | None = None,
+        *,
+        participating: Sequence[str] | None = None,
+        contact_signal: str = "C",
+        failure_place: str = "failed",
+        check: CheckResult | None = None,
+        force: bool = False,
+    ) -> None:
         if check is not None and check.exit_code != 0 and not force:
-            raise CoordinationRefused(f"net '{net.name}' failed its checks; refusing to coordinate with it "
-                                      "(--force runs it anyway)", check)
+            raise CoordinationRefused(
+                f"net '{net.name}' failed its checks; refusing to coordinate with it "
+                "(--force runs it anyway)",
+                check,
+            )
         if rules.net != net.name:
             raise InputError(f"rules '{rules.name}' are for net '{rules.net}', not '{net.name}'")
         self.net, self.rules = net, rules
@@ -109,8 +123,10 @@ class Coordinator:
         phi = np.array(plan_phi_r, dtype=float)
         M = np.array(plan_M_r, dtype=float)
         if phi.ndim != 2 or phi.shape != M.shape or phi.shape[1] != len(self.joints) or phi.shape[0] < 1:
-            raise InputError(f"plan arrays must both be (k_max, {len(self.joints)}) for joints "
-                             f"{self.joints}; got {phi.shape} and {M.shape}")
+            raise InputError(
+                f"plan arrays must both be (k_max, {len(self.joints)}) for joints "
+                f"{self.joints}; got {phi.shape} and {M.shape}"
+            )
         if not (np.isfinite(phi).all() and np.isfinite(M).all()):
             raise InputError("plan arrays contain NaN or infinite values")
         phi.setflags(write=False)
@@ -125,8 +141,10 @@ class Coordinator:
             raise InputError(f"{len(part)} participating joints for a net over {len(self.net_joints)}")
         missing = [p for p in part if p not in self.joints]
         if missing:
-            raise InputError(f"participating joint(s) {', '.join(missing)} are not joints of the plan "
-                             f"({', '.join(self.joints)})")
+            raise InputError(
+                f"participating joint(s) {', '.join(missing)} are not joints of the plan "
+                f"({', '.join(self.joints)})"
+            )
         self.participating = part
         self._cols = np.array([self.joints.index(p) for p in part], dtype=np.int64)
         self._plan = {"phi_r": phi[:, self._cols], "M_r": M[:, self._cols]}
@@ -134,8 +152,9 @@ class Coordinator:
         self.contact_signal = contact_signal
         self._check_net()
         self.failure_place = failure_place if failure_place in net.place_index else None
-        self._phase_cells = [[net.place_index[f"{p.family}[{nj}]"] for p in rules.phases]
-                             for nj in self.net_joints]
+        self._phase_cells = [
+            [net.place_index[f"{p.family}[{nj}]"] for p in rules.phases] for nj in self.net_joints
+        ]
         self._compile()
         self.reset()
 
@@ -144,14 +163,16 @@ class Coordinator:
         functions (``model.compiled``: parameters folded in, the plan as nested lists), the net's
         transitions for the fast step."""
         plan_rows = {name: a.tolist() for name, a in self._plan.items()}
-        compiler = Compiler(params=self.params, joints=self.net_joints, plan=plan_rows, k_max=self.k_max,
-                            t_a_s=self.t_a_s)
+        compiler = Compiler(
+            params=self.params, joints=self.net_joints, plan=plan_rows, k_max=self.k_max, t_a_s=self.t_a_s
+        )
         self._signal_fns = [(s, compiler.compile(s.value)) for s in self.rules.signals]
         self._marker_fns = {m.name: compiler.compile(m.condition) for m in self.rules.markers}
         self._phase_fns = [(compiler.compile(p.phi), compiler.compile(p.M)) for p in self.rules.phases]
         self._transitions = fast_transitions(self.net)
         self._guards: dict[int, Fn | None] = {
-            ft.index: None if ft.guard is None else compiler.compile(ft.guard) for ft in self._transitions}
+            ft.index: None if ft.guard is None else compiler.compile(ft.guard) for ft in self._transitions
+        }
         self._place_names = tuple(p.name for p in self.net.places)
         self._transition_names = tuple(t.name for t in self.net.transitions)
         self._phi_rows, self._M_rows = self.phi_r.tolist(), self.M_r.tolist()
@@ -160,8 +181,9 @@ class Coordinator:
         # A net whose guards read only the sample's signals and marking steps the same way whenever those
         # repeat (most samples of a grasp): its steps are remembered by (marking, signal values).
         self._step_memo: dict[tuple[tuple[int, ...], tuple[Value, ...]], _Stepped] | None
-        self._step_memo = {} if all(t.guard is None or _reads_sample_only(t.guard)
-                                    for t in self._transitions) else None
+        self._step_memo = (
+            {} if all(t.guard is None or _reads_sample_only(t.guard) for t in self._transitions) else None
+        )
 
     # -- set-up ------------------------------------------------------------------------------------
     def _check_net(self) -> None:
@@ -169,21 +191,26 @@ class Coordinator:
         for p in rules.phases:
             for nj in self.net_joints:
                 if f"{p.family}[{nj}]" not in net.place_index:
-                    raise InputError(f"rules '{rules.name}': phase '{p.family}' has no place for joint "
-                                     f"'{nj}'")
+                    raise InputError(
+                        f"rules '{rules.name}': phase '{p.family}' has no place for joint '{nj}'"
+                    )
         computed = {s.name for s in rules.signals}
         self._contact_names = [f"{self.contact_signal}[{nj}]" for nj in self.net_joints]
         for s in net.signals:
             source = s.family if s.family is not None else s.name
             if source in computed or s.name in self._contact_names:
                 continue
-            raise InputError(f"net signal '{s.name}' has no source: it is not the contact "
-                             f"'{self.contact_signal}[j]' and rules '{rules.name}' do not compute it "
-                             f"(add 'signal {source} = ...')")
+            raise InputError(
+                f"net signal '{s.name}' has no source: it is not the contact "
+                f"'{self.contact_signal}[j]' and rules '{rules.name}' do not compute it "
+                f"(add 'signal {source} = ...')"
+            )
         for name in self._contact_names:
             if name not in net.signal_index:
-                raise InputError(f"net '{net.name}' declares no contact signal '{name}' "
-                                 f"('signal {self.contact_signal}[j in J]: bool')")
+                raise InputError(
+                    f"net '{net.name}' declares no contact signal '{name}' "
+                    f"('signal {self.contact_signal}[j in J]: bool')"
+                )
 
     def reset(self) -> None:
         """Back to k = 0: the initial marking, only the plan markers known."""
@@ -195,14 +222,17 @@ class Coordinator:
         self._events: list[Event] = []
         self._failed_marked = False
         self.joint_markers: dict[str, list[int | None]] = {
-            m.name: [None] * n for m in self.rules.markers if m.scope == "joint"}
+            m.name: [None] * n for m in self.rules.markers if m.scope == "joint"
+        }
         self.global_markers: dict[str, int | None] = {
-            m.name: None for m in self.rules.markers if m.scope == "global"}
+            m.name: None for m in self.rules.markers if m.scope == "global"
+        }
         self._searched: dict[str, list[bool]] = {
-            m.name: [False] * (n if m.scope == "joint" else 1)
-            for m in self.rules.markers if m.kind == "plan"}
+            m.name: [False] * (n if m.scope == "joint" else 1) for m in self.rules.markers if m.kind == "plan"
+        }
         self._pending: list[tuple[Marker, int | None]] = [  # markers still to define, dependency order
-            (m, j) for m in self.rules.markers for j in (range(n) if m.scope == "joint" else [None])]
+            (m, j) for m in self.rules.markers for j in (range(n) if m.scope == "joint" else [None])
+        ]
         self._ctx = ctx = self._context(0, {}, None)
         self._update_markers(ctx, 0, [])
         needed = set().union(*marker_requirements(self.rules).values())
@@ -212,13 +242,33 @@ class Coordinator:
                 for i, v in enumerate(values):
                     if v is None:
                         who = f" for joint '{self.participating[i]}'" if m.scope == "joint" else ""
-                        raise InputError(f"the plan defines no {m.name}{who}: no k in 1..{self.k_max} with "
-                                         f"{m.condition}; a joint whose plan lacks it cannot participate")
+                        raise InputError(
+                            f"the plan defines no {m.name}{who}: no k in 1..{self.k_max} with "
+                            f"{m.condition}; a joint whose plan lacks it cannot participate"
+                        )
 
-    def _context(self, k: int, signals: Mapping[str, Value], places: Mapping[str, int] | None,
-                 measured: Mapping[str, np.ndarray] | None = None) -> Context:
-        return Context(k, None, self.net_joints, self._plan, self.k_max, self.t_a_s, self.params,
-                       self.joint_markers, self.global_markers, signals, places, measured or {}, {})
+    def _context(
+        self,
+        k: int,
+        signals: Mapping[str, Value],
+        places: Mapping[str, int] | None,
+        measured: Mapping[str, np.ndarray] | None = None,
+    ) -> Context:
+        return Context(
+            k,
+            None,
+            self.net_joints,
+            self._plan,
+            self.k_max,
+            self.t_a_s,
+            self.params,
+            self.joint_markers,
+            self.global_markers,
+            signals,
+            places,
+            measured or {},
+            {},
+        )
 
     # -- one sample ----------------------------------------------------------------------------------
     @property
@@ -230,9 +280,13 @@ class Coordinator:
     def marking(self) -> Marking:
         return self._marking
 
-    def step(self, contact: Sequence[bool] | np.ndarray,
-             measured: Mapping[str, Sequence[float] | np.ndarray] | None = None, t_s: float | None = None,
-             plant_sample: object = None) -> References:
+    def step(
+        self,
+        contact: Sequence[bool] | np.ndarray,
+        measured: Mapping[str, Sequence[float] | np.ndarray] | None = None,
+        t_s: float | None = None,
+        plant_sample: object = None,
+    ) -> References:
         """Sample k = previous + 1. ``contact`` holds C[k] for the participating joints (or for every
         plan joint; the participating ones are taken). ``measured`` likewise, e.g. ``{"M_z": ...}``."""
         k = self._k + 1
@@ -281,10 +335,19 @@ class Coordinator:
         self._k = k
         self._note_failure(k, fired)
         record = SampleRecord(
-            k=k, t_s=float(t_s) if t_s is not None else k * self.t_a_s, contact=tuple(c),
-            signals=tuple([signals.get(name, False) for name in self._signal_names]), phases=tuple(numbers),
-            phase_places=tuple([phases[pi].family for pi in phase_idx]), fired=fired, marking=after,
-            phi_s=tuple(phi_s), M_s=tuple(M_s), defined=tuple(defined), plant=plant_sample)
+            k=k,
+            t_s=float(t_s) if t_s is not None else k * self.t_a_s,
+            contact=tuple(c),
+            signals=tuple([signals.get(name, False) for name in self._signal_names]),
+            phases=tuple(numbers),
+            phase_places=tuple([phases[pi].family for pi in phase_idx]),
+            fired=fired,
+            marking=after,
+            phi_s=tuple(phi_s),
+            M_s=tuple(M_s),
+            defined=tuple(defined),
+            plant=plant_sample,
+        )
         self._records.append(record)
         refs = np.array([phi_s, M_s])  # one read-only array; phi_s and M_s are its rows (read-only views)
         refs.setflags(write=False)
@@ -301,23 +364,31 @@ class Coordinator:
                 try:
                     ok = decided[ft.index] = guard is None or bool(guard(ctx))
                 except UnboundValue as exc:
-                    raise ModelError(f"sample {k}: transition '{self.net.transitions[ft.index].name}': "
-                                     f"{exc.message}") from None
+                    raise ModelError(
+                        f"sample {k}: transition '{self.net.transitions[ft.index].name}': {exc.message}"
+                    ) from None
             return ok
 
         after, fired = step_ready(self.net, self._transitions, counts, allowed=allowed)
-        return _Stepped(Marking(after), tuple(self._transition_names[i] for i in fired),
-                        dict(zip(self._place_names, after, strict=True)), self._phase_of_joints(k, after))
+        return _Stepped(
+            Marking(after),
+            tuple(self._transition_names[i] for i in fired),
+            dict(zip(self._place_names, after, strict=True)),
+            self._phase_of_joints(k, after),
+        )
 
-    def _select(self, values: Sequence[float] | Sequence[bool] | np.ndarray, what: str,
-                dtype: type) -> np.ndarray:
+    def _select(
+        self, values: Sequence[float] | Sequence[bool] | np.ndarray, what: str, dtype: type
+    ) -> np.ndarray:
         a: np.ndarray = np.asarray(values, dtype=dtype)
         if a.shape == (len(self.participating),):
             return a
         if a.shape == (len(self.joints),):
             return a[self._cols]
-        raise InputError(f"{what}: expected {len(self.participating)} values (participating joints) or "
-                         f"{len(self.joints)} (all joints), got shape {a.shape}")
+        raise InputError(
+            f"{what}: expected {len(self.participating)} values (participating joints) or "
+            f"{len(self.joints)} (all joints), got shape {a.shape}"
+        )
 
     def _update_markers(self, ctx: Context, k: int, defined: list[tuple[str, str | None, int]]) -> None:
         pending: list[tuple[Marker, int | None]] = []
@@ -386,8 +457,10 @@ class Coordinator:
             marked = [i for i, p in enumerate(cells) if counts[p]]
             if len(marked) != 1:
                 where = ", ".join(self.rules.phases[i].family for i in marked) or "no phase"
-                raise ModelError(f"sample {k}: joint '{self.net_joints[j]}' is in {len(marked)} phases "
-                                 f"({where}) of net '{self.net.name}'; each joint must be in exactly one")
+                raise ModelError(
+                    f"sample {k}: joint '{self.net_joints[j]}' is in {len(marked)} phases "
+                    f"({where}) of net '{self.net.name}'; each joint must be in exactly one"
+                )
             out.append(marked[0])
         return tuple(out)
 
@@ -397,13 +470,17 @@ class Coordinator:
         except Undefined as exc:
             raise RuleEvaluationError(
                 f"sample {k}: the rule of phase '{rule.family}' for joint '{self.net_joints[j]}' reads "
-                f"marker '{exc.marker}', which is not defined on the path the run took", rule.span,
-                source=self.rules.source) from None
+                f"marker '{exc.marker}', which is not defined on the path the run took",
+                rule.span,
+                source=self.rules.source,
+            ) from None
         except OutOfPlan as exc:
             raise RuleEvaluationError(
                 f"sample {k}: the rule of phase '{rule.family}' ({target}) for joint '{self.net_joints[j]}' "
-                f"reads {exc.name}[{exc.index}], outside 1..{exc.k_max}; clamp(...) the index", rule.span,
-                source=self.rules.source) from None
+                f"reads {exc.name}[{exc.index}], outside 1..{exc.k_max}; clamp(...) the index",
+                rule.span,
+                source=self.rules.source,
+            ) from None
 
     def _note_failure(self, k: int, fired: tuple[str, ...]) -> None:
         if self.failure_place is None or self._failed_marked:
@@ -411,18 +488,29 @@ class Coordinator:
         if self._marking.counts[self.net.place_index[self.failure_place]] > 0:
             self._failed_marked = True
             why = ", ".join(fired) or "initial marking"
-            self._events.append(Event(k, PHASE3_NOT_REACHED,
-                                      f"place '{self.failure_place}' marked at sample {k} ({why})"))
+            self._events.append(
+                Event(k, PHASE3_NOT_REACHED, f"place '{self.failure_place}' marked at sample {k} ({why})")
+            )
 
     # -- the run -------------------------------------------------------------------------------------
     def trace(self, final_plant: object = None) -> RunTrace:
         """The run so far as a frozen ``RunTrace``."""
         markers: dict[str, int | tuple[int | None, ...] | None] = dict(self.global_markers)
         markers.update({n: tuple(v) for n, v in self.joint_markers.items()})
-        return RunTrace(self.joints, self.participating, self.net_joints,
-                     tuple(s.name for s in self.net.signals), tuple(p.name for p in self.net.places),
-                     tuple(self._records), tuple(self._events), markers, self.phi_r, self.M_r, self.t_a_s,
-                     final_plant)
+        return RunTrace(
+            self.joints,
+            self.participating,
+            self.net_joints,
+            tuple(s.name for s in self.net.signals),
+            tuple(p.name for p in self.net.places),
+            tuple(self._records),
+            tuple(self._events),
+            markers,
+            self.phi_r,
+            self.M_r,
+            self.t_a_s,
+            final_plant,
+        )
 
     def finish(self, final_plant: object = None) -> RunTrace:
         """End of the run: if phase 3 was never reached by all joints together and no failure was
@@ -430,8 +518,13 @@ class Coordinator:
         grasp_numbers = {3}
         reached = any(all(n in grasp_numbers for n in r.phases) for r in self._records)
         if not reached and not any(e.kind == PHASE3_NOT_REACHED for e in self._events):
-            self._events.append(Event(self._k, PHASE3_NOT_REACHED,
-                                      f"the run ended at sample {self._k} without all joints in phase 3"))
+            self._events.append(
+                Event(
+                    self._k,
+                    PHASE3_NOT_REACHED,
+                    f"the run ended at sample {self._k} without all joints in phase 3",
+                )
+            )
         return self.trace(final_plant)
 
 

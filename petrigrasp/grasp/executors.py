@@ -49,9 +49,13 @@ def run_local(fn: Callable[[T], R], tasks: Sequence[T], jobs: int | None = None)
 DEFAULT_CONNECT_S = 30.0  # how long a sweep waits for the scheduler (``--connect-timeout``)
 
 
-def run_on_cluster(fn: Callable[[T], R], tasks: Sequence[T], address: str,
-                   timeout_s: float = DEFAULT_CONNECT_S,
-                   connecting: Callable[[str], None] | None = None) -> Iterator[tuple[int, R]]:
+def run_on_cluster(
+    fn: Callable[[T], R],
+    tasks: Sequence[T],
+    address: str,
+    timeout_s: float = DEFAULT_CONNECT_S,
+    connecting: Callable[[str], None] | None = None,
+) -> Iterator[tuple[int, R]]:
     """``fn`` over ``tasks`` on the dask.distributed cluster whose scheduler listens at ``address``;
     ``connecting(message)`` is told before the wait for the scheduler starts."""
     try:
@@ -59,14 +63,16 @@ def run_on_cluster(fn: Callable[[T], R], tasks: Sequence[T], address: str,
     except ImportError:
         raise ClusterError("--scheduler needs dask.distributed: pip install 'petrigrasp[cluster]'") from None
     if connecting is not None:
-        connecting(f"connecting to the scheduler at {address} (waiting up to {timeout_s:g} s: "
-                   "--connect-timeout)")
+        connecting(
+            f"connecting to the scheduler at {address} (waiting up to {timeout_s:g} s: --connect-timeout)"
+        )
     try:
         client = Client(address, timeout=timeout_s)
     except (OSError, TimeoutError, ValueError) as exc:
-        raise ClusterError(f"--scheduler {address}: cannot reach the scheduler within {timeout_s:g} s "
-                           f"({exc})", hint="is 'dask scheduler' running there? --connect-timeout waits "
-                           "longer") from None
+        raise ClusterError(
+            f"--scheduler {address}: cannot reach the scheduler within {timeout_s:g} s ({exc})",
+            hint="is 'dask scheduler' running there? --connect-timeout waits longer",
+        ) from None
     try:
         futures = client.map(fn, list(tasks), pure=False)
         index = {f.key: i for i, f in enumerate(futures)}
@@ -76,9 +82,15 @@ def run_on_cluster(fn: Callable[[T], R], tasks: Sequence[T], address: str,
         client.close()
 
 
-def run_tasks(fn: Callable[[T], R], tasks: Sequence[T], *, jobs: int | None = None,
-              scheduler: str | None = None, connect_timeout_s: float = DEFAULT_CONNECT_S,
-              connecting: Callable[[str], None] | None = None) -> Iterator[tuple[int, Any]]:
+def run_tasks(
+    fn: Callable[[T], R],
+    tasks: Sequence[T],
+    *,
+    jobs: int | None = None,
+    scheduler: str | None = None,
+    connect_timeout_s: float = DEFAULT_CONNECT_S,
+    connecting: Callable[[str], None] | None = None,
+) -> Iterator[tuple[int, Any]]:
     """On the cluster at ``scheduler`` if given, else on ``jobs`` local processes."""
     if scheduler is not None:
         return run_on_cluster(fn, tasks, scheduler, connect_timeout_s, connecting)

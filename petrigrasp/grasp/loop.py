@@ -17,8 +17,12 @@ _BUDGET_EVERY = 16
 _PREDICT_FROM = 32
 
 
-def closed_loop(coordinator: Coordinator, plant: SampledPlant, k_max: int | None = None,
-                time_budget_s: float | None = None) -> RunTrace:
+def closed_loop(
+    coordinator: Coordinator,
+    plant: SampledPlant,
+    k_max: int | None = None,
+    time_budget_s: float | None = None,
+) -> RunTrace:
     """Run samples k = 1..k_max (default: the plan length). At sample k the coordinator reads the
     contact C[k] and the estimated torques M_z[k] of the plant sample taken at k (the sample after
     reset for k = 1), and the plant holds the modified references for one t_a.
@@ -38,9 +42,12 @@ def closed_loop(coordinator: Coordinator, plant: SampledPlant, k_max: int | None
     sample = plant.reset()
     started = 0.0
     for k in range(1, k_max + 1):
-        refs = coordinator.step(np.asarray(sample.contact, dtype=bool),
-                                measured={"M_z": np.asarray(sample.torque_est_Nm, dtype=float)},
-                                t_s=float(sample.t_s), plant_sample=sample)
+        refs = coordinator.step(
+            np.asarray(sample.contact, dtype=bool),
+            measured={"M_z": np.asarray(sample.torque_est_Nm, dtype=float)},
+            t_s=float(sample.t_s),
+            plant_sample=sample,
+        )
         sample = plant.step(refs.phi_s, refs.M_s)
         if k == 1:
             started = time.perf_counter()
@@ -56,4 +63,5 @@ def _within_budget(elapsed: float, done: int, total: int, budget_s: float) -> No
         raise BudgetExceeded(
             f"the run took {elapsed:.1f} s for samples 2 to {done + 1:,} of its {total + 1:,}, so about "
             f"{predicted:,.0f} s for all, more than its time budget of {budget_s:g} s",
-            hint="raise --time-budget, or shorten the run (plan.duration_s)")
+            hint="raise --time-budget, or shorten the run (plan.duration_s)",
+        )

@@ -56,8 +56,10 @@ from petrigrasp.grasp.values import ArrayValue
 MINIMAL_AIM = (1, 3, 5)
 # What the feedback tells the superior level: phase 3 (all joints together) was never reached, or it was
 # and a contact was lost in it before the release (the object dropped or squeezed out after the grasp).
-FEEDBACK_KINDS = {"phase3_not_reached": "phase 3 not reached",
-                  "contact_lost": "contact lost in phase 3 before the release"}
+FEEDBACK_KINDS = {
+    "phase3_not_reached": "phase 3 not reached",
+    "contact_lost": "contact lost in phase 3 before the release",
+}
 
 
 @dataclass(frozen=True)
@@ -124,8 +126,12 @@ class Lift:
     t_s: float | None = None  # the snapshot the probe branched from
 
     def to_dict(self) -> dict[str, Any]:
-        return {"held": self.held, "slip_mm": None if self.slip_mm is None else round(self.slip_mm, 6),
-                "direction": self.direction, "t_s": self.t_s}
+        return {
+            "held": self.held,
+            "slip_mm": None if self.slip_mm is None else round(self.slip_mm, 6),
+            "direction": self.direction,
+            "t_s": self.t_s,
+        }
 
 
 # -- the equations, on plain arrays ------------------------------------------------------------------
@@ -140,8 +146,9 @@ def n_uV(valves: Sequence[Sequence[float]] | np.ndarray) -> float:
     return float(np.asarray(valves, dtype=float).sum())
 
 
-def q_e(phi_ref: np.ndarray, phi: np.ndarray, M_ref: np.ndarray, M: np.ndarray, K_R: float
-        ) -> tuple[float, float, float]:
+def q_e(
+    phi_ref: np.ndarray, phi: np.ndarray, M_ref: np.ndarray, M: np.ndarray, K_R: float
+) -> tuple[float, float, float]:
     """Eqs. 18-20 on (samples x joints) arrays: (Q_e, angle part, weighted torque part)."""
     dphi = np.asarray(phi_ref, dtype=float) - np.asarray(phi, dtype=float)
     dM = (np.asarray(M_ref, dtype=float) - np.asarray(M, dtype=float)) * float(K_R)
@@ -234,18 +241,30 @@ def series(trace: RunTrace, coordination: bool) -> Series:
     phi_s, M_s = np.asarray(trace.phi_s), np.asarray(trace.M_s)
     cols = np.array([trace.joints.index(p) for p in trace.participating], dtype=np.int64)
     return Series(
-        t_s=np.asarray(trace.t_s), phi_w=phi_s if coordination else phi_r, M_w=M_s if coordination else M_r,
-        phi_r=phi_r, M_r=M_r, phi_s=phi_s, M_s=M_s,
-        phi=stack(y, "phi_rad"), M=stack(y, "torque_Nm"), M_est=stack(y, "torque_est_Nm"),
-        contact=stack(y, "contact", bool), contact_true=stack(y, "contact_true", bool),
+        t_s=np.asarray(trace.t_s),
+        phi_w=phi_s if coordination else phi_r,
+        M_w=M_s if coordination else M_r,
+        phi_r=phi_r,
+        M_r=M_r,
+        phi_s=phi_s,
+        M_s=M_s,
+        phi=stack(y, "phi_rad"),
+        M=stack(y, "torque_Nm"),
+        M_est=stack(y, "torque_est_Nm"),
+        contact=stack(y, "contact", bool),
+        contact_true=stack(y, "contact_true", bool),
         force=stack(y, "contact_force_N"),
-        pump=stack(after, "pump"), valve=stack(after, "valve"),
+        pump=stack(after, "pump"),
+        valve=stack(after, "valve"),
         object_xy_m=stack([*y, trace.final_plant], "object_xy_m"),
-        phases=np.asarray(trace.phases), part_cols=cols)
+        phases=np.asarray(trace.phases),
+        part_cols=cols,
+    )
 
 
-def finger_forces(trace: RunTrace, force: np.ndarray, fingers: Mapping[str, Sequence[str]] | None
-                  ) -> np.ndarray:
+def finger_forces(
+    trace: RunTrace, force: np.ndarray, fingers: Mapping[str, Sequence[str]] | None
+) -> np.ndarray:
     """(samples x participating fingers): the normal force each finger with a participating joint
     presses on the object, summed over all its links. ``fingers`` maps finger -> joints (None: every
     joint is a finger of its own)."""
@@ -262,9 +281,14 @@ def feedback_kind_of(trace: RunTrace, k: int) -> str:
     return "contact_lost" if grasped_at is not None and grasped_at <= k else "phase3_not_reached"
 
 
-def evaluate(trace: RunTrace, coordination: bool, K_R_rad_per_Nm: float, outcome: Outcome = Outcome(),
-             fingers: Mapping[str, Sequence[str]] | None = None, load: tuple[float, float] | None = None
-             ) -> Metrics:
+def evaluate(
+    trace: RunTrace,
+    coordination: bool,
+    K_R_rad_per_Nm: float,
+    outcome: Outcome = Outcome(),
+    fingers: Mapping[str, Sequence[str]] | None = None,
+    load: tuple[float, float] | None = None,
+) -> Metrics:
     """Tables III/IV's criteria and the physical verdict for one run (see the module doc); ``load`` is
     the object's (weight m g in N, finger friction mu_s), for the hold's load criterion."""
     s = series(trace, coordination)
@@ -287,14 +311,35 @@ def evaluate(trace: RunTrace, coordination: bool, K_R_rad_per_Nm: float, outcome
     released = not bool(np.asarray(trace.final_plant.contact_true, dtype=bool).any())
     moved = distance_cm(s.object_xy_m)
     complete = set(MINIMAL_AIM) <= set(phases)
-    grasped = (held >= math.ceil(outcome.min_hold_s / trace.t_a_s - 1e-9) and released
-               and moved <= outcome.max_move_cm)
+    grasped = (
+        held >= math.ceil(outcome.min_hold_s / trace.t_a_s - 1e-9)
+        and released
+        and moved <= outcome.max_move_cm
+    )
     return Metrics(
-        phases=phases, complete=complete, phase3_not_reached=trace.failed,
-        feedback=feedback, feedback_kind=feedback_kind, n_uP=n_p, n_uV=n_v, dx_cm=dx, dy_cm=dy,
-        slip_x_cm=float(slip[0]), slip_y_cm=float(slip[1]), Q_e=q, Q_phi=q_phi,
-        Q_M=q_M, Q_e_rms=q / math.sqrt(max(s.phi.size, 1)), valve_open_s=n_v * trace.t_a_s,
+        phases=phases,
+        complete=complete,
+        phase3_not_reached=trace.failed,
+        feedback=feedback,
+        feedback_kind=feedback_kind,
+        n_uP=n_p,
+        n_uV=n_v,
+        dx_cm=dx,
+        dy_cm=dy,
+        slip_x_cm=float(slip[0]),
+        slip_y_cm=float(slip[1]),
+        Q_e=q,
+        Q_phi=q_phi,
+        Q_M=q_M,
+        Q_e_rms=q / math.sqrt(max(s.phi.size, 1)),
+        valve_open_s=n_v * trace.t_a_s,
         pump_reversals_per_s=n_p / simulated_s if simulated_s > 0 else 0.0,
-        K_R_rad_per_Nm=float(K_R_rad_per_Nm), samples=len(trace), held_s=held_s,
-        released=released, moved_cm=moved, grasped=grasped, false_alarm=trace.failed and grasped,
-        hold_window=(start, held) if held else None)
+        K_R_rad_per_Nm=float(K_R_rad_per_Nm),
+        samples=len(trace),
+        held_s=held_s,
+        released=released,
+        moved_cm=moved,
+        grasped=grasped,
+        false_alarm=trace.failed and grasped,
+        hold_window=(start, held) if held else None,
+    )

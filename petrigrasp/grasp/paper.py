@@ -37,8 +37,15 @@ def paper_row(scenario: int | None, coordination: bool) -> dict[str, Any] | None
     if scenario not in table:
         return None
     phases, nup, nuv, dx, dy, q = table[scenario]
-    return {"phases": list(phases), "complete": set(MINIMAL_AIM) <= set(phases), "n_uP": nup, "n_uV": nuv,
-            "dx_cm": dx, "dy_cm": dy, "Q_e": q}
+    return {
+        "phases": list(phases),
+        "complete": set(MINIMAL_AIM) <= set(phases),
+        "n_uP": nup,
+        "n_uV": nuv,
+        "dx_cm": dx,
+        "dy_cm": dy,
+        "Q_e": q,
+    }
 
 
 def _direction(with_lc: float, without: float) -> int:

@@ -38,8 +38,10 @@ class Implausible:
     why: str
 
     def __str__(self) -> str:
-        return (f"{self.key} = {self.value:g} lies outside its plausible range {self.low:g} to {self.high:g} "
-                f"({self.why})")
+        return (
+            f"{self.key} = {self.value:g} lies outside its plausible range {self.low:g} to {self.high:g} "
+            f"({self.why})"
+        )
 
 
 def implausible(scenario: Any) -> list[Implausible]:
@@ -60,8 +62,11 @@ def implausible(scenario: Any) -> list[Implausible]:
     check("gripper.sample_time_s", scenario.sample_time_s, RANGES["gripper.sample_time_s"])
     params = gripper_with(scenario.gripper, scenario.gripper_overrides)
     stall = float(params.pump.max_pressure_Pa * params.joint.actuator_displacement_m3_per_rad.max())
-    torque = (-stall, stall, f"an actuator gives at most {stall:.3g} Nm at the pump's "
-              f"{params.pump.max_pressure_Pa / 1e5:g} bar")
+    torque = (
+        -stall,
+        stall,
+        f"an actuator gives at most {stall:.3g} Nm at the pump's {params.pump.max_pressure_Pa / 1e5:g} bar",
+    )
     for key, value in scenario.plan_timing:
         if key.endswith("_Nm"):
             check(f"plan.timing.{key}", value, torque)

@@ -72,35 +72,58 @@ class RunResult(ArrayValue):
         m = self.metrics
         s = self.scenario
         return {
-            "scenario": s.stem, "coordination": self.coordination, "paper_scenario": s.paper_scenario,
-            "variant": self.variant_name, "net": self.net, "net_file": self.net_file, "rules": self.rules,
-            "phases": list(m.phases), "complete": m.complete, "phase3_not_reached": m.phase3_not_reached,
-            "feedback": m.feedback, "feedback_kind": m.feedback_kind,
-            "n_uP": m.n_uP, "n_uV": m.n_uV, "dx_cm": round(m.dx_cm, 6), "dy_cm": round(m.dy_cm, 6),
-            "slip_x_cm": round(m.slip_x_cm, 6), "slip_y_cm": round(m.slip_y_cm, 6),
-            "Q_e": round(m.Q_e, 6), "Q_phi": round(m.Q_phi, 6), "Q_M": round(m.Q_M, 6),
-            "Q_e_rms": round(m.Q_e_rms, 8), "valve_open_s": round(m.valve_open_s, 6),
+            "scenario": s.stem,
+            "coordination": self.coordination,
+            "paper_scenario": s.paper_scenario,
+            "variant": self.variant_name,
+            "net": self.net,
+            "net_file": self.net_file,
+            "rules": self.rules,
+            "phases": list(m.phases),
+            "complete": m.complete,
+            "phase3_not_reached": m.phase3_not_reached,
+            "feedback": m.feedback,
+            "feedback_kind": m.feedback_kind,
+            "n_uP": m.n_uP,
+            "n_uV": m.n_uV,
+            "dx_cm": round(m.dx_cm, 6),
+            "dy_cm": round(m.dy_cm, 6),
+            "slip_x_cm": round(m.slip_x_cm, 6),
+            "slip_y_cm": round(m.slip_y_cm, 6),
+            "Q_e": round(m.Q_e, 6),
+            "Q_phi": round(m.Q_phi, 6),
+            "Q_M": round(m.Q_M, 6),
+            "Q_e_rms": round(m.Q_e_rms, 8),
+            "valve_open_s": round(m.valve_open_s, 6),
             "pump_reversals_per_s": round(m.pump_reversals_per_s, 6),
-            "K_R_rad_per_Nm": m.K_R_rad_per_Nm, "false_alarm": m.false_alarm,
-            "grasped": m.grasped, "held_s": round(m.held_s, 6), "released": m.released,
+            "K_R_rad_per_Nm": m.K_R_rad_per_Nm,
+            "false_alarm": m.false_alarm,
+            "grasped": m.grasped,
+            "held_s": round(m.held_s, 6),
+            "released": m.released,
             "lift": m.lift.to_dict() if m.lift is not None else None,
-            "moved_cm": round(m.moved_cm, 6), "outcome": asdict(s.outcome), "samples": m.samples,
-            "t_a_s": self.trace.t_a_s, "simulated_s": round(self.simulated_s, 6),
+            "moved_cm": round(m.moved_cm, 6),
+            "outcome": asdict(s.outcome),
+            "samples": m.samples,
+            "t_a_s": self.trace.t_a_s,
+            "simulated_s": round(self.simulated_s, 6),
             "duration_s": round(self.wall_s, 4),
             **self._validity(),
-            "object": dict(self.object_run) or {"radius_cm": s.object.radius_cm, "x_cm": s.object.x_cm,
-                                                "y_cm": s.object.y_cm},
+            "object": dict(self.object_run)
+            or {"radius_cm": s.object.radius_cm, "x_cm": s.object.x_cm, "y_cm": s.object.y_cm},
         }
-
 
     def _validity(self) -> dict[str, Any]:
         v = self.validity
         if v is None:
             return {}
-        return {"valid": v.valid, "invalid_reason": v.invalid_reason,
-                "saturated": [x.to_dict() for x in v.saturated],
-                "max_penetration_fraction": round(v.max_penetration_fraction, 6),
-                "validity": asdict(self.scenario.validity)}
+        return {
+            "valid": v.valid,
+            "invalid_reason": v.invalid_reason,
+            "saturated": [x.to_dict() for x in v.saturated],
+            "max_penetration_fraction": round(v.max_penetration_fraction, 6),
+            "validity": asdict(self.scenario.validity),
+        }
 
 
 def _object_spec(obj: ObjectCm) -> Any:
@@ -114,13 +137,20 @@ def make_plan(scenario: Scenario) -> Any:
     from simulator import ParameterError, plan_grasp
 
     try:
-        return plan_grasp(scenario.gripper_source, _object_spec(scenario.planned_object),
-                          scenario.sample_time_s, scenario.duration_s, max_duration_s=MAX_PLAN_S,
-                          **dict(scenario.plan_timing))
+        return plan_grasp(
+            scenario.gripper_source,
+            _object_spec(scenario.planned_object),
+            scenario.sample_time_s,
+            scenario.duration_s,
+            max_duration_s=MAX_PLAN_S,
+            **dict(scenario.plan_timing),
+        )
     except ParameterError as exc:
         where = "plan.timing" if "the plan lasts" in str(exc) else "plan"
-        raise InputError(f"{scenario.source or scenario.name}: {where}: {exc}"
-                         + (" (plan.duration_s)" if where == "plan.timing" else "")) from None
+        raise InputError(
+            f"{scenario.source or scenario.name}: {where}: {exc}"
+            + (" (plan.duration_s)" if where == "plan.timing" else "")
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -138,8 +168,7 @@ class Cost:
         return self.samples * (MIN_SAMPLE_COST_S + self.steps_per_sample * MIN_STEP_COST_S[self.kernel])
 
 
-def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = None,
-                 runs: int = 1) -> Cost:
+def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = None, runs: int = 1) -> Cost:
     """The run's cost, refused (``BudgetExceeded``, exit 3) before the run when even its lower bound
     exceeds ``time_budget_s`` (None: no budget); the message names the keys that make it so. Nothing
     is compiled for it: the kernel is the one the simulator's auto choice will take for ``runs`` runs
@@ -155,13 +184,17 @@ def check_budget(scenario: Scenario, time_budget_s: float | None, plan: Any = No
     if time_budget_s is None or cost.least_s <= time_budget_s:
         return cost
     where = scenario.source or scenario.name
-    lasts = ("plan.duration_s" if scenario.duration_s is not None else "the plan's phases, plan.timing")
-    samples = (f"{cost.samples:,} samples ({cost.samples * plan.t_a_s:g} s of {lasts} at "
-               f"gripper.sample_time_s = {plan.t_a_s:g} s)")
-    raise BudgetExceeded(f"{where}: the run needs {samples}, each of {cost.steps_per_sample:,} integration "
-                         f"steps ({_stiffest(scenario, cost.steps_per_sample)} sets the step): at least "
-                         f"{seconds(cost.least_s)}, more than the time budget of {seconds(time_budget_s)}",
-                         hint="raise --time-budget, or change the keys named")
+    lasts = "plan.duration_s" if scenario.duration_s is not None else "the plan's phases, plan.timing"
+    samples = (
+        f"{cost.samples:,} samples ({cost.samples * plan.t_a_s:g} s of {lasts} at "
+        f"gripper.sample_time_s = {plan.t_a_s:g} s)"
+    )
+    raise BudgetExceeded(
+        f"{where}: the run needs {samples}, each of {cost.steps_per_sample:,} integration "
+        f"steps ({_stiffest(scenario, cost.steps_per_sample)} sets the step): at least "
+        f"{seconds(cost.least_s)}, more than the time budget of {seconds(time_budget_s)}",
+        hint="raise --time-budget, or change the keys named",
+    )
 
 
 def seconds(x: float) -> str:
@@ -175,13 +208,17 @@ def _stiffest(scenario: Scenario, steps: int) -> str:
     mass) is gone but the contact's stiffness at the joints (k_F over their inertia) stays."""
     without = probe_gripper(scenario, with_object=False).integrator.n_sub
     if steps <= 2 * without:
-        return ("the gripper's joints (gripper.joint_defaults.inertia_kg_m2, damping_Nm_s_per_rad, "
-                "return_stiffness_Nm_per_rad, actuator_compliance_m3_per_Pa)")
+        return (
+            "the gripper's joints (gripper.joint_defaults.inertia_kg_m2, damping_Nm_s_per_rad, "
+            "return_stiffness_Nm_per_rad, actuator_compliance_m3_per_Pa)"
+        )
     heavy = replace(scenario, object=replace(scenario.object, mass_kg=1e6))
     if steps > 2 * probe_gripper(heavy).integrator.n_sub:
         return "the object's contact (object.k_F_N_per_m over object.mass_kg)"
-    return ("the object's contact stiffness at the joints (object.k_F_N_per_m over "
-            "gripper.joint_defaults.inertia_kg_m2)")
+    return (
+        "the object's contact stiffness at the joints (object.k_F_N_per_m over "
+        "gripper.joint_defaults.inertia_kg_m2)"
+    )
 
 
 def probe_gripper(scenario: Scenario, with_object: bool = True) -> Any:
@@ -189,10 +226,13 @@ def probe_gripper(scenario: Scenario, with_object: bool = True) -> Any:
     from simulator import ParameterError, load_gripper
 
     try:
-        return load_gripper(scenario.gripper_source,
-                            obj=_object_spec(scenario.object) if with_object else None,
-                            contact_sensing=scenario.contact_sensing, sample_time_s=scenario.sample_time_s,
-                            kernel="numpy")
+        return load_gripper(
+            scenario.gripper_source,
+            obj=_object_spec(scenario.object) if with_object else None,
+            contact_sensing=scenario.contact_sensing,
+            sample_time_s=scenario.sample_time_s,
+            kernel="numpy",
+        )
     except ParameterError as exc:
         raise InputError(f"{scenario.source or scenario.name}: object: {exc}") from None
 
@@ -204,9 +244,14 @@ def make_gripper(scenario: Scenario, samples: int, runs: int = 1) -> Any:
     from simulator import ParameterError, load_gripper
 
     try:
-        return load_gripper(scenario.gripper_source, obj=_object_spec(scenario.object),
-                            contact_sensing=scenario.contact_sensing, sample_time_s=scenario.sample_time_s,
-                            samples=samples, runs=runs)
+        return load_gripper(
+            scenario.gripper_source,
+            obj=_object_spec(scenario.object),
+            contact_sensing=scenario.contact_sensing,
+            sample_time_s=scenario.sample_time_s,
+            samples=samples,
+            runs=runs,
+        )
     except ParameterError as exc:
         raise InputError(f"{scenario.source or scenario.name}: object: {exc}") from None
 
@@ -214,15 +259,23 @@ def make_gripper(scenario: Scenario, samples: int, runs: int = 1) -> Any:
 def net_ref(scenario: Scenario, coordination: bool) -> NetRef:
     if coordination:
         if scenario.coordination is None:
-            raise InputError(f"{scenario.source or scenario.name}: coordination: 'none'; this scenario runs "
-                             "without coordination only (--coordination off)")
+            raise InputError(
+                f"{scenario.source or scenario.name}: coordination: 'none'; this scenario runs "
+                "without coordination only (--coordination off)"
+            )
         return scenario.coordination
     return scenario.baseline
 
 
-def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
-        plan: Any = None, force: bool = False, runs: int = 1,
-        time_budget_s: float | None = DEFAULT_TIME_BUDGET_S) -> RunResult:
+def run(
+    scenario: Scenario,
+    coordination: bool = True,
+    k_max: int | None = None,
+    plan: Any = None,
+    force: bool = False,
+    runs: int = 1,
+    time_budget_s: float | None = DEFAULT_TIME_BUDGET_S,
+) -> RunResult:
     """Run ``scenario`` closed loop for k_max samples (default: the whole plan), within
     ``time_budget_s`` (``check_budget`` before the run, ``closed_loop`` during it; None: none).
 
@@ -239,25 +292,55 @@ def run(scenario: Scenario, coordination: bool = True, k_max: int | None = None,
     if time_budget_s is not None:  # before the gripper, whose kernel may compile
         check_budget(scenario, time_budget_s, plan, runs)
     gripper = make_gripper(scenario, plan.k_max if k_max is None else max(1, k_max), runs)
-    coord = Coordinator(net, rules, plan.phi_r_rad, plan.M_r_Nm, gripper.joints, gripper.sample_time_s,
-                        ref.params_dict, participating=ref.participating, check=check, force=force)
+    coord = Coordinator(
+        net,
+        rules,
+        plan.phi_r_rad,
+        plan.M_r_Nm,
+        gripper.joints,
+        gripper.sample_time_s,
+        ref.params_dict,
+        participating=ref.participating,
+        check=check,
+        force=force,
+    )
     started = time.perf_counter()
     try:
         trace = closed_loop(coord, gripper, k_max, time_budget_s)
     except SimulationError as exc:
-        raise SimulationFailed(f"{scenario.source or scenario.name} "
-                               f"({'with' if coordination else 'without'} coordination): {exc}") from None
+        raise SimulationFailed(
+            f"{scenario.source or scenario.name} "
+            f"({'with' if coordination else 'without'} coordination): {exc}"
+        ) from None
     wall = time.perf_counter() - started
     obj = gripper.effective_object()
     weight = obj.mass_kg * gripper.params.world.gravity_normal_m_per_s2
-    metrics = evaluate(trace, coordination, scenario.K_R_rad_per_Nm, scenario.outcome, gripper.fingers,
-                       load=(weight, obj.mu_static))
+    metrics = evaluate(
+        trace,
+        coordination,
+        scenario.K_R_rad_per_Nm,
+        scenario.outcome,
+        gripper.fingers,
+        load=(weight, obj.mu_static),
+    )
     if scenario.outcome.lift_probe:
         metrics = metrics.with_lift(lift_probe(scenario, trace, metrics, gripper.kernel))
     validity = check_validity(trace, coordination, gripper, scenario)
-    return RunResult(scenario, coordination, net.name, rules.name, trace, metrics, wall, plan,
-                     gripper.fingers, scenario.variant if coordination else "", shown_path(ref.path),
-                     object_parameters(gripper.effective_object()), validity)
+    return RunResult(
+        scenario,
+        coordination,
+        net.name,
+        rules.name,
+        trace,
+        metrics,
+        wall,
+        plan,
+        gripper.fingers,
+        scenario.variant if coordination else "",
+        shown_path(ref.path),
+        object_parameters(gripper.effective_object()),
+        validity,
+    )
 
 
 LIFT_DIRECTION = "+y"  # away from the palm, out through the fingertips: the palm cannot carry it
@@ -280,12 +363,16 @@ def lift_probe(scenario: Scenario, trace: RunTrace, metrics: Metrics, kernel: st
     snap = start + length // 2  # row of the trace: records[snap].plant is the state there
     t_a = trace.t_a_s
     probe_samples = max(1, round(o.lift_s / t_a))
-    g = load_gripper(scenario.gripper_source, obj=_object_spec(scenario.object),
-                     contact_sensing=scenario.contact_sensing, sample_time_s=scenario.sample_time_s,
-                     kernel=kernel)
+    g = load_gripper(
+        scenario.gripper_source,
+        obj=_object_spec(scenario.object),
+        contact_sensing=scenario.contact_sensing,
+        sample_time_s=scenario.sample_time_s,
+        kernel=kernel,
+    )
     plants = [r.plant for r in trace.records]
     last = g.reset()
-    for p in plants[1:snap + 1]:  # sample i carries the references it was computed for
+    for p in plants[1 : snap + 1]:  # sample i carries the references it was computed for
         last = g.step(p.phi_ref_rad, p.torque_ref_Nm)
     held_at = plants[max(snap, 1)]  # the references held at the snapshot
     g_world = g.params.world.gravity_normal_m_per_s2
@@ -310,23 +397,36 @@ def check_validity(trace: RunTrace, coordination: bool, gripper: Any, scenario: 
     n = len(trace)
     geometry = gripper.run_geometry(s.phi, s.object_xy_m[:n])
     capacity = gripper.torque_capacity_Nm(s.phi)
-    return assess(s, geometry, capacity, gripper.object.radius_m, trace.joints, trace.t_a_s,
-                  scenario.validity)
+    return assess(
+        s, geometry, capacity, gripper.object.radius_m, trace.joints, trace.t_a_s, scenario.validity
+    )
 
 
 def object_parameters(obj: Any) -> dict[str, float]:
     """The JSON ``object``: every parameter of the object that ran (defaults resolved), Table II units
     for its size and place."""
-    return {"radius_cm": round(obj.radius_m * 100.0, 9), "x_cm": round(obj.x_m * 100.0, 9),
-            "y_cm": round(obj.y_m * 100.0, 9), "mass_kg": obj.mass_kg, "k_F_N_per_m": obj.k_F_N_per_m,
-            "normal_damping_N_s_per_m": obj.normal_damping_N_s_per_m, "mu_static": obj.mu_static,
-            "mu_dynamic": obj.mu_dynamic}
+    return {
+        "radius_cm": round(obj.radius_m * 100.0, 9),
+        "x_cm": round(obj.x_m * 100.0, 9),
+        "y_cm": round(obj.y_m * 100.0, 9),
+        "mass_kg": obj.mass_kg,
+        "k_F_N_per_m": obj.k_F_N_per_m,
+        "normal_damping_N_s_per_m": obj.normal_damping_N_s_per_m,
+        "mu_static": obj.mu_static,
+        "mu_dynamic": obj.mu_dynamic,
+    }
 
 
-def run_both(scenario: Scenario, k_max: int | None = None, force: bool = False,
-             runs: int = 2, time_budget_s: float | None = DEFAULT_TIME_BUDGET_S
-             ) -> tuple[RunResult, RunResult]:
+def run_both(
+    scenario: Scenario,
+    k_max: int | None = None,
+    force: bool = False,
+    runs: int = 2,
+    time_budget_s: float | None = DEFAULT_TIME_BUDGET_S,
+) -> tuple[RunResult, RunResult]:
     """With and without coordination, on the same plan; ``runs`` as for ``run`` (these two included)."""
     plan = make_plan(scenario)
-    return (run(scenario, True, k_max, plan, force, runs, time_budget_s),
-            run(scenario, False, k_max, plan, force, runs, time_budget_s))
+    return (
+        run(scenario, True, k_max, plan, force, runs, time_budget_s),
+        run(scenario, False, k_max, plan, force, runs, time_budget_s),
+    )

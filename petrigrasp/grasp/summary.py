@@ -32,8 +32,15 @@ METRICS = ("n_uP", "n_uV", "Q_e", "moved_cm", "valve_open_s", "Q_e_rms", "pump_r
 # Differences below these are not told apart: 0.01 mm of movement is below what the sampled object
 # position resolves, 0.001 of Q_e below its printed precision; the counts are integers (and the per-time
 # forms are counts scaled by one constant of the scenario).
-EQUAL_WITHIN = {"n_uP": 0.0, "n_uV": 0.0, "Q_e": 1e-3, "moved_cm": 1e-3, "valve_open_s": 1e-9,
-                "Q_e_rms": 1e-5, "pump_reversals_per_s": 1e-9}
+EQUAL_WITHIN = {
+    "n_uP": 0.0,
+    "n_uV": 0.0,
+    "Q_e": 1e-3,
+    "moved_cm": 1e-3,
+    "valve_open_s": 1e-9,
+    "Q_e_rms": 1e-5,
+    "pump_reversals_per_s": 1e-9,
+}
 VS_METRIC = "moved_cm"  # what better / worse / equal of ``vs`` compare: the movement the paper reports
 
 
@@ -67,15 +74,22 @@ def _compare(mine: dict[Hashable, dict[str, Any]], other: dict[Hashable, dict[st
             d = float(mine[p][m]) - float(other[p][m])
             counts["equal" if abs(d) <= EQUAL_WITHIN[m] else "better" if d < 0 else "worse"] += 1
         by[m] = counts
-    return {"points": len(common), "both_aim": len(both), **by[VS_METRIC],
-            "aim_only": sum(1 for p in common if mine[p]["complete"] and not other[p]["complete"]),
-            "other_aim_only": sum(1 for p in common if other[p]["complete"] and not mine[p]["complete"]),
-            "by": by}
+    return {
+        "points": len(common),
+        "both_aim": len(both),
+        **by[VS_METRIC],
+        "aim_only": sum(1 for p in common if mine[p]["complete"] and not other[p]["complete"]),
+        "other_aim_only": sum(1 for p in common if other[p]["complete"] and not mine[p]["complete"]),
+        "by": by,
+    }
 
 
-def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (),
-              skipped: Sequence[VariantCheck] = (),
-              point: Callable[[dict[str, Any]], Hashable] = sweep_point) -> dict[str, Any]:
+def summarize(
+    rows: Sequence[dict[str, Any]],
+    checks: Sequence[VariantCheck] = (),
+    skipped: Sequence[VariantCheck] = (),
+    point: Callable[[dict[str, Any]], Hashable] = sweep_point,
+) -> dict[str, Any]:
     """The summary (``{"variants": [...]}``, docs/scenarios.md) of ``rows``; ``checks`` are the variants
     that ran, ``skipped`` those whose net failed its checks and did not run."""
     names: list[str] = []
@@ -84,8 +98,9 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
             names.append(r["variant"])
     info = {c.spec.name: c for c in (*checks, *skipped)}
     by_variant = {n: [r for r in rows if r["variant"] == n] for n in names}
-    ok_rows = {n: [r for r in rs if not r.get("error") and r.get("valid", True)]
-               for n, rs in by_variant.items()}
+    ok_rows = {
+        n: [r for r in rs if not r.get("error") and r.get("valid", True)] for n, rs in by_variant.items()
+    }
     points = {n: {point(r): r for r in rs} for n, rs in ok_rows.items()}
     out = []
     for n in names:
@@ -93,13 +108,17 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
         first = rs[0]
         c = info.get(n)
         entry: dict[str, Any] = {
-            "name": n, "net": first.get("net"), "net_file": first.get("net_file"),
+            "name": n,
+            "net": first.get("net"),
+            "net_file": first.get("net_file"),
             "rules": first.get("rules"),
             "coordination": first.get("coordination"),
-            "check": ("pass" if c.passed else "fail (run with --force)") if c is not None else
-            ("observer" if not first.get("coordination") else "pass"),
+            "check": ("pass" if c.passed else "fail (run with --force)")
+            if c is not None
+            else ("observer" if not first.get("coordination") else "pass"),
             "params": dict(c.params) if c is not None else None,
-            "runs": len(rs), "errors": sum(1 for r in rs if r.get("error")),
+            "runs": len(rs),
+            "errors": sum(1 for r in rs if r.get("error")),
             "invalid": sum(1 for r in rs if not r.get("error") and not r.get("valid", True)),
             "aim": sum(1 for r in good if r["complete"]),
             "grasped": sum(1 for r in good if r["grasped"]),
@@ -113,9 +132,26 @@ def summarize(rows: Sequence[dict[str, Any]], checks: Sequence[VariantCheck] = (
         entry["vs"] = {o: _compare(points[n], points[o]) for o in names if o != n}
         out.append(entry)
     for c in skipped:
-        out.append({"name": c.spec.name, "net": c.net, "net_file": shown_path(c.spec.net), "rules": c.rules,
-                    "coordination": True, "check": "fail (skipped)", "params": dict(c.params), "runs": 0,
-                    "errors": 0, "invalid": 0, "aim": 0, "grasped": 0, "false_alarms": 0, "missed_alarms": 0,
-                    "through_phase4": 0, "median": dict.fromkeys(METRICS), "iqr": dict.fromkeys(METRICS),
-                    "vs": {}})
+        out.append(
+            {
+                "name": c.spec.name,
+                "net": c.net,
+                "net_file": shown_path(c.spec.net),
+                "rules": c.rules,
+                "coordination": True,
+                "check": "fail (skipped)",
+                "params": dict(c.params),
+                "runs": 0,
+                "errors": 0,
+                "invalid": 0,
+                "aim": 0,
+                "grasped": 0,
+                "false_alarms": 0,
+                "missed_alarms": 0,
+                "through_phase4": 0,
+                "median": dict.fromkeys(METRICS),
+                "iqr": dict.fromkeys(METRICS),
+                "vs": {},
+            }
+        )
     return {"variants": out}

@@ -19,10 +19,33 @@ from petrigrasp.grasp.variants import VariantCheck, VariantSpec
 
 MAX_SWEEP_RUNS = 100_000
 MAX_LIST_VALUES = 10_000
-ROW_KEYS = ("phases", "complete", "phase3_not_reached", "feedback_kind", "false_alarm", "grasped", "held_s",
-            "released", "moved_cm", "outcome", "n_uP", "n_uV", "dx_cm", "dy_cm", "slip_x_cm", "slip_y_cm",
-            "Q_e", "Q_e_rms", "valve_open_s", "pump_reversals_per_s", "duration_s", "valid", "invalid_reason",
-            "saturated", "lift")
+ROW_KEYS = (
+    "phases",
+    "complete",
+    "phase3_not_reached",
+    "feedback_kind",
+    "false_alarm",
+    "grasped",
+    "held_s",
+    "released",
+    "moved_cm",
+    "outcome",
+    "n_uP",
+    "n_uV",
+    "dx_cm",
+    "dy_cm",
+    "slip_x_cm",
+    "slip_y_cm",
+    "Q_e",
+    "Q_e_rms",
+    "valve_open_s",
+    "pump_reversals_per_s",
+    "duration_s",
+    "valid",
+    "invalid_reason",
+    "saturated",
+    "lift",
+)
 VARIANT_PARAMS = "coordination.params."  # varied per variant (each variant's rules must declare it)
 
 
@@ -45,8 +68,9 @@ def parse_vary(text: str, known: Collection[str] | None = None) -> Vary:
     key, sep, spec = text.partition("=")
     key = key.strip()
     if not sep or not key:
-        raise SweepSpecError(f"--vary {text!r}: expected KEY=START:STOP:N or KEY=v1,v2,..., e.g. "
-                             "object.x_cm=-0.5:0.5:11")
+        raise SweepSpecError(
+            f"--vary {text!r}: expected KEY=START:STOP:N or KEY=v1,v2,..., e.g. object.x_cm=-0.5:0.5:11"
+        )
     if known is not None:
         check_key(key, known, text)
     if "," in spec or ":" not in spec:
@@ -57,8 +81,9 @@ def parse_vary(text: str, known: Collection[str] | None = None) -> Vary:
     try:
         start, stop = float(parts[0]), float(parts[1])
     except ValueError:
-        raise SweepSpecError(f"--vary {text!r}: START and STOP must be numbers, got {parts[0]!r}, "
-                             f"{parts[1]!r}") from None
+        raise SweepSpecError(
+            f"--vary {text!r}: START and STOP must be numbers, got {parts[0]!r}, {parts[1]!r}"
+        ) from None
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise SweepSpecError(f"--vary {text!r}: START and STOP must be finite")
     try:
@@ -82,8 +107,9 @@ def _values_list(text: str, spec: str) -> tuple[float, ...]:
         try:
             v = float(item)
         except ValueError:
-            raise SweepSpecError(f"--vary {text!r}: expected numbers separated by commas, got {item!r}"
-                                 ) from None
+            raise SweepSpecError(
+                f"--vary {text!r}: expected numbers separated by commas, got {item!r}"
+            ) from None
         if not math.isfinite(v):
             raise SweepSpecError(f"--vary {text!r}: values must be finite, got {item!r}")
         out.append(v)
@@ -101,10 +127,15 @@ def check_key(key: str, known: Collection[str], text: str | None = None) -> None
     near = suffix[:1] or difflib.get_close_matches(key, sorted(known), n=3, cutoff=0.6)
     family = key.split(".")[0]
     same = [k for k in sorted(known) if k.split(".")[0] == family]
-    hint = (f"did you mean {', '.join(repr(n) for n in near)}?" if near else
-            f"the sweepable keys under '{family}': {', '.join(same)}" if same else
-            "sweepable: " + ", ".join(sorted({k.split('.')[0] + '.*' for k in known})) +
-            " (petrigrasp sweep SCENARIO --list-keys prints them all)")
+    hint = (
+        f"did you mean {', '.join(repr(n) for n in near)}?"
+        if near
+        else f"the sweepable keys under '{family}': {', '.join(same)}"
+        if same
+        else "sweepable: "
+        + ", ".join(sorted({k.split(".")[0] + ".*" for k in known}))
+        + " (petrigrasp sweep SCENARIO --list-keys prints them all)"
+    )
     raise SweepSpecError(f"--vary {shown!r}: '{key}' is not a numeric key of the scenario", hint=hint)
 
 
@@ -134,15 +165,18 @@ def grid(varies: Sequence[Vary]) -> list[dict[str, float]]:
         raise SweepSpecError(f"--vary: a key is given twice ({', '.join(keys)})")
     total = math.prod(len(v.values) for v in varies)
     if total > MAX_SWEEP_RUNS:
-        raise SweepSpecError(f"the grid has {total:,} points, more than the sweep limit of "
-                             f"{MAX_SWEEP_RUNS:,} runs (a run takes about 0.15 s of one core)")
+        raise SweepSpecError(
+            f"the grid has {total:,} points, more than the sweep limit of "
+            f"{MAX_SWEEP_RUNS:,} runs (a run takes about 0.15 s of one core)"
+        )
     return [dict(zip(keys, combo, strict=True)) for combo in itertools.product(*(v.values for v in varies))]
 
 
 def _typed(point: Mapping[str, float], known: Mapping[str, Any]) -> dict[str, Any]:
     """An integer key (``gripper.detection.debounce_samples``) gets integers where its values are whole."""
-    return {k: int(v) if isinstance(known.get(k), int) and float(v).is_integer() else v
-            for k, v in point.items()}
+    return {
+        k: int(v) if isinstance(known.get(k), int) and float(v).is_integer() else v for k, v in point.items()
+    }
 
 
 @dataclass(frozen=True)
@@ -167,10 +201,12 @@ def _point_scenario(source: ScenarioFile, point: Mapping[str, Any]) -> Scenario:
         raise SweepSpecError(f"{source.main.name}: grid point {where}: {exc.message}") from None
 
 
-def plan_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
-               variants: Sequence[VariantSpec] = (), force: bool = False
-               ) -> tuple[list[tuple[dict[str, Any], list[Scenario]]], list[VariantCheck], list[VariantCheck],
-                          Scenario]:
+def plan_sweep(
+    scenario: str | Path | ScenarioFile,
+    varies: Sequence[Vary],
+    variants: Sequence[VariantSpec] = (),
+    force: bool = False,
+) -> tuple[list[tuple[dict[str, Any], list[Scenario]]], list[VariantCheck], list[VariantCheck], Scenario]:
     """Every point validated (with each variant applied) and every variant checked, before any run:
     ([(point, [scenario per variant that runs])], variants that run, variants skipped, the scenario)."""
     from petrigrasp.grasp.scenario import read_scenario_file, sweepable_keys
@@ -192,19 +228,28 @@ def plan_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
     planned = []
     for point in points:
         sc = _point_scenario(source, point)
-        params = {k[len(VARIANT_PARAMS):]: float(v) for k, v in point.items() if k.startswith(VARIANT_PARAMS)}
+        params = {
+            k[len(VARIANT_PARAMS) :]: float(v) for k, v in point.items() if k.startswith(VARIANT_PARAMS)
+        }
         planned.append((point, [apply_variant(sc, spec, params) for spec in run_specs] if specs else [sc]))
     return planned, ok, skipped, base
 
 
-def run_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
-              modes: Sequence[bool] = (True, False),
-              jobs: int | None = None, progress: Callable[[int, int], None] | None = None,
-              scheduler: str | None = None, time_budget_s: float | None = None,
-              variants: Sequence[VariantSpec] = (), force: bool = False,
-              on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None,
-              connect_timeout_s: float = 30.0, connecting: Callable[[str], None] | None = None,
-              on_planned: Callable[[list[Scenario]], None] | None = None) -> SweepRun:
+def run_sweep(
+    scenario: str | Path | ScenarioFile,
+    varies: Sequence[Vary],
+    modes: Sequence[bool] = (True, False),
+    jobs: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    scheduler: str | None = None,
+    time_budget_s: float | None = None,
+    variants: Sequence[VariantSpec] = (),
+    force: bool = False,
+    on_checked: Callable[[list[VariantCheck], list[VariantCheck]], None] | None = None,
+    connect_timeout_s: float = 30.0,
+    connecting: Callable[[str], None] | None = None,
+    on_planned: Callable[[list[Scenario]], None] | None = None,
+) -> SweepRun:
     """Run the grid under every variant (``modes`` holds True) and the uncoordinated baseline once per
     point (``modes`` holds False), on ``jobs`` local processes (default: all cores) or on the
     dask.distributed cluster at ``scheduler``; rows in grid order either way. Without ``variants``, the
@@ -239,25 +284,48 @@ def run_sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
         seen = set()
         for sc, _, _ in tasks_spec:  # the cost depends on the object's size, mass and stiffness, the
             o = sc.object  # gripper, t_a and the plan, not on the object's place or the net
-            key = (o.radius_cm, o.mass_kg, o.k_F_N_per_m, sc.gripper_overrides, sc.sample_time_s,
-                   sc.duration_s, sc.plan_timing, sc.planned_object)
+            key = (
+                o.radius_cm,
+                o.mass_kg,
+                o.k_F_N_per_m,
+                sc.gripper_overrides,
+                sc.sample_time_s,
+                sc.duration_s,
+                sc.plan_timing,
+                sc.planned_object,
+            )
             if key not in seen:
                 seen.add(key)
                 check_budget(sc, time_budget_s, None, per_worker)
     tasks = [(sc, head, mode, per_worker, time_budget_s) for sc, head, mode in tasks_spec]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
-    for done, (i, row) in enumerate(run_tasks(run_point, tasks, jobs=jobs, scheduler=scheduler,
-                                              connect_timeout_s=connect_timeout_s, connecting=connecting), 1):
+    for done, (i, row) in enumerate(
+        run_tasks(
+            run_point,
+            tasks,
+            jobs=jobs,
+            scheduler=scheduler,
+            connect_timeout_s=connect_timeout_s,
+            connecting=connecting,
+        ),
+        1,
+    ):
         results[i] = row
         if progress:
             progress(done, len(tasks))
     return SweepRun([r for r in results if r is not None], ok, skipped, keys)
 
 
-def sweep(scenario: str | Path | ScenarioFile, varies: Sequence[Vary],
-          modes: Sequence[bool] = (True, False),
-          jobs: int | None = None, progress: Callable[[int, int], None] | None = None,
-          scheduler: str | None = None, time_budget_s: float | None = None,
-          variants: Sequence[VariantSpec] = (), force: bool = False) -> list[dict[str, Any]]:
+def sweep(
+    scenario: str | Path | ScenarioFile,
+    varies: Sequence[Vary],
+    modes: Sequence[bool] = (True, False),
+    jobs: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    scheduler: str | None = None,
+    time_budget_s: float | None = None,
+    variants: Sequence[VariantSpec] = (),
+    force: bool = False,
+) -> list[dict[str, Any]]:
     """The rows of ``run_sweep``."""
     return run_sweep(scenario, varies, modes, jobs, progress, scheduler, time_budget_s, variants, force).rows

@@ -41,8 +41,11 @@ class Saturation:
     duration_s: float  # the longest such stretch
 
     def to_dict(self) -> dict[str, Any]:
-        return {"joint": self.joint, "shortfall_Nm": round(self.shortfall_Nm, 6),
-                "duration_s": round(self.duration_s, 6)}
+        return {
+            "joint": self.joint,
+            "shortfall_Nm": round(self.shortfall_Nm, 6),
+            "duration_s": round(self.duration_s, 6),
+        }
 
 
 @dataclass(frozen=True)
@@ -69,8 +72,15 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
-def assess(s: Series, geometry: Any, capacity_Nm: np.ndarray, radius_m: float, joints: Sequence[str],
-           t_a_s: float, limits: ValidityLimits = ValidityLimits()) -> Validity:
+def assess(
+    s: Series,
+    geometry: Any,
+    capacity_Nm: np.ndarray,
+    radius_m: float,
+    joints: Sequence[str],
+    t_a_s: float,
+    limits: ValidityLimits = ValidityLimits(),
+) -> Validity:
     """The validity of a run from its series, its geometry (``simulator.RunGeometry`` over the same
     samples) and each joint's torque capacity [k, joint]."""
     reasons: list[str] = []
@@ -84,24 +94,31 @@ def assess(s: Series, geometry: Any, capacity_Nm: np.ndarray, radius_m: float, j
             who = f"the {joints[lk]} link"
         else:
             k, who = int(np.argmax(palm)), "the palm"
-        reasons.append(f"{who} penetrates the object {deepest * 1e3:.1f} mm, {frac:.2f} of its radius "
-                       f"(limit {limits.max_penetration_fraction:g}) at t = {s.t_s[k]:.2f} s")
+        reasons.append(
+            f"{who} penetrates the object {deepest * 1e3:.1f} mm, {frac:.2f} of its radius "
+            f"(limit {limits.max_penetration_fraction:g}) at t = {s.t_s[k]:.2f} s"
+        )
     clear = np.asarray(geometry.finger_clearance_m)
     if clear.size and clear.min() < 0.0:
         k = int(np.argmin(clear))
-        reasons.append(f"opposed fingers intersect ({-clear[k] * 1e3:.1f} mm at t = {s.t_s[k]:.2f} s; "
-                       "finger-finger contact is not modelled)")
+        reasons.append(
+            f"opposed fingers intersect ({-clear[k] * 1e3:.1f} mm at t = {s.t_s[k]:.2f} s; "
+            "finger-finger contact is not modelled)"
+        )
     below = np.asarray(geometry.below_palm_m)
     if below.size and below.max() > BELOW_PALM_TOLERANCE_M:
         k = int(np.argmax(below))
-        reasons.append(f"a finger passes through the palm ({below[k] * 1e3:.1f} mm at t = {s.t_s[k]:.2f} s; "
-                       "finger-palm contact is not modelled)")
+        reasons.append(
+            f"a finger passes through the palm ({below[k] * 1e3:.1f} mm at t = {s.t_s[k]:.2f} s; "
+            "finger-palm contact is not modelled)"
+        )
     excess = np.asarray(geometry.reach_excess_m)
     for f, name in enumerate(geometry.finger_names):
         if excess[0, f] <= 0.0 and excess[:, f].max() > 0.0:
             k = int(np.argmax(excess[:, f] > 0.0))
-            reasons.append(f"the object leaves the {name}'s reach at t = {s.t_s[k]:.2f} s (squeezed out of "
-                           "the hand)")
+            reasons.append(
+                f"the object leaves the {name}'s reach at t = {s.t_s[k]:.2f} s (squeezed out of the hand)"
+            )
     saturated = []
     for c in s.part_cols.tolist():
         over = (s.M_w[:, c] > capacity_Nm[:, c]) & (s.M_w[:, c] > 0.0)
@@ -114,7 +131,9 @@ def assess(s: Series, geometry: Any, capacity_Nm: np.ndarray, radius_m: float, j
             stretch = slice(start, start + length)
             shortfall = float(np.median(s.M_w[stretch, c] - s.M[stretch, c]))
             saturated.append(Saturation(joints[c], shortfall, duration))
-            reasons.append(f"the {joints[c]} torque reference exceeds its actuator's capacity at the pump's "
-                           f"stall pressure for {duration:.2f} s (from t = {s.t_s[start]:.2f} s, median "
-                           f"shortfall {shortfall:.3f} Nm; limit {limits.max_saturation_s:g} s)")
+            reasons.append(
+                f"the {joints[c]} torque reference exceeds its actuator's capacity at the pump's "
+                f"stall pressure for {duration:.2f} s (from t = {s.t_s[start]:.2f} s, median "
+                f"shortfall {shortfall:.3f} Nm; limit {limits.max_saturation_s:g} s)"
+            )
     return Validity(not reasons, tuple(reasons), tuple(saturated), frac)

@@ -56,11 +56,15 @@ def parse_variant(text: str) -> VariantSpec:
     name, sep, rest = text.partition("=")
     name = name.strip()
     if not sep or not name or not rest:
-        raise VariantError(f"--variant {text!r}: expected NAME=NET.pn[:RULES], e.g. "
-                           "lead=nets/variants/leader_follower.pn:lead")
+        raise VariantError(
+            f"--variant {text!r}: expected NAME=NET.pn[:RULES], e.g. "
+            "lead=nets/variants/leader_follower.pn:lead"
+        )
     if not _NAME.match(name):
-        raise VariantError(f"--variant {text!r}: the name '{name}' must start with a letter or '_' and hold "
-                           "letters, digits, '_', '-' or '.' only (it labels rows, columns and panels)")
+        raise VariantError(
+            f"--variant {text!r}: the name '{name}' must start with a letter or '_' and hold "
+            "letters, digits, '_', '-' or '.' only (it labels rows, columns and panels)"
+        )
     if name == "baseline":
         raise VariantError(f"--variant {text!r}: 'baseline' names the uncoordinated run; choose another name")
     if rest.lower().endswith(".pn"):
@@ -87,14 +91,17 @@ def own_variant(scenario: Scenario) -> VariantSpec:
     """The scenario's own coordination as a variant, named by its net's name."""
     ref = scenario.coordination
     if ref is None:
-        raise VariantError(f"{scenario.source or scenario.name}: coordination: 'none'; give the nets to "
-                           "compare with --variant NAME=NET.pn[:RULES]")
+        raise VariantError(
+            f"{scenario.source or scenario.name}: coordination: 'none'; give the nets to "
+            "compare with --variant NAME=NET.pn[:RULES]"
+        )
     net, _ = load_net_ref(ref)
     return VariantSpec(net.name, ref.path, ref.rules, ref.net_name)
 
 
-def apply_variant(scenario: Scenario, spec: VariantSpec, params: Mapping[str, float] | None = None
-                  ) -> Scenario:
+def apply_variant(
+    scenario: Scenario, spec: VariantSpec, params: Mapping[str, float] | None = None
+) -> Scenario:
     """``scenario`` coordinated by ``spec``'s net and rules, with the scenario's parameters its rules
     declare and then ``params`` (``--vary coordination.params.NAME``; each must be declared)."""
     base = scenario.coordination
@@ -113,10 +120,11 @@ def apply_variant(scenario: Scenario, spec: VariantSpec, params: Mapping[str, fl
     values = {k: v for k, v in (base.params if base is not None else ()) if k in declared}
     for key, value in (params or {}).items():
         if key not in declared:
-            raise VariantError(f"{where}: --vary coordination.params.{key}: rules '{rules.name}' of "
-                               f"{spec.net.name} declare no parameter '{key}'",
-                               hint=did_you_mean(key, declared)
-                               or f"declared: {', '.join(declared) or 'none'}")
+            raise VariantError(
+                f"{where}: --vary coordination.params.{key}: rules '{rules.name}' of "
+                f"{spec.net.name} declare no parameter '{key}'",
+                hint=did_you_mean(key, declared) or f"declared: {', '.join(declared) or 'none'}",
+            )
         values[key] = value
     try:
         rules.param_values(values)
@@ -126,11 +134,15 @@ def apply_variant(scenario: Scenario, spec: VariantSpec, params: Mapping[str, fl
     if ref.participating is None and gripper_joints is not None:
         missing = [j for j in net.joints if j not in gripper_joints]
         if missing:
-            raise VariantError(f"{where}: the net's joints {', '.join(missing)} are not joints of the "
-                               f"gripper ({', '.join(gripper_joints)})")
+            raise VariantError(
+                f"{where}: the net's joints {', '.join(missing)} are not joints of the "
+                f"gripper ({', '.join(gripper_joints)})"
+            )
     elif ref.participating is not None and len(ref.participating) != len(net.joints):
-        raise VariantError(f"{where}: net '{net.name}' has {len(net.joints)} joints, the scenario's "
-                           f"coordination coordinates {len(ref.participating)}")
+        raise VariantError(
+            f"{where}: net '{net.name}' has {len(net.joints)} joints, the scenario's "
+            f"coordination coordinates {len(ref.participating)}"
+        )
     ref = replace(ref, params=tuple(sorted(values.items())))
     return replace(scenario, coordination=ref, variant=spec.name)
 
@@ -161,9 +173,14 @@ def variant_labels(scenario: Scenario, coordination: bool) -> dict[str, Any]:
     assert ref is not None
     net, rules = load_net_ref(ref)
     name = (scenario.variant or net.name) if coordination else BASELINE
-    return {"scenario": scenario.stem, "variant": name,
-            "net": net.name, "net_file": shown_path(ref.path), "rules": rules.name if rules else None,
-            "coordination": coordination}
+    return {
+        "scenario": scenario.stem,
+        "variant": name,
+        "net": net.name,
+        "net_file": shown_path(ref.path),
+        "rules": rules.name if rules else None,
+        "coordination": coordination,
+    }
 
 
 def shown_path(path: Path) -> str:

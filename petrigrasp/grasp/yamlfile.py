@@ -49,8 +49,9 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode) -> LineDict:
         if not isinstance(key, str):
             raise loader.error(f"line {key_node.start_mark.line + 1}: keys must be text, got {key!r}")
         if key in out:
-            raise loader.error(f"line {key_node.start_mark.line + 1}: duplicate key '{key}' (first at line "
-                               f"{out.lines[key]})")
+            raise loader.error(
+                f"line {key_node.start_mark.line + 1}: duplicate key '{key}' (first at line {out.lines[key]})"
+            )
         out[key] = loader.construct_object(value_node, deep=True)
         out.lines[key] = key_node.start_mark.line + 1
     return out
@@ -84,8 +85,9 @@ def check_structure(text: str, name: str, error: type[InputError] = InputError) 
         for event in yaml.parse(text, Loader=_SafeLoader):
             if isinstance(event, yaml.CollectionStartEvent):
                 if len(open_) >= MAX_NESTING:
-                    raise refuse(f"too deeply nested: more than {MAX_NESTING} levels of lists and mappings",
-                                 event)
+                    raise refuse(
+                        f"too deeply nested: more than {MAX_NESTING} levels of lists and mappings", event
+                    )
                 open_.append([event.anchor, 1])
                 size = 0  # counted when it closes
                 total += 1
@@ -108,8 +110,11 @@ def check_structure(text: str, name: str, error: type[InputError] = InputError) 
             if open_ and not isinstance(event, yaml.CollectionStartEvent):
                 open_[-1][1] += size
             if total > MAX_YAML_NODES:
-                raise refuse(f"the document expands to more than {MAX_YAML_NODES:,} nodes (aliases repeat "
-                             "what their anchor holds); refused", event)
+                raise refuse(
+                    f"the document expands to more than {MAX_YAML_NODES:,} nodes (aliases repeat "
+                    "what their anchor holds); refused",
+                    event,
+                )
     except yaml.YAMLError:
         return  # the loader reports it with its position
 

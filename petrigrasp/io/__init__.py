@@ -11,15 +11,35 @@ from importlib import import_module
 from typing import Any
 
 _WHERE = {
-    **dict.fromkeys(("READ_EXTENSIONS", "READ_FORMATS", "WRITE_EXTENSIONS", "WRITE_FORMATS", "format_of",
-                     "named_format"), "formats"),
+    **dict.fromkeys(
+        ("READ_EXTENSIONS", "READ_FORMATS", "WRITE_EXTENSIONS", "WRITE_FORMATS", "format_of", "named_format"),
+        "formats",
+    ),
     **dict.fromkeys(("convert", "load_net", "render_net", "save_net"), "convert"),
-    "net_to_dot": "dot", "write_dot": "dot",
-    "to_pn": "pn", "write_pn": "pn",
-    **dict.fromkeys(("NodeLayout", "PnmlLayout", "parse_pnml", "parse_pnml_document", "parse_pnml_names",
-                     "read_pnml", "read_pnml_document", "read_pnml_names", "read_pnml_with_names", "to_pnml",
-                     "write_pnml"), "pnml"),
-    "parse_tina": "tina", "read_tina": "tina", "to_tina": "tina", "write_tina": "tina",
+    "net_to_dot": "dot",
+    "write_dot": "dot",
+    "to_pn": "pn",
+    "write_pn": "pn",
+    **dict.fromkeys(
+        (
+            "NodeLayout",
+            "PnmlLayout",
+            "parse_pnml",
+            "parse_pnml_document",
+            "parse_pnml_names",
+            "read_pnml",
+            "read_pnml_document",
+            "read_pnml_names",
+            "read_pnml_with_names",
+            "to_pnml",
+            "write_pnml",
+        ),
+        "pnml",
+    ),
+    "parse_tina": "tina",
+    "read_tina": "tina",
+    "to_tina": "tina",
+    "write_tina": "tina",
 }
 __all__ = sorted(_WHERE)
 

@@ -39,8 +39,9 @@ def _dsl_only(path: str | Path, fmt: str, joints: Joints, net: str | None) -> No
         raise InterchangeError(f"{source_name(path)}: a net name applies to .pn and .pnml sources only")
 
 
-def load_net(path: str | Path, *, format: str | None = None, joints: Joints = None,
-             net: str | None = None) -> Net:
+def load_net(
+    path: str | Path, *, format: str | None = None, joints: Joints = None, net: str | None = None
+) -> Net:
     """Read a net (``-``: standard input); ``joints`` and ``net`` (which of several) are for ``.pn``."""
     fmt = format_of(path, format)
     _dsl_only(path, fmt, joints, net)
@@ -75,8 +76,14 @@ def render_net(net: Net, format: str, *, allow_lossy: bool = False, layout: Pnml
     return net_to_dot(net)
 
 
-def save_net(net: Net, path: str | Path, *, format: str | None = None, allow_lossy: bool = False,
-             layout: PnmlLayout | None = None) -> None:
+def save_net(
+    net: Net,
+    path: str | Path,
+    *,
+    format: str | None = None,
+    allow_lossy: bool = False,
+    layout: PnmlLayout | None = None,
+) -> None:
     """Write a net in ``format`` or the one its extension names (``-``: standard output)."""
     from petrigrasp.io.output import write_rendered
 
@@ -84,9 +91,16 @@ def save_net(net: Net, path: str | Path, *, format: str | None = None, allow_los
     write_rendered(path, lambda: render_net(net, fmt, allow_lossy=allow_lossy, layout=layout))
 
 
-def convert(source: str | Path, target: str | Path, *, source_format: str | None = None,
-            target_format: str | None = None, allow_lossy: bool = False, joints: Joints = None,
-            net: str | None = None) -> None:
+def convert(
+    source: str | Path,
+    target: str | Path,
+    *,
+    source_format: str | None = None,
+    target_format: str | None = None,
+    allow_lossy: bool = False,
+    joints: Joints = None,
+    net: str | None = None,
+) -> None:
     """Read ``source`` and write ``target`` (either may be ``-``), keeping what the pair of formats can."""
     src = format_of(source, source_format)
     dst = format_of(target, target_format, writing=True)
@@ -101,9 +115,11 @@ def convert(source: str | Path, target: str | Path, *, source_format: str | None
         if rules and dst != "dot" and not allow_lossy:
             from petrigrasp.io.pnml import few
 
-            raise InterchangeError(f"{source_name(source)}: the rules block {few(rules)} for net "
-                                   f"'{model.name}' would be lost: convert writes the net only. Pass "
-                                   "--allow-lossy to write it without them")
+            raise InterchangeError(
+                f"{source_name(source)}: the rules block {few(rules)} for net "
+                f"'{model.name}' would be lost: convert writes the net only. Pass "
+                "--allow-lossy to write it without them"
+            )
     else:
         model = load_net(source, format=src)
     save_net(model, target, format=dst, allow_lossy=allow_lossy, layout=layout)

@@ -35,12 +35,18 @@ def net_to_dot(net: Net, marking: Marking | Mapping[str, int] | None = None) -> 
         m = net.marking(marking)
     if len(m) != len(net.places):
         raise InterchangeError(f"marking has {len(m)} places, net '{net.name}' has {len(net.places)}")
-    out = [f"digraph {dot_quote(net.name)} {{", "  rankdir=LR;", '  node [fontname="Helvetica"];',
-           '  edge [fontname="Helvetica"];']
+    out = [
+        f"digraph {dot_quote(net.name)} {{",
+        "  rankdir=LR;",
+        '  node [fontname="Helvetica"];',
+        '  edge [fontname="Helvetica"];',
+    ]
     for i, place in enumerate(net.places):
         name = place.name if place.capacity is None else f"{place.name} (cap {place.capacity})"
-        out.append(f"  p{i} [shape=circle, width=0.5, fixedsize=true, label={dot_quote(_tokens(m[i]))}, "
-                   f"xlabel={dot_quote(name)}];")
+        out.append(
+            f"  p{i} [shape=circle, width=0.5, fixedsize=true, label={dot_quote(_tokens(m[i]))}, "
+            f"xlabel={dot_quote(name)}];"
+        )
     for i, t in enumerate(net.transitions):
         label = t.name
         if t.guard is not None:

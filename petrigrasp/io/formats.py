@@ -51,8 +51,12 @@ def format_of(path: str | Path, given: str | None = None, *, writing: bool = Fal
     if fmt is not None:
         return fmt
     if is_stdio(path):
-        raise InterchangeError(f"{'standard output' if writing else 'standard input'} ('-') has no extension "
-                               f"to tell its format; name it ({', '.join(formats)})")
+        raise InterchangeError(
+            f"{'standard output' if writing else 'standard input'} ('-') has no extension "
+            f"to tell its format; name it ({', '.join(formats)})"
+        )
     ext = os.path.splitext(path)[1]
-    raise InterchangeError(f"{path}: cannot {verb} files with extension {ext or '(none)'!r}; supported: "
-                           f"{', '.join(f'.{f}' for f in formats)}, or name the format")
+    raise InterchangeError(
+        f"{path}: cannot {verb} files with extension {ext or '(none)'!r}; supported: "
+        f"{', '.join(f'.{f}' for f in formats)}, or name the format"
+    )

@@ -50,8 +50,14 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from petrigrasp.model.net import Net
 
-_COMPARE = {"integer-le": "<=", "integer-lt": "<", "integer-ge": ">=", "integer-gt": ">", "integer-eq": "==",
-            "integer-ne": "!="}
+_COMPARE = {
+    "integer-le": "<=",
+    "integer-lt": "<",
+    "integer-ge": ">=",
+    "integer-gt": ">",
+    "integer-eq": "==",
+    "integer-ne": "!=",
+}
 _ARITH = {"integer-sum": "+", "integer-difference": "-", "integer-product": "*"}
 _UNARY_PATH = {"next": Next, "finally": Finally, "globally": Globally}
 _QUANT = {"all-paths": "A", "exists-path": "E"}
@@ -111,17 +117,26 @@ def _tree(data: bytes | str, filename: str | None, source: str) -> _Element:
         parser.Parse(data, True)
     except _TooDeep as deep:
         el = deep.args[0]
-        raise InterchangeError(f"formula too deeply nested: more than {MAX_NESTING} levels of elements",
-                               Span(filename, el.line, el.column), source=source) from None
+        raise InterchangeError(
+            f"formula too deeply nested: more than {MAX_NESTING} levels of elements",
+            Span(filename, el.line, el.column),
+            source=source,
+        ) from None
     except _Refused:
         at = source.find("<!DOCTYPE")  # expat stands inside the declaration by then: point at its start
         line = source.count("\n", 0, at) + 1
         where = Span(filename, line, at - (source.rfind("\n", 0, at) + 1) + 1)
-        raise InterchangeError("document type declarations (and the entities they define) are refused in "
-                               "property files", where, source=source) from None
+        raise InterchangeError(
+            "document type declarations (and the entities they define) are refused in property files",
+            where,
+            source=source,
+        ) from None
     except expat.ExpatError as exc:
-        raise InterchangeError(f"malformed XML: {expat.ErrorString(exc.code)}",
-                               Span(filename, exc.lineno, exc.offset + 1), source=source) from None
+        raise InterchangeError(
+            f"malformed XML: {expat.ErrorString(exc.code)}",
+            Span(filename, exc.lineno, exc.offset + 1),
+            source=source,
+        ) from None
     return root[0]
 
 
@@ -155,8 +170,9 @@ class _Reader:
             if self.net is not None:
                 known = self.net.place_index if tag == "place" else self.net.transition_index
                 if name not in known:
-                    raise self.error(f"unknown {tag} '{name}' in net '{self.net.name}'", c,
-                                     did_you_mean(name, list(known)))
+                    raise self.error(
+                        f"unknown {tag} '{name}' in net '{self.net.name}'", c, did_you_mean(name, list(known))
+                    )
             out.append(name)
         return tuple(out)
 
@@ -237,8 +253,9 @@ class _Reader:
 
     def properties(self, root: _Element) -> tuple[Query, ...]:
         if root.tag != "property-set":
-            raise self.error(f"not a property file: the root element is <{root.tag}>, expected "
-                             "<property-set>", root)
+            raise self.error(
+                f"not a property file: the root element is <{root.tag}>, expected <property-set>", root
+            )
         out: list[Query] = []
         seen: dict[str, int] = {}
         for prop in root.children:
@@ -249,8 +266,9 @@ class _Reader:
             if not ident:
                 raise self.error("empty <id>", ident_el)
             if ident in seen:
-                raise self.error(f"property '{ident}' is defined twice (first at line {seen[ident]})",
-                                 ident_el)
+                raise self.error(
+                    f"property '{ident}' is defined twice (first at line {seen[ident]})", ident_el
+                )
             seen[ident] = ident_el.line
             formula = self.formula(self.child(prop, "formula"))
             out.append(Query(ident, formula, Span(self.filename, prop.line, prop.column), self.logic(ident)))
@@ -272,8 +290,9 @@ def _balanced(op: str, ops: list[Expr]) -> Expr:
     return Arith(op, _balanced(op, ops[:half]), _balanced(op, ops[half:]))
 
 
-def parse_formulas(data: bytes | str, filename: str | None = None,
-                   net: Net | None = None) -> tuple[Query, ...]:
+def parse_formulas(
+    data: bytes | str, filename: str | None = None, net: Net | None = None
+) -> tuple[Query, ...]:
     """The properties of a contest property file, in file order; names checked against ``net`` if given."""
     from petrigrasp.sources import decode_xml
 

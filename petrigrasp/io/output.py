@@ -67,8 +67,9 @@ def write_files(files: Iterable[tuple[str | Path, str | bytes]], *, encoding: st
             directory = target.parent if str(target.parent) else Path(".")
             raw = data.encode(encoding) if isinstance(data, str) else data
             try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".part{target.suffix}",
-                                           dir=directory)
+                fd, tmp = tempfile.mkstemp(
+                    prefix=f".{target.name}.", suffix=f".part{target.suffix}", dir=directory
+                )
             except OSError as exc:
                 raise InterchangeError(f"{path}: cannot write: {exc.strerror or exc}") from None
             staged.append((tmp, target))
@@ -143,8 +144,13 @@ def _same(a: Path, b: Path) -> bool:
         return os.path.realpath(a) == os.path.realpath(b)
 
 
-def check_outputs(outputs: Iterable[str | Path | None], inputs: Iterable[str | Path] = (), *,
-                  directories: Iterable[str | Path | None] = (), create: bool = False) -> None:
+def check_outputs(
+    outputs: Iterable[str | Path | None],
+    inputs: Iterable[str | Path] = (),
+    *,
+    directories: Iterable[str | Path | None] = (),
+    create: bool = False,
+) -> None:
     """Refuse, before any work, output files that could not be written whole or would overwrite an input
     (module docstring). ``directories`` are output directories the command creates if need be; with
     ``create`` the command creates the directories of the files too."""
@@ -153,8 +159,9 @@ def check_outputs(outputs: Iterable[str | Path | None], inputs: Iterable[str | P
     for i, out in enumerate(files):
         for src in read:
             if _same(out, src):
-                raise OutputError(f"{out}: is also an input ({src}); refused, writing it would overwrite the "
-                                  "input")
+                raise OutputError(
+                    f"{out}: is also an input ({src}); refused, writing it would overwrite the input"
+                )
         for other in files[:i]:
             if _same(out, other):
                 raise OutputError(f"{out}: named for two outputs ({other}); give each its own file")

@@ -103,15 +103,18 @@ class _Writer:
         place_runs = _runs([p.name for p in net.places], self.members)
         transition_runs = _runs([t.name for t in net.transitions], self.members)
         forced = self._aggregated_place_families()
-        flat = ({s.name for s in net.signals if s.family is None}
-                | {p.name for p in net.places} | {t.name for t in net.transitions})
+        flat = (
+            {s.name for s in net.signals if s.family is None}
+            | {p.name for p in net.places}
+            | {t.name for t in net.transitions}
+        )
         for r in place_runs + transition_runs:  # names inside a run are not declared when it is a template
             flat -= {f"{r.base}[{m}]" for m in self.members}
         declared = {r.base for r in signal_runs}
         self.place_family: dict[str, tuple[str, str]] = {}  # instance name -> (base, member)
         self.place_runs: dict[int, str] = {}
         for r in place_runs:
-            alike = len({(p.initial, p.capacity) for p in net.places[r.start:r.start + self.n]}) == 1
+            alike = len({(p.initial, p.capacity) for p in net.places[r.start : r.start + self.n]}) == 1
             if alike and r.base not in declared and r.base not in flat:
                 declared.add(r.base)
                 self.place_runs[r.start] = r.base
@@ -119,20 +122,31 @@ class _Writer:
                     self.place_family[f"{r.base}[{m}]"] = (r.base, m)
         missing = forced - {base for base, _ in self.place_family.values()}
         if missing:
-            raise InterchangeError(f"net '{net.name}': an aggregate reads the places of '{min(missing)}', "
-                                   "which are not one place per joint in joint order with one marking and "
-                                   "capacity under a name of their own")
-        self.transition_runs = {r.start: r.base for r in transition_runs
-                                if r.base not in declared and r.base not in flat}
-        self.signal_family = {s.name: (s.family, s.name[len(s.family) + 1:-1])
-                              for s in net.signals if s.family is not None}
+            raise InterchangeError(
+                f"net '{net.name}': an aggregate reads the places of '{min(missing)}', "
+                "which are not one place per joint in joint order with one marking and "
+                "capacity under a name of their own"
+            )
+        self.transition_runs = {
+            r.start: r.base for r in transition_runs if r.base not in declared and r.base not in flat
+        }
+        self.signal_family = {
+            s.name: (s.family, s.name[len(s.family) + 1 : -1]) for s in net.signals if s.family is not None
+        }
         names = declared | flat | set(self.transition_runs.values())
         self.set_name = _fresh("J", names)
         self.var = _fresh("j", set(self.members) | names)
         self.forall_var = _fresh("k", set(self.members) | names | {self.var})
-        self.bare = bare_names([net.name, *self.members, *names, *(b for b, _ in self.place_family.values()),
-                                *(f for f, _ in self.signal_family.values()),
-                                *(n for q in net.properties for n in (q.name, q.name.partition("[")[0]))])
+        self.bare = bare_names(
+            [
+                net.name,
+                *self.members,
+                *names,
+                *(b for b, _ in self.place_family.values()),
+                *(f for f, _ in self.signal_family.values()),
+                *(n for q in net.properties for n in (q.name, q.name.partition("[")[0])),
+            ]
+        )
 
     def q(self, name: str) -> str:
         return quote(name, self.bare)
@@ -146,13 +160,20 @@ class _Writer:
             if s.family is None:
                 i += 1
                 continue
-            run = signals[i:i + self.n]
-            if not self.n or [t.name for t in run] != [f"{s.family}[{m}]" for m in self.members] or any(
+            run = signals[i : i + self.n]
+            if (
+                not self.n
+                or [t.name for t in run] != [f"{s.family}[{m}]" for m in self.members]
+                or any(
                     (t.family, t.kind, t.domain, t.initial) != (s.family, s.kind, s.domain, s.initial)
-                    for t in run):
-                raise InterchangeError(f"net '{self.net.name}': signal '{s.name}' belongs to family "
-                                       f"'{s.family}', which is not one signal per joint, alike, in joint "
-                                       "order")
+                    for t in run
+                )
+            ):
+                raise InterchangeError(
+                    f"net '{self.net.name}': signal '{s.name}' belongs to family "
+                    f"'{s.family}', which is not one signal per joint, alike, in joint "
+                    "order"
+                )
             out.append(_Family(s.family, i))
             i += self.n
         return out
@@ -200,20 +221,27 @@ class _Writer:
             return self._join(e, [[x.operand for x in es if isinstance(x, Not)]], "not {}", template)
         if isinstance(e, BoolOp):
             if len(e.operands) < 2 or any(isinstance(o, BoolOp) and o.op == e.op for o in e.operands):
-                raise InterchangeError(f"the expression {e} is not in the form the language reads back "
-                                       "(an and/or of two or more operands, nested ones of one kind "
-                                       "flattened)")
+                raise InterchangeError(
+                    f"the expression {e} is not in the form the language reads back "
+                    "(an and/or of two or more operands, nested ones of one kind "
+                    "flattened)"
+                )
             ops = [x for x in es if isinstance(x, BoolOp)]
             if any(x.op != e.op or len(x.operands) != len(e.operands) for x in ops):
                 return None
-            return self._join(e, [[x.operands[i] for x in ops] for i in range(len(e.operands))],
-                              f" {e.op} ".join(["{}"] * len(e.operands)), template)
+            return self._join(
+                e,
+                [[x.operands[i] for x in ops] for i in range(len(e.operands))],
+                f" {e.op} ".join(["{}"] * len(e.operands)),
+                template,
+            )
         if isinstance(e, Compare | Arith):
             pairs = [x for x in es if isinstance(x, Compare | Arith)]
             if any(x.op != e.op for x in pairs):
                 return None
-            return self._join(e, [[x.left for x in pairs], [x.right for x in pairs]], f"{{}} {e.op} {{}}",
-                              template)
+            return self._join(
+                e, [[x.left for x in pairs], [x.right for x in pairs]], f"{{}} {e.op} {{}}", template
+            )
         raise InterchangeError(f"the expression {e} has no spelling in the .pn language")
 
     def _join(self, parent: Expr, children: list[list[Expr]], form: str, template: bool) -> str | None:
@@ -253,8 +281,7 @@ class _Writer:
         outs: list[str] = []
         for kind in (*_KINDS, "resets"):
             side = outs if kind == "outputs" else ins
-            weights = [dict(getattr(t, kind)) if kind != "resets" else dict.fromkeys(t.resets, 1)
-                       for t in ts]
+            weights = [dict(getattr(t, kind)) if kind != "resets" else dict.fromkeys(t.resets, 1) for t in ts]
             used = sorted({p for w in weights for p in w})
             families: dict[str, list[int]] = {}
             for p in used:
@@ -267,18 +294,24 @@ class _Writer:
                     side.append(_arc(self.place(p), weights[0][p], kind))
             for base in families:
                 index = {m: self.net.place(f"{base}[{m}]") for m in self.members}
-                terms = _decompose([[w.get(index[x], 0) for x in self.members] for w in weights],
-                                   boolean=kind == "resets")
+                terms = _decompose(
+                    [[w.get(index[x], 0) for x in self.members] for w in weights], boolean=kind == "resets"
+                )
                 if terms is None:
                     return None
                 own, every, fixed = terms
                 if own:
                     side.append(_arc(f"{self.q(base)}[{self.var}]", own, kind))
                 if every:
-                    side.append(_arc(f"{self.q(base)}[{self.forall_var}]", every, kind)
-                                + f" for {self.forall_var} in {self.set_name}")
-                side += [_arc(f"{self.q(base)}[{self.q(m)}]", w, kind)
-                         for m, w in zip(self.members, fixed, strict=True) if w]
+                    side.append(
+                        _arc(f"{self.q(base)}[{self.forall_var}]", every, kind)
+                        + f" for {self.forall_var} in {self.set_name}"
+                    )
+                side += [
+                    _arc(f"{self.q(base)}[{self.q(m)}]", w, kind)
+                    for m, w in zip(self.members, fixed, strict=True)
+                    if w
+                ]
         return ins, outs
 
     # -- statements ----------------------------------------------------------------------------
@@ -306,12 +339,15 @@ class _Writer:
                 decl, i = self.q(self.place_runs[i]) + self.binder(), i + self.n
             else:
                 decl, i = self.q(p.name), i + 1
-            out.append(f"  place {decl}" + (f" = {p.initial}" if p.initial else "")
-                       + (f" capacity {p.capacity}" if p.capacity is not None else ""))
+            out.append(
+                f"  place {decl}"
+                + (f" = {p.initial}" if p.initial else "")
+                + (f" capacity {p.capacity}" if p.capacity is not None else "")
+            )
         i = 0
         while i < len(net.transitions):
             if i in self.transition_runs:
-                line = self._template_transition(self.transition_runs[i], net.transitions[i:i + self.n])
+                line = self._template_transition(self.transition_runs[i], net.transitions[i : i + self.n])
                 if line is not None:
                     out.append(line)
                     i += self.n
@@ -332,12 +368,13 @@ class _Writer:
         while i < len(props):
             q = props[i]
             if members and q.name.endswith(f"[{members[0]}]"):
-                base = q.name[:-len(members[0]) - 2]
-                run = props[i:i + len(members)]
+                base = q.name[: -len(members[0]) - 2]
+                run = props[i : i + len(members)]
                 generic = rename(q.formula, _member_to(members[0], self.var))
                 if len(run) == len(members) and all(
-                        r.name == f"{base}[{m}]" and rename(r.formula, _member_to(m, self.var)) == generic
-                        for r, m in zip(run, members, strict=True)):
+                    r.name == f"{base}[{m}]" and rename(r.formula, _member_to(m, self.var)) == generic
+                    for r, m in zip(run, members, strict=True)
+                ):
                     out.append(f"  property {self.q(base)}{self.binder()}: {generic}")
                     i += len(members)
                     continue
@@ -367,14 +404,18 @@ class _Writer:
             r = rules[i]
             if r.signal in self.signal_family:
                 base = self.signal_family[r.signal][0]
-                run = rules[i:i + self.n]
+                run = rules[i : i + self.n]
                 if [x.signal for x in run] != [f"{base}[{m}]" for m in self.members]:
-                    raise InterchangeError(f"net '{self.net.name}': the environment rules of family '{base}' "
-                                           "are not one rule per joint in joint order")
+                    raise InterchangeError(
+                        f"net '{self.net.name}': the environment rules of family '{base}' "
+                        "are not one rule per joint in joint order"
+                    )
                 clauses = self._clauses(run, template=True)
                 if clauses is None:
-                    raise InterchangeError(f"net '{self.net.name}': the environment rules of family '{base}' "
-                                           "differ by more than the joint")
+                    raise InterchangeError(
+                        f"net '{self.net.name}': the environment rules of family '{base}' "
+                        "differ by more than the joint"
+                    )
                 out.append(f"  env {self.q(base)}{self.binder()}: {clauses}")
                 i += self.n
             else:
@@ -395,8 +436,10 @@ class _Writer:
                 return None
             parts.append(f"{word} when {text}")
         if not parts:
-            raise InterchangeError(f"net '{self.net.name}': the environment rule of '{run[0].signal}' "
-                                   "constrains nothing (neither rise nor fall)")
+            raise InterchangeError(
+                f"net '{self.net.name}': the environment rule of '{run[0].signal}' "
+                "constrains nothing (neither rise nor fall)"
+            )
         return "; ".join(parts)
 
 
@@ -470,8 +513,11 @@ def _signal_type(kind: str, domain: tuple[int, int] | None, initial: object) -> 
         return text + ("" if initial == domain[0] else f" = {_integer(initial)}")
     if kind == "real":
         return "real" + ("" if initial == 0 else f" = {_integer(initial)}")
-    raise InterchangeError(f"a signal of kind {kind!r}" + (" without a domain" if kind == "int" else "")
-                           + " has no spelling in the .pn language")
+    raise InterchangeError(
+        f"a signal of kind {kind!r}"
+        + (" without a domain" if kind == "int" else "")
+        + " has no spelling in the .pn language"
+    )
 
 
 def _integer(value: object) -> str:
@@ -481,8 +527,10 @@ def _integer(value: object) -> str:
 
 
 def _bad_initial(value: object) -> str:
-    raise InterchangeError(f"the signal value {value!r} has no spelling in the .pn language (its initial "
-                           "values are true, false and integers)")
+    raise InterchangeError(
+        f"the signal value {value!r} has no spelling in the .pn language (its initial "
+        "values are true, false and integers)"
+    )
 
 
 def _const(value: object) -> str:
@@ -490,15 +538,17 @@ def _const(value: object) -> str:
         return "true" if value else "false"
     text = repr(value)
     if not isinstance(value, int | float) or not math.isfinite(value) or not _NUMBER.fullmatch(text):
-        raise InterchangeError(f"the constant {value!r} has no spelling in the .pn language (numbers are "
-                               "written without a sign; a negative one is a subtraction)")
+        raise InterchangeError(
+            f"the constant {value!r} has no spelling in the .pn language (numbers are "
+            "written without a sign; a negative one is a subtraction)"
+        )
     return text
 
 
 def _member_to(member: str, var: str) -> Callable[[str], str]:
     """A name ``x[member]`` as ``x[var]``; other names unchanged."""
     tail = f"[{member}]"
-    return lambda n: n[:-len(tail)] + f"[{var}]" if n.endswith(tail) else n
+    return lambda n: n[: -len(tail)] + f"[{var}]" if n.endswith(tail) else n
 
 
 def _walk(e: Expr) -> list[Expr]:
@@ -518,8 +568,10 @@ def _first_difference(a: Net, b: Net) -> str:
         mine, theirs = getattr(a, what), getattr(b, what)
         for x, y in zip(mine, theirs, strict=False):
             if x != y:
-                return f"{what[:-1] if what != 'environment' else 'the environment rule of'} " \
-                       f"'{getattr(x, 'name', getattr(x, 'signal', '?'))}'"
+                return (
+                    f"{what[:-1] if what != 'environment' else 'the environment rule of'} "
+                    f"'{getattr(x, 'name', getattr(x, 'signal', '?'))}'"
+                )
         if len(mine) != len(theirs):
             return f"the number of {what}"
     return "an unknown part"  # pragma: no cover - unequal nets differ somewhere above
@@ -533,12 +585,15 @@ def to_pn(net: Net) -> str:
     try:
         again = loads(text, "<.pn output>")
     except InputError as exc:
-        raise InterchangeError(f"net '{net.name}' cannot be written in the .pn language: {exc.message}") \
-            from None
+        raise InterchangeError(
+            f"net '{net.name}' cannot be written in the .pn language: {exc.message}"
+        ) from None
     if again != net:
-        raise InterchangeError(f"net '{net.name}': the .pn text written for it would read back with a "
-                               f"different {_first_difference(net, again)}, a fault of the writer; the text "
-                               "is withheld")
+        raise InterchangeError(
+            f"net '{net.name}': the .pn text written for it would read back with a "
+            f"different {_first_difference(net, again)}, a fault of the writer; the text "
+            "is withheld"
+        )
     return text
 
 

@@ -68,8 +68,15 @@ _HL_LABELS = {
     "arc": {"hlinscription"},
     "transition": {"condition"},
 }
-_ARC_TYPES = {"": "normal", "normal": "normal", "regular": "normal", "inhibitor": "inhibitor",
-              "reset": "reset", "read": "read", "test": "read"}
+_ARC_TYPES = {
+    "": "normal",
+    "normal": "normal",
+    "regular": "normal",
+    "inhibitor": "inhibitor",
+    "reset": "reset",
+    "read": "read",
+    "test": "read",
+}
 _INT = re.compile(r"\s*([+-]?\d+)\s*")  # int() alone would accept "1_000"
 _XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
 _NCNAME = re.compile(r"[A-Za-z_][A-Za-z0-9._-]*")  # the ASCII part of XML's NCName: safe for every tool
@@ -142,8 +149,9 @@ class _Reader:
         except ET.ParseError as exc:
             line, col = exc.position
             text = re.sub(r": line \d+, column \d+$", "", str(exc))
-            raise InterchangeError(f"malformed XML: {text}", Span(filename, line, col + 1),
-                                   source=self.source) from None
+            raise InterchangeError(
+                f"malformed XML: {text}", Span(filename, line, col + 1), source=self.source
+            ) from None
 
     # -- positions ------------------------------------------------------------------------------
     # The C parser keeps no positions. Only when an error needs one, the text is scanned again with
@@ -188,8 +196,16 @@ class _Reader:
             return None
         return (text.text or ""), text
 
-    def integer(self, el: ET.Element, label: str, what: str, owner: str, *,
-                least: int = 0, attribute: str | None = None) -> int | None:
+    def integer(
+        self,
+        el: ET.Element,
+        label: str,
+        what: str,
+        owner: str,
+        *,
+        least: int = 0,
+        attribute: str | None = None,
+    ) -> int | None:
         """The integer of a label, at least ``least``; None when the label is absent. Read as the writers
         write it: ISO ``<label><text>N</text></label>``; PIPE's and JARP's ``<label><value>N</value>``,
         PIPE 5's ``<value>Default,N</value>`` (token classes: only the uncoloured ``Default`` is a P/T
@@ -213,8 +229,11 @@ class _Reader:
             return self.number(lab.text or "", lab, what, owner, least=least)
         if all(_local(c.tag) in ("graphics", "toolspecific") for c in lab) and not (lab.text or "").strip():
             return None  # an empty label, as some editors write for the default
-        raise self.error(f"{owner}: the <{label}> holds no value this reader understands (expected "
-                         f"<text>N</text>, <value>N</value> or a number)", lab)
+        raise self.error(
+            f"{owner}: the <{label}> holds no value this reader understands (expected "
+            f"<text>N</text>, <value>N</value> or a number)",
+            lab,
+        )
 
     def pipe_value(self, value: ET.Element, what: str, owner: str, least: int) -> int:
         """PIPE's ``<value>``: ``N``, or PIPE 5's token classes ``Default,N[,Class,M ...]``."""
@@ -223,14 +242,19 @@ class _Reader:
             return self.number(raw, value, what, owner, least=least)
         parts = [p.strip() for p in raw.split(",")]
         if len(parts) % 2:
-            raise self.error(f"{owner}: {what} {raw!r}: expected token classes and counts in pairs "
-                             "(PIPE 5: Default,N)", value)
+            raise self.error(
+                f"{owner}: {what} {raw!r}: expected token classes and counts in pairs (PIPE 5: Default,N)",
+                value,
+            )
         counts = dict(zip(parts[::2], parts[1::2], strict=True))
-        coloured = sorted(c for c, n in counts.items()
-                          if c != "Default" and self.number(n, value, what, owner))
+        coloured = sorted(
+            c for c, n in counts.items() if c != "Default" and self.number(n, value, what, owner)
+        )
         if coloured:
-            raise self.high_level(f"{owner}: {what} holds tokens of the classes {', '.join(coloured)} (PIPE "
-                                  "coloured tokens)", value)
+            raise self.high_level(
+                f"{owner}: {what} holds tokens of the classes {', '.join(coloured)} (PIPE coloured tokens)",
+                value,
+            )
         return self.number(counts.get("Default", "0"), value, what, owner, least=least)
 
     def number(self, raw: str, at: ET.Element, what: str, owner: str, *, least: int = 0) -> int:
@@ -242,8 +266,12 @@ class _Reader:
         except ValueError as exc:
             raise self.error(f"{owner}: {exc}", at) from None
         if value < least:
-            raise self.error(f"{owner}: {what} must be a positive integer, got {value}" if least
-                             else f"{owner}: negative {what} {value}", at)
+            raise self.error(
+                f"{owner}: {what} must be a positive integer, got {value}"
+                if least
+                else f"{owner}: negative {what} {value}",
+                at,
+            )
         return value
 
     def high_level(self, why: str, el: ET.Element | None) -> InterchangeError:
@@ -276,8 +304,13 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
     elif _local(root.tag) != "pnml":
         raise r.error(f"not a PNML document: the root element is <{_local(root.tag)}>, expected <pnml>", root)
     else:  # nets, also inside the <module> wrappers of modular PNML
-        nets = [n for c in root for n in ([c] if _local(c.tag) == "net" else
-                                          _children(c, "net") if _local(c.tag) == "module" else [])]
+        nets = [
+            n
+            for c in root
+            for n in (
+                [c] if _local(c.tag) == "net" else _children(c, "net") if _local(c.tag) == "module" else []
+            )
+        ]
     if not nets:
         raise r.error("no <net> element in the PNML document", root)
     ids = [n.get("id") or "" for n in nets]
@@ -285,12 +318,17 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         if choose not in ids:
             from petrigrasp.errors import did_you_mean
 
-            raise InterchangeError(f"{filename}: no net '{choose}' in the PNML document (it holds "
-                                   f"{', '.join(map(repr, ids))})", hint=did_you_mean(choose, ids))
+            raise InterchangeError(
+                f"{filename}: no net '{choose}' in the PNML document (it holds {', '.join(map(repr, ids))})",
+                hint=did_you_mean(choose, ids),
+            )
         nets = [nets[ids.index(choose)]]
     elif len(nets) > 1:
-        raise r.error(f"the PNML document holds {len(nets)} nets ({', '.join(map(repr, ids))}); choose one "
-                      "with --net-name ID", nets[1])
+        raise r.error(
+            f"the PNML document holds {len(nets)} nets ({', '.join(map(repr, ids))}); choose one "
+            "with --net-name ID",
+            nets[1],
+        )
     net_el = nets[0]
     net_id = net_el.get("id") or ""
     net_type = net_el.get("type") or ""
@@ -312,8 +350,9 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
             raise r.error(f"<{kind}> without an id", el)
         if ident in seen:
             first = r.span(seen[ident])
-            raise r.error(f"duplicate id '{ident}' (first used by the <{kinds[ident]}> at line {first.line})",
-                          el)
+            raise r.error(
+                f"duplicate id '{ident}' (first used by the <{kinds[ident]}> at line {first.line})", el
+            )
         seen[ident] = el
         kinds[ident] = kind
         return ident
@@ -343,16 +382,25 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
                 _untimed(r, child, "inscription", "[0,inf)", f"<{tag}>")
                 arcs.append(child)
             elif tag == "transportArc":
-                raise r.error("<transportArc>: TAPAAL's transport arcs move tokens with their ages, a "
-                              "timed-arc net; petrigrasp reads P/T nets", child)
+                raise r.error(
+                    "<transportArc>: TAPAAL's transport arcs move tokens with their ages, a "
+                    "timed-arc net; petrigrasp reads P/T nets",
+                    child,
+                )
             elif tag in ("declaration", "declarations"):
                 raise r.high_level(f"<{tag}> of sorts and variables", child)
-            elif tag == "token" and (child.get("id") or "Default") != "Default" \
-                    and child.get("enabled", "true") != "false":
+            elif (
+                tag == "token"
+                and (child.get("id") or "Default") != "Default"
+                and child.get("enabled", "true") != "false"
+            ):
                 raise r.high_level(f"PIPE token class '{child.get('id')}' (coloured tokens)", child)
             elif tag == "toolspecific" and child.get("tool") == TOOL and len(stack) == 1:
-                joints = tuple((j.text or "").strip() for js in _children(child, "joints")
-                               for j in _children(js, "joint"))
+                joints = tuple(
+                    (j.text or "").strip()
+                    for js in _children(child, "joints")
+                    for j in _children(js, "joint")
+                )
         else:
             stack.pop()
 
@@ -369,8 +417,11 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         graphics = _child(el, "graphics")
         name_el = _child(el, "name")
         label_graphics = None if name_el is None else _child(name_el, "graphics")
-        return name, NodeLayout(label or None, None if graphics is None else _xml(graphics),
-                                None if label_graphics is None else _xml(label_graphics))
+        return name, NodeLayout(
+            label or None,
+            None if graphics is None else _xml(graphics),
+            None if label_graphics is None else _xml(label_graphics),
+        )
 
     place_layout: dict[str, NodeLayout] = {}
     place_specs: list[Place] = []
@@ -405,7 +456,7 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         cur = ident
         while kinds.get(cur) in ("referencePlace", "referenceTransition") and cur not in resolved:
             if cur in chain:
-                cycle = " -> ".join([*chain[chain.index(cur):], cur])
+                cycle = " -> ".join([*chain[chain.index(cur) :], cur])
                 raise r.error(f"reference cycle: {cycle}", refs[cur])
             chain.append(cur)
             target = refs[cur].get("ref")
@@ -418,8 +469,10 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         for link in chain:
             want = "place" if kinds[link] == "referencePlace" else "transition"
             if kinds[end] != want:
-                raise r.error(f"<{kinds[link]}> '{link}' refers to '{end}', which is a {kinds[end]}, "
-                              f"not a {want}", refs[link])
+                raise r.error(
+                    f"<{kinds[link]}> '{link}' refers to '{end}', which is a {kinds[end]}, not a {want}",
+                    refs[link],
+                )
             resolved[link] = end
         return end
 
@@ -445,13 +498,13 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
                 raise r.error(f"{who}: {role} '{node_id}' is not a node of the net", el)
             end = resolve(node_id)
             if kinds[end] not in ("place", "transition"):
-                raise r.error(f"{who}: {role} '{node_id}' is a <{kinds[end]}>, not a place or transition",
-                              el)
+                raise r.error(f"{who}: {role} '{node_id}' is a <{kinds[end]}>, not a place or transition", el)
             ends.append(end)
         s, t = ends
         if kinds[s] == kinds[t]:
-            raise r.error(f"{who} connects two {kinds[s]}s ('{s}' -> '{t}'); arcs join a place and a "
-                          "transition", el)
+            raise r.error(
+                f"{who} connects two {kinds[s]}s ('{s}' -> '{t}'); arcs join a place and a transition", el
+            )
         tapaal = TAPAAL_ARCS.get(_local(el.tag))
         kind = tapaal or _arc_kind(r, el, who)
         if tapaal is not None:  # their inscription is the (untimed) interval; the weight an attribute
@@ -464,8 +517,11 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
             specs[t][key][s] = specs[t][key].get(s, 0) + w
         else:
             if kind != "normal":
-                raise r.error(f"{who}: a {kind} arc must go from a place to a transition, "
-                              f"not from transition '{s}' to place '{t}'", el)
+                raise r.error(
+                    f"{who}: a {kind} arc must go from a place to a transition, "
+                    f"not from transition '{s}' to place '{t}'",
+                    el,
+                )
             arc_key = ("out", model[t], model[s], kind)
             specs[s]["outputs"][t] = specs[s]["outputs"].get(t, 0) + w
         graphics = _child(el, "graphics")
@@ -487,9 +543,17 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         net = Net.build(
             net_name,
             place_specs,
-            [{"name": model[tid], "inputs": by_name(spec["inputs"]), "outputs": by_name(spec["outputs"]),
-              "reads": by_name(spec["reads"]), "inhibitors": by_name(spec["inhibitors"]),
-              "resets": [model[p] for p in spec["resets"]]} for tid, spec in specs.items()],
+            [
+                {
+                    "name": model[tid],
+                    "inputs": by_name(spec["inputs"]),
+                    "outputs": by_name(spec["outputs"]),
+                    "reads": by_name(spec["reads"]),
+                    "inhibitors": by_name(spec["inhibitors"]),
+                    "resets": [model[p] for p in spec["resets"]],
+                }
+                for tid, spec in specs.items()
+            ],
             joints=joints,
             final=final,
             source=r.source,
@@ -499,8 +563,9 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
     return net, PnmlLayout(net_id or None, place_layout, transition_layout, arc_layout)
 
 
-def _final_markings(r: _Reader, net_el: ET.Element, kinds: dict[str, str], model: dict[str, str],
-                    places: list[str]) -> Expr | None:
+def _final_markings(
+    r: _Reader, net_el: ET.Element, kinds: dict[str, str], model: dict[str, str], places: list[str]
+) -> Expr | None:
     """A workflow net's ``<finalmarkings>`` (ProM, pm4py) as the net's declared final markings: the
     marking reached is one of them exactly (a place not listed holds no token), as ``final`` in ``.pn``.
     None when the net declares none."""
@@ -515,8 +580,11 @@ def _final_markings(r: _Reader, net_el: ET.Element, kinds: dict[str, str], model
             if ref is None or kinds.get(ref) != "place":
                 raise r.error(f"<finalmarkings>: '{ref}' is not a place of the net", p)
             counts[model[ref]] += r.integer(p, "text", "final marking", f"place '{ref}'") or 0
-        options.append(BoolOp("and", tuple(Compare("==", PlaceRef(n), Const(c)) for n, c in counts.items()))
-                       if len(counts) > 1 else Compare("==", PlaceRef(places[0]), Const(counts[places[0]])))
+        options.append(
+            BoolOp("and", tuple(Compare("==", PlaceRef(n), Const(c)) for n, c in counts.items()))
+            if len(counts) > 1
+            else Compare("==", PlaceRef(places[0]), Const(counts[places[0]]))
+        )
     if not options:
         return None
     return options[0] if len(options) == 1 else BoolOp("or", tuple(options))
@@ -527,13 +595,17 @@ def _duplicate_names(r: _Reader, els: list[ET.Element], model: dict[str, str], k
     for el in els:
         name = model[el.get("id", "")]
         if name in first:
-            raise r.error(f"{kind} '{el.get('id')}' has the model name '{name}' of the {kind} at line "
-                          f"{r.span(first[name]).line}", el)
+            raise r.error(
+                f"{kind} '{el.get('id')}' has the model name '{name}' of the {kind} at line "
+                f"{r.span(first[name]).line}",
+                el,
+            )
         first[name] = el
 
 
-def _restore_reads(r: _Reader, el: ET.Element, spec: dict[str, dict[str, int]],
-                   kinds: dict[str, str]) -> None:
+def _restore_reads(
+    r: _Reader, el: ET.Element, spec: dict[str, dict[str, int]], kinds: dict[str, str]
+) -> None:
     """Undo the P/T form of read arcs that a petrigrasp note on transition ``el`` records (module
     docstring): input ``max(i, r)`` and output ``o + max(i, r) - i`` become input ``i``, read ``r`` and
     output ``o``. A file whose arcs no longer fit the note (edited by another tool) is an error."""
@@ -549,9 +621,12 @@ def _restore_reads(r: _Reader, el: ET.Element, spec: dict[str, dict[str, int]],
         both = max(weight, consumed)
         written_in, written_out = spec["inputs"].get(pid, 0), spec["outputs"].get(pid, 0)
         if written_in != both or written_out < both - consumed:
-            raise r.error(f"transition '{tid}': the arcs with place '{pid}' (in {written_in}, out "
-                          f"{written_out}) do not fit its read arc note (read {weight}, input {consumed}); "
-                          "was the file edited?", note)
+            raise r.error(
+                f"transition '{tid}': the arcs with place '{pid}' (in {written_in}, out "
+                f"{written_out}) do not fit its read arc note (read {weight}, input {consumed}); "
+                "was the file edited?",
+                note,
+            )
         for key, value in (("inputs", consumed), ("outputs", written_out - (both - consumed))):
             if value:
                 spec[key][pid] = value
@@ -572,8 +647,11 @@ def _untimed(r: _Reader, el: ET.Element, attribute: str, untimed: str, what: str
     """A TAPAAL time constraint that constrains nothing (``[0,inf)``, ``< inf``), else a refusal."""
     raw = el.get(attribute)
     if raw is not None and raw.replace(" ", "").lower() not in (untimed, untimed.replace("inf", "infinity")):
-        raise r.error(f"{what}: {attribute} {raw!r} is a time constraint (a timed-arc net); petrigrasp reads "
-                      f"P/T nets, where only {untimed!r} means nothing", el)
+        raise r.error(
+            f"{what}: {attribute} {raw!r} is a time constraint (a timed-arc net); petrigrasp reads "
+            f"P/T nets, where only {untimed!r} means nothing",
+            el,
+        )
 
 
 def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:
@@ -593,8 +671,11 @@ def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:
     for raw, at in spelled:
         kind = _ARC_TYPES.get(raw.strip().lower())
         if kind is None:
-            raise r.error(f"{who}: unknown arc type {raw.strip()!r} (expected one of normal, inhibitor, "
-                          "reset, read, test)", at)
+            raise r.error(
+                f"{who}: unknown arc type {raw.strip()!r} (expected one of normal, inhibitor, "
+                "reset, read, test)",
+                at,
+            )
         kinds.add(kind)
     if len(kinds) > 1:
         raise r.error(f"{who}: conflicting arc types {sorted(kinds)}", el)
@@ -613,8 +694,9 @@ def read_pnml(path: str | Path, net: str | None = None) -> Net:
     return _read(read_bytes(path), source_name(path), net)[0]
 
 
-def parse_pnml_document(text: str | bytes, filename: str | None = None,
-                        net: str | None = None) -> tuple[Net, PnmlLayout]:
+def parse_pnml_document(
+    text: str | bytes, filename: str | None = None, net: str | None = None
+) -> tuple[Net, PnmlLayout]:
     """The net and what the file holds beside it (ids, labels, graphics) in one parse."""
     return _read(text, filename, net)
 
@@ -643,8 +725,15 @@ def read_pnml_with_names(path: str | Path) -> tuple[Net, dict[str, str]]:
 
 # -- export -----------------------------------------------------------------------------------------
 def _attr(value: str) -> str:
-    return (value.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-            .replace('"', "&quot;").replace("\n", "&#10;").replace("\r", "&#13;").replace("\t", "&#9;"))
+    return (
+        value.replace("&", "&amp;")
+        .replace("<", "&lt;")
+        .replace(">", "&gt;")
+        .replace('"', "&quot;")
+        .replace("\n", "&#10;")
+        .replace("\r", "&#13;")
+        .replace("\t", "&#9;")
+    )
 
 
 def _text(value: str) -> str:
@@ -685,8 +774,13 @@ def final_markings(net: Net) -> list[dict[str, int]] | None:
         terms = o.operands if isinstance(o, BoolOp) and o.op == "and" else (o,)
         marking: dict[str, int] = {}
         for t in terms:
-            if not (isinstance(t, Compare) and t.op == "==" and isinstance(t.left, PlaceRef)
-                    and isinstance(t.right, Const) and type(t.right.value) is int):
+            if not (
+                isinstance(t, Compare)
+                and t.op == "=="
+                and isinstance(t.left, PlaceRef)
+                and isinstance(t.right, Const)
+                and type(t.right.value) is int
+            ):
                 return None
             name, count = t.left.name, t.right.value
             if name in marking:
@@ -701,8 +795,9 @@ def final_markings(net: Net) -> list[dict[str, int]] | None:
 def lossy_features(net: Net) -> list[str]:
     """What of ``net`` a PNML file cannot carry so that P/T readers read it as meant (module docstring),
     one phrase each; empty when export is exact."""
-    lost = [x for x in interpreted_features(net)
-            if not (x == FINAL_PREDICATE and final_markings(net) is not None)]  # <finalmarkings> holds it
+    lost = [
+        x for x in interpreted_features(net) if not (x == FINAL_PREDICATE and final_markings(net) is not None)
+    ]  # <finalmarkings> holds it
     prio = [t.name for t in net.transitions if t.priority]
     if prio:
         lost.append(f"priorities (on {few(prio)})")
@@ -714,15 +809,19 @@ def lossy_features(net: Net) -> list[str]:
         lost.append(f"reset arcs (on {few(resets)}; TAPAAL has none)")
     heavy = [t.name for t in net.transitions if any(w > 1 for _, w in t.inhibitors)]
     if heavy:
-        lost.append(f"inhibitor arcs of weight above 1 (on {few(heavy)}: pm4py reads every inhibitor arc as "
-                    "'the place is empty')")
+        lost.append(
+            f"inhibitor arcs of weight above 1 (on {few(heavy)}: pm4py reads every inhibitor arc as "
+            "'the place is empty')"
+        )
     return lost
 
 
 def lossy_message(net: Net, target: str, lost: list[str], then: str = "without them") -> str:
     """The refusal of a lossy conversion: what would be lost, and the flag that accepts the loss."""
-    return (f"net '{net.name}' cannot be written {target}: {'; '.join(lost)}. "
-            f"Pass --allow-lossy to write it {then}")
+    return (
+        f"net '{net.name}' cannot be written {target}: {'; '.join(lost)}. "
+        f"Pass --allow-lossy to write it {then}"
+    )
 
 
 def few(names: list[str], limit: int = 5) -> str:
@@ -776,19 +875,33 @@ def to_pnml(net: Net, *, allow_lossy: bool = False, layout: PnmlLayout | None = 
     lost = lossy_features(net)
     if lost and not allow_lossy:
         heavy = any(w > 1 for t in net.transitions for _, w in t.inhibitors)
-        raise InterchangeError(lossy_message(
-            net, "as PNML that P/T readers read as meant", lost,
-            "without them" + (" (inhibitor arcs then keep their weight, which TAPAAL and petrigrasp honour)"
-                              if heavy else "")))
+        raise InterchangeError(
+            lossy_message(
+                net,
+                "as PNML that P/T readers read as meant",
+                lost,
+                "without them"
+                + (
+                    " (inhibitor arcs then keep their weight, which TAPAAL and petrigrasp honour)"
+                    if heavy
+                    else ""
+                ),
+            )
+        )
     layout = layout or PnmlLayout()
-    texts = [net.name, *net.joints, *(p.name for p in net.places), *(t.name for t in net.transitions),
-             *(lay.label or "" for nodes in (layout.places, layout.transitions) for lay in nodes.values())]
+    texts = [
+        net.name,
+        *net.joints,
+        *(p.name for p in net.places),
+        *(t.name for t in net.transitions),
+        *(lay.label or "" for nodes in (layout.places, layout.transitions) for lay in nodes.values()),
+    ]
     for name in texts:
         if _XML_INVALID.search(name):
             raise InterchangeError(f"name {name!r} holds a character XML cannot represent")
 
     ids, used = _node_ids(net)
-    pids, tids = ids[:len(net.places)], ids[len(net.places):]
+    pids, tids = ids[: len(net.places)], ids[len(net.places) :]
     net_id = _fresh(_safe_id(layout.net_id or net.name or "net"), used)
     page_id = _fresh("page0", used)
     net_type = INHIBITOR_TYPE if any(t.inhibitors for t in net.transitions) else PTNET_TYPE
@@ -799,8 +912,10 @@ def to_pnml(net: Net, *, allow_lossy: bool = False, layout: PnmlLayout | None = 
         f"    <name><text>{_text(net.name)}</text></name>",
     ]
     if net.joints:
-        out.append("    " + _note(["<joints>" + "".join(f"<joint>{_text(j)}</joint>" for j in net.joints)
-                                   + "</joints>"]))
+        out.append(
+            "    "
+            + _note(["<joints>" + "".join(f"<joint>{_text(j)}</joint>" for j in net.joints) + "</joints>"])
+        )
     out.append(f'    <page id="{_attr(page_id)}">')
 
     def model_name(name: str, ident: str) -> list[str]:
@@ -816,11 +931,16 @@ def to_pnml(net: Net, *, allow_lossy: bool = False, layout: PnmlLayout | None = 
     for t, tid in zip(net.transitions, tids, strict=True):
         lay = layout.transitions.get(t.name, NodeLayout())
         consumed = dict(t.inputs)
-        notes = [f'<read place="{_attr(pids[i])}" weight="{w}"' + (f' input="{consumed[i]}"' if i in consumed
-                                                                    else "") + "/>" for i, w in t.reads]
+        notes = [
+            f'<read place="{_attr(pids[i])}" weight="{w}"'
+            + (f' input="{consumed[i]}"' if i in consumed else "")
+            + "/>"
+            for i, w in t.reads
+        ]
         body = _name_label(lay.label or t.name, lay.label_graphics) + (lay.graphics or "")
-        out.append(f'      <transition id="{_attr(tid)}">{body}{_note(model_name(t.name, tid) + notes)}'
-                   "</transition>")
+        out.append(
+            f'      <transition id="{_attr(tid)}">{body}{_note(model_name(t.name, tid) + notes)}</transition>'
+        )
 
     arc_no = itertools.count(1)
 
@@ -831,16 +951,22 @@ def to_pnml(net: Net, *, allow_lossy: bool = False, layout: PnmlLayout | None = 
         body += "<arctype><text>inhibitor</text></arctype>" if inhibitor else ""
         body += graphics or ""
         aid = _fresh(f"a{next(arc_no)}", used)
-        out.append(f'      <arc id="{aid}" source="{_attr(src)}" target="{_attr(dst)}"{kind}'
-                   + (f">{body}</arc>" if body else "/>"))
+        out.append(
+            f'      <arc id="{aid}" source="{_attr(src)}" target="{_attr(dst)}"{kind}'
+            + (f">{body}</arc>" if body else "/>")
+        )
 
     places = net.places
     for t, tid in zip(net.transitions, tids, strict=True):
         inputs, reads, outputs = dict(t.inputs), dict(t.reads), dict(t.outputs)
         for i in sorted(inputs.keys() | reads.keys()):  # read weight r: in max(i, r), out raised by as much
             key = ("in", places[i].name, t.name)
-            arc(pids[i], tid, max(inputs.get(i, 0), reads.get(i, 0)),
-                layout.arcs.get((*key, "normal")) or layout.arcs.get((*key, "read")))
+            arc(
+                pids[i],
+                tid,
+                max(inputs.get(i, 0), reads.get(i, 0)),
+                layout.arcs.get((*key, "normal")) or layout.arcs.get((*key, "read")),
+            )
         for i, w in t.inhibitors:
             arc(pids[i], tid, w, layout.arcs.get(("in", places[i].name, t.name, "inhibitor")), inhibitor=True)
         for i in sorted(outputs.keys() | reads.keys()):
@@ -852,16 +978,20 @@ def to_pnml(net: Net, *, allow_lossy: bool = False, layout: PnmlLayout | None = 
     if finals:
         out.append("    <finalmarkings>")
         for m in finals:
-            marked = "".join(f'<place idref="{_attr(pids[i])}"><text>{m[p.name]}</text></place>'
-                             for i, p in enumerate(net.places) if m[p.name])
+            marked = "".join(
+                f'<place idref="{_attr(pids[i])}"><text>{m[p.name]}</text></place>'
+                for i, p in enumerate(net.places)
+                if m[p.name]
+            )
             out.append(f"      <marking>{marked}</marking>")
         out.append("    </finalmarkings>")
     out += ["  </net>", "</pnml>", ""]
     return "\n".join(out)
 
 
-def write_pnml(net: Net, path: str | Path, *, allow_lossy: bool = False,
-               layout: PnmlLayout | None = None) -> None:
+def write_pnml(
+    net: Net, path: str | Path, *, allow_lossy: bool = False, layout: PnmlLayout | None = None
+) -> None:
     """Write ``net`` as PNML to ``path`` (UTF-8; ``-``: standard output)."""
     from petrigrasp.io.output import write_rendered
 

@@ -240,8 +240,9 @@ def _arc(s: _Scanner, *, output: bool) -> tuple[str, str, int]:
         return tok.value, "inputs", 1
     s.take()
     if output and nxt.kind != "*":
-        raise s.error(f"a {'read' if nxt.kind == '?' else 'inhibitor'} arc must go from a place to a "
-                      "transition", nxt)
+        raise s.error(
+            f"a {'read' if nxt.kind == '?' else 'inhibitor'} arc must go from a place to a transition", nxt
+        )
     w_tok = s.peek()
     w = s.number("an arc weight")
     if w <= 0:
@@ -297,8 +298,9 @@ def _statement(b: _Builder, kw: _Token) -> None:
             ins = _arc_list(s, output=True)  # transitions that put tokens in the place
             arrow = s.take()
             if arrow.kind != "->":
-                raise s.error(f"expected '->' in the arcs of place '{tok.value}', found {_show(arrow)}",
-                              arrow)
+                raise s.error(
+                    f"expected '->' in the arcs of place '{tok.value}', found {_show(arrow)}", arrow
+                )
             outs: list[tuple[str, str, int, _Token]] = _arc_list(s, output=False)
             for t, _, w, _at in ins:
                 b.transition(t)["outputs"].append((tok.value, w))
@@ -379,7 +381,9 @@ def _levels(b: _Builder) -> dict[str, int]:
                 raise b.s.error(
                     f"priorities are not expressible as levels: '{t}' {relation} over '{u}', which breaks "
                     "the layering petrigrasp needs (a transition of a higher level has priority over every "
-                    "transition of every lower level)", first_tok.get(t) or first_tok.get(u))
+                    "transition of every lower level)",
+                    first_tok.get(t) or first_tok.get(u),
+                )
     return {t: ranks[level[t]] for t in names}
 
 
@@ -402,9 +406,17 @@ def parse_tina(text: str, filename: str | None = None) -> Net:
         return Net.build(
             name,
             [Place(p, m) for p, m in b.places.items()],
-            [{"name": t, "inputs": arcs["inputs"], "outputs": arcs["outputs"], "reads": arcs["reads"],
-              "inhibitors": arcs["inhibitors"], "priority": levels.get(t, 0)}
-             for t, arcs in b.transitions.items()],
+            [
+                {
+                    "name": t,
+                    "inputs": arcs["inputs"],
+                    "outputs": arcs["outputs"],
+                    "reads": arcs["reads"],
+                    "inhibitors": arcs["inhibitors"],
+                    "priority": levels.get(t, 0),
+                }
+                for t, arcs in b.transitions.items()
+            ],
             source=text,
         )
     except ModelError as exc:

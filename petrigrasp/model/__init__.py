@@ -30,17 +30,57 @@ if TYPE_CHECKING:  # pragma: no cover - the names as type checkers and editors s
     from petrigrasp.model.semantics import StepResult, enabled, enabled_transitions, fire, fire_sequence, step
 
 _WHERE = {
-    **dict.fromkeys(("TRUE", "Aggregate", "Arith", "BoolOp", "Compare", "Cond", "Const", "Expr", "Neg", "Not",
-                     "PlaceRef", "Scope", "SignalRef", "UnboundValue"), "expr"),
+    **dict.fromkeys(
+        (
+            "TRUE",
+            "Aggregate",
+            "Arith",
+            "BoolOp",
+            "Compare",
+            "Cond",
+            "Const",
+            "Expr",
+            "Neg",
+            "Not",
+            "PlaceRef",
+            "Scope",
+            "SignalRef",
+            "UnboundValue",
+        ),
+        "expr",
+    ),
     **dict.fromkeys(("Marking", "Net", "Place", "Signal", "SignalRule", "Transition"), "net"),
-    **dict.fromkeys(("StepResult", "enabled", "enabled_transitions", "fire", "fire_sequence", "step"),
-                    "semantics"),
+    **dict.fromkeys(
+        ("StepResult", "enabled", "enabled_transitions", "fire", "fire_sequence", "step"), "semantics"
+    ),
 }
 __all__ = [
-    "TRUE", "Aggregate", "Arith", "BoolOp", "Compare", "Cond", "Const", "Expr", "Marking", "Neg", "Net",
+    "TRUE",
+    "Aggregate",
+    "Arith",
+    "BoolOp",
+    "Compare",
+    "Cond",
+    "Const",
+    "Expr",
+    "Marking",
+    "Neg",
+    "Net",
     "Not",
-    "Place", "PlaceRef", "Scope", "Signal", "SignalRef", "SignalRule", "StepResult", "Transition",
-    "UnboundValue", "enabled", "enabled_transitions", "fire", "fire_sequence", "step",
+    "Place",
+    "PlaceRef",
+    "Scope",
+    "Signal",
+    "SignalRef",
+    "SignalRule",
+    "StepResult",
+    "Transition",
+    "UnboundValue",
+    "enabled",
+    "enabled_transitions",
+    "fire",
+    "fire_sequence",
+    "step",
 ]
 
 

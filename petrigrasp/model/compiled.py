@@ -59,8 +59,9 @@ def _undefined(name: str) -> Any:
     raise Undefined(name)
 
 
-def _trajectory(rows: Sequence[Sequence[float]], name: str, text: str, i: Value, joint: int, k_max: int
-                ) -> float:
+def _trajectory(
+    rows: Sequence[Sequence[float]], name: str, text: str, i: Value, joint: int, k_max: int
+) -> float:
     if isinstance(i, float):
         if not i.is_integer():
             raise RuleEvaluationError(f"{name}[{text}]: index {i} is not a whole sample")
@@ -90,16 +91,29 @@ def _unbound(exc: KeyError, signals: frozenset[str]) -> UnboundValue:
     return UnboundValue(f"place '{name}' has no count in this marking")
 
 
-_RUNTIME = {"_undefined": _undefined, "_trajectory": _trajectory, "_over_joints": _over_joints,
-            "_ceil": math.ceil, "UnboundValue": UnboundValue, "_unbound": _unbound}
+_RUNTIME = {
+    "_undefined": _undefined,
+    "_trajectory": _trajectory,
+    "_over_joints": _over_joints,
+    "_ceil": math.ceil,
+    "UnboundValue": UnboundValue,
+    "_unbound": _unbound,
+}
 
 
 class Compiler:
     """Compiles expressions for one coordinator: its parameters, joints, plan (``plan[name][k - 1][j]``,
     nested lists), ``k_max`` and sample time."""
 
-    def __init__(self, *, params: Mapping[str, Value], joints: Sequence[str],
-                 plan: Mapping[str, Sequence[Sequence[float]]], k_max: int, t_a_s: float) -> None:
+    def __init__(
+        self,
+        *,
+        params: Mapping[str, Value],
+        joints: Sequence[str],
+        plan: Mapping[str, Sequence[Sequence[float]]],
+        k_max: int,
+        t_a_s: float,
+    ) -> None:
         self.params, self.joints, self.plan = params, tuple(joints), plan
         self.k_max, self.t_a_s = k_max, t_a_s
 
@@ -108,15 +122,17 @@ class Compiler:
         env: dict[str, Any] = dict(_RUNTIME)
         body = self._code(e, env)
         env["_signals"] = frozenset(_signals_read(e, self.joints))
-        source = ("def compiled(c):\n"
-                  "    try:\n"
-                  f"        return {body}\n"
-                  "    except KeyError as exc:\n"
-                  "        raise _unbound(exc, _signals) from None\n"
-                  "    except TypeError:\n"
-                  "        if c.places is None:\n"
-                  "            raise UnboundValue('a place is not readable here') from None\n"
-                  "        raise\n")
+        source = (
+            "def compiled(c):\n"
+            "    try:\n"
+            f"        return {body}\n"
+            "    except KeyError as exc:\n"
+            "        raise _unbound(exc, _signals) from None\n"
+            "    except TypeError:\n"
+            "        if c.places is None:\n"
+            "            raise UnboundValue('a place is not readable here') from None\n"
+            "        raise\n"
+        )
         exec(compile(source, f"<compiled {type(e).__name__}>", "exec"), env)
         fn: Fn = env["compiled"]
         return fn
@@ -181,6 +197,7 @@ class Compiler:
             v: Value = all(values) if func == "all" else any(values) if func == "any" else sum(values)
             memo[:] = [s, p, len(s), v]
             return v
+
         return f"{self._bind(env, aggregate)}(c)"
 
     def _ParamRef(self, e: ParamRef, env: dict[str, Any]) -> str:  # pragma: no cover - folded
@@ -209,8 +226,10 @@ class Compiler:
 
     def _Traj(self, e: Traj, env: dict[str, Any]) -> str:
         rows = self._bind(env, self.plan[e.name])
-        return (f"_trajectory({rows}, {e.name!r}, {str(e.index)!r}, {self._code(e.index, env)}, c.joint, "
-                f"{self.k_max})")
+        return (
+            f"_trajectory({rows}, {e.name!r}, {str(e.index)!r}, {self._code(e.index, env)}, c.joint, "
+            f"{self.k_max})"
+        )
 
     def _JointSignal(self, e: JointSignal, env: dict[str, Any]) -> str:
         names = self._bind(env, tuple(e.instance(self.joints, j) for j in self.joints))
@@ -227,8 +246,10 @@ class Compiler:
             try:
                 return float(c.measured[name][c.joint_index()])
             except KeyError:
-                raise RuleEvaluationError(f"measurement '{name}' was not supplied to the coordinator") \
-                    from None
+                raise RuleEvaluationError(
+                    f"measurement '{name}' was not supplied to the coordinator"
+                ) from None
+
         return f"{self._bind(env, measured)}(c)"
 
     def _JointAggregate(self, e: JointAggregate, env: dict[str, Any]) -> str:

@@ -153,8 +153,9 @@ class PathQuantifier(Expr):
         return (self.path,)
 
     def evaluate(self, scope: Bindings) -> Value:
-        raise ModelError(f"'{self}' is a temporal formula: it is decided over a state space "
-                         "(petrigrasp.analysis.query)")
+        raise ModelError(
+            f"'{self}' is a temporal formula: it is decided over a state space (petrigrasp.analysis.query)"
+        )
 
     def __str__(self) -> str:
         p = self.path

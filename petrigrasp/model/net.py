@@ -32,7 +32,6 @@ if TYPE_CHECKING:  # pragma: no cover - annotations only: reading a P/T net need
     from petrigrasp.model.formula import Query
 
 
-
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\[[A-Za-z0-9_, ]+\])?\Z")
 
 
@@ -43,6 +42,7 @@ def quote(name: str) -> str:
     if _NAME.match(name):
         return name
     return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
 
 @dataclass(frozen=True)
 class Place:
@@ -133,12 +133,14 @@ def _merge_arcs(arcs: Iterable[tuple[int, int]], what: str, tname: str) -> tuple
         try:
             p, w = arc
         except (TypeError, ValueError):
-            raise ModelError(f"transition '{tname}': {what} arc {arc!r} is not a (place index, weight) "
-                             "pair") from None
+            raise ModelError(
+                f"transition '{tname}': {what} arc {arc!r} is not a (place index, weight) pair"
+            ) from None
         for v in (p, w):
             if isinstance(v, bool) or not isinstance(v, int | np.integer):
-                raise ModelError(f"transition '{tname}': {what} arc {arc!r}: place indices and weights are "
-                                 "integers")
+                raise ModelError(
+                    f"transition '{tname}': {what} arc {arc!r}: place indices and weights are integers"
+                )
         if w <= 0:
             raise ModelError(f"transition '{tname}': {what} arc weight must be positive, got {w}")
         total[int(p)] = total.get(int(p), 0) + int(w)
@@ -170,7 +172,8 @@ class Net:
                 raise ModelError(f"place '{p.name}': negative initial marking {p.initial}")
             if p.capacity is not None and not 0 <= p.initial <= p.capacity:
                 raise ModelError(
-                    f"place '{p.name}': initial marking {p.initial} exceeds capacity {p.capacity}")
+                    f"place '{p.name}': initial marking {p.initial} exceeds capacity {p.capacity}"
+                )
         for t in self.transitions:
             for arcs in (t.inputs, t.outputs, t.reads, t.inhibitors):
                 for i, _ in arcs:
@@ -188,18 +191,27 @@ class Net:
 
     # -- construction -------------------------------------------------------------------------
     @staticmethod
-    def build(name: str, places: Iterable[Place | tuple[str, int] | str],
-              transitions: Iterable[TransitionSpec], *, signals: tuple[Signal, ...] = (),
-              environment: tuple[SignalRule, ...] = (), joints: tuple[str, ...] = (),
-              final: Expr | None = None, source: str | None = None) -> Net:
+    def build(
+        name: str,
+        places: Iterable[Place | tuple[str, int] | str],
+        transitions: Iterable[TransitionSpec],
+        *,
+        signals: tuple[Signal, ...] = (),
+        environment: tuple[SignalRule, ...] = (),
+        joints: tuple[str, ...] = (),
+        final: Expr | None = None,
+        source: str | None = None,
+    ) -> Net:
         """Build a net by place names; a convenience for code and tests.
 
         Each transition is a mapping with ``name`` and any of ``inputs``, ``outputs``, ``reads``,
         ``inhibitors`` (each a mapping or pair list ``place name -> weight``), ``resets`` (names),
         ``guard``, ``priority``. Duplicate arcs between one pair add up.
         """
-        plist = [p if isinstance(p, Place) else Place(p) if isinstance(p, str) else Place(p[0], p[1])
-                 for p in places]
+        plist = [
+            p if isinstance(p, Place) else Place(p) if isinstance(p, str) else Place(p[0], p[1])
+            for p in places
+        ]
         index = {p.name: i for i, p in enumerate(plist)}
 
         def place(tname: str, pname: str) -> int:
@@ -216,16 +228,18 @@ class Net:
         tlist = []
         for spec in transitions:
             tname = str(spec["name"])
-            tlist.append(Transition(
-                name=tname,
-                inputs=arcs(spec.get("inputs"), tname),
-                outputs=arcs(spec.get("outputs"), tname),
-                reads=arcs(spec.get("reads"), tname),
-                inhibitors=arcs(spec.get("inhibitors"), tname),
-                resets=tuple(place(tname, str(r)) for r in spec.get("resets", ())),
-                guard=spec.get("guard"),
-                priority=int(spec.get("priority", 0)),
-            ))
+            tlist.append(
+                Transition(
+                    name=tname,
+                    inputs=arcs(spec.get("inputs"), tname),
+                    outputs=arcs(spec.get("outputs"), tname),
+                    reads=arcs(spec.get("reads"), tname),
+                    inhibitors=arcs(spec.get("inhibitors"), tname),
+                    resets=tuple(place(tname, str(r)) for r in spec.get("resets", ())),
+                    guard=spec.get("guard"),
+                    priority=int(spec.get("priority", 0)),
+                )
+            )
         return Net(name, tuple(plist), tuple(tlist), signals, environment, joints, final, source)
 
     # -- lookup -------------------------------------------------------------------------------
@@ -263,8 +277,9 @@ class Net:
         return Marking(tuple(values))
 
     def format_marking(self, m: Marking) -> str:
-        parts = [f"{p.name}" + (f"*{c}" if c != 1 else "") for p, c in zip(self.places, m.counts, strict=True)
-                 if c]
+        parts = [
+            f"{p.name}" + (f"*{c}" if c != 1 else "") for p, c in zip(self.places, m.counts, strict=True) if c
+        ]
         return "{" + ", ".join(parts) + "}"
 
     def marking_dict(self, m: Marking) -> dict[str, int]:
@@ -278,17 +293,21 @@ class Net:
     @cached_property
     def arc_count(self) -> int:
         """Arcs as PNML counts them: one per (place, transition, direction, kind)."""
-        return sum(len(t.inputs) + len(t.outputs) + len(t.reads) + len(t.inhibitors) + len(t.resets)
-                   for t in self.transitions)
+        return sum(
+            len(t.inputs) + len(t.outputs) + len(t.reads) + len(t.inhibitors) + len(t.resets)
+            for t in self.transitions
+        )
 
     def _dense(self) -> tuple[int, int]:
         """The shape of the dense arc matrices; ``BudgetExceeded`` beyond ``MAX_MATRIX_CELLS`` entries (a
         20,000-place net with as many transitions would take 3.2 GB a matrix before any analysis)."""
         shape = (len(self.transitions), len(self.places))
         if shape[0] * shape[1] > MAX_MATRIX_CELLS:
-            raise BudgetExceeded(f"net '{self.name}': its {shape[0]:,} transitions x {shape[1]:,} places "
-                                 f"are more than the {MAX_MATRIX_CELLS:,} entries of the arc matrices the "
-                                 "analysis builds")
+            raise BudgetExceeded(
+                f"net '{self.name}': its {shape[0]:,} transitions x {shape[1]:,} places "
+                f"are more than the {MAX_MATRIX_CELLS:,} entries of the arc matrices the "
+                "analysis builds"
+            )
         return shape
 
     def _matrix(self, attr: str) -> np.ndarray:
@@ -340,16 +359,16 @@ class Net:
     @property
     def is_plain_pt(self) -> bool:
         """Only weighted normal arcs: no read, inhibitor, reset arcs, capacities, priorities, guards."""
-        return (not any(t.reads or t.inhibitors or t.resets or t.guard is not None or t.priority
-                        for t in self.transitions)
-                and all(p.capacity is None for p in self.places))
+        return not any(
+            t.reads or t.inhibitors or t.resets or t.guard is not None or t.priority for t in self.transitions
+        ) and all(p.capacity is None for p in self.places)
 
     @property
     def is_monotone(self) -> bool:
         """Firing stays enabled under more tokens: the condition for Karp-Miller coverability."""
-        return (not any(t.inhibitors or t.resets or t.guard is not None or t.priority
-                        for t in self.transitions)
-                and all(p.capacity is None for p in self.places))
+        return not any(
+            t.inhibitors or t.resets or t.guard is not None or t.priority for t in self.transitions
+        ) and all(p.capacity is None for p in self.places)
 
 
 @dataclass(frozen=True, order=True)

@@ -107,8 +107,9 @@ Use = tuple[str, frozenset[str]]  # a marker read, and the markers known defined
 
 def _ctx(scope: Bindings) -> Context:
     if not isinstance(scope, Context):
-        raise ModelError("this expression reads the plan, markers or parameters: it is evaluated by the "
-                         "coordinator only")
+        raise ModelError(
+            "this expression reads the plan, markers or parameters: it is evaluated by the coordinator only"
+        )
     return scope
 
 
@@ -264,7 +265,8 @@ class Measured(Expr):
             return float(ctx.measured[self.name][ctx.joint_index()])
         except KeyError:
             raise RuleEvaluationError(
-                f"measurement '{self.name}' was not supplied to the coordinator") from None
+                f"measurement '{self.name}' was not supplied to the coordinator"
+            ) from None
 
     def __str__(self) -> str:
         return self.name
@@ -352,8 +354,11 @@ def marker_uses(e: Expr, assumed: frozenset[str] = frozenset()) -> set[Use]:
                 assumed = assumed | _guards(o)
         return out
     if isinstance(e, Cond):
-        return (marker_uses(e.cond, assumed) | marker_uses(e.then, assumed | _guards(e.cond))
-                | marker_uses(e.other, assumed))
+        return (
+            marker_uses(e.cond, assumed)
+            | marker_uses(e.then, assumed | _guards(e.cond))
+            | marker_uses(e.other, assumed)
+        )
     return set().union(*(marker_uses(c, assumed) for c in e.children()))
 
 
@@ -504,8 +509,10 @@ class Rules:
         known = {p.name for p in self.params}
         unknown = sorted(set(overrides) - known)
         if unknown:
-            raise InputError(f"rules '{self.name}': unknown parameter(s) {', '.join(unknown)} "
-                             f"(declared: {', '.join(sorted(known)) or 'none'})")
+            raise InputError(
+                f"rules '{self.name}': unknown parameter(s) {', '.join(unknown)} "
+                f"(declared: {', '.join(sorted(known)) or 'none'})"
+            )
         values: dict[str, Value] = {}
         ctx = Context(0, None, (), {}, 0, 1.0, values, {}, {})
         for p in self.params:
@@ -513,8 +520,11 @@ class Rules:
         for r in self.requirements:
             if not r.predicate.evaluate(ctx):
                 shown = ", ".join(f"{n} = {values[n]:g}" for n in sorted(params_of(r.predicate)))
-                raise InputError(f"rules '{self.name}': sign constraint {r.text} does not hold ({shown})",
-                                 r.span, source=self.source)
+                raise InputError(
+                    f"rules '{self.name}': sign constraint {r.text} does not hold ({shown})",
+                    r.span,
+                    source=self.source,
+                )
         return values
 
 

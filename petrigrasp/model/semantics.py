@@ -63,22 +63,27 @@ def _capacities(net: Net) -> list[int | None]:
 def enabled_transitions(net: Net, marking: Marking, signals: Mapping[str, Value] | None = None) -> list[int]:
     """Indices of the transitions enabled in ``marking``, priorities applied, in declaration order."""
     caps = _capacities(net)
-    candidates = [i for i, t in enumerate(net.transitions)
-                  if _arcs_allow(t, marking.counts, caps) and _guard_allows(net, t, signals)]
+    candidates = [
+        i
+        for i, t in enumerate(net.transitions)
+        if _arcs_allow(t, marking.counts, caps) and _guard_allows(net, t, signals)
+    ]
     if not candidates:
         return candidates
     top = max(net.transitions[i].priority for i in candidates)
     return [i for i in candidates if net.transitions[i].priority == top]
 
 
-def enabled(net: Net, marking: Marking, transition: int | str,
-            signals: Mapping[str, Value] | None = None) -> bool:
+def enabled(
+    net: Net, marking: Marking, transition: int | str, signals: Mapping[str, Value] | None = None
+) -> bool:
     i = net.transition(transition) if isinstance(transition, str) else transition
     return i in enabled_transitions(net, marking, signals)
 
 
-def fire(net: Net, marking: Marking, transition: int | str,
-         signals: Mapping[str, Value] | None = None) -> Marking:
+def fire(
+    net: Net, marking: Marking, transition: int | str, signals: Mapping[str, Value] | None = None
+) -> Marking:
     """The marking after firing; raises ``NotEnabledError`` if the transition is not enabled."""
     i = net.transition(transition) if isinstance(transition, str) else transition
     if i not in enabled_transitions(net, marking, signals):
@@ -87,8 +92,9 @@ def fire(net: Net, marking: Marking, transition: int | str,
     return Marking(tuple(_successor(net.transitions[i], marking.counts)))
 
 
-def fire_sequence(net: Net, marking: Marking, sequence: Sequence[int | str],
-                  signals: Mapping[str, Value] | None = None) -> Marking:
+def fire_sequence(
+    net: Net, marking: Marking, sequence: Sequence[int | str], signals: Mapping[str, Value] | None = None
+) -> Marking:
     """Replay a firing sequence (a witness, say); raises on the first transition not enabled."""
     for t in sequence:
         marking = fire(net, marking, t, signals)
@@ -101,8 +107,12 @@ class StepResult:
     fired: tuple[int, ...]
 
 
-def step(net: Net, marking: Marking, signals: Mapping[str, Value] | None = None,
-         max_firings: int = DEFAULT_MAX_FIRINGS_PER_SAMPLE) -> StepResult:
+def step(
+    net: Net,
+    marking: Marking,
+    signals: Mapping[str, Value] | None = None,
+    max_firings: int = DEFAULT_MAX_FIRINGS_PER_SAMPLE,
+) -> StepResult:
     """One sample: fire enabled transitions until none is enabled.
 
     The order is deterministic: the enabled transition of highest priority, then the first declared.
@@ -120,15 +130,17 @@ def step(net: Net, marking: Marking, signals: Mapping[str, Value] | None = None,
         marking = Marking(tuple(_successor(net.transitions[chosen], marking.counts)))
         fired.append(chosen)
         if marking in seen:
-            cycle = [net.transitions[i].name for i in fired[seen[marking]:]]
+            cycle = [net.transitions[i].name for i in fired[seen[marking] :]]
             raise LivelockError(
                 f"net '{net.name}' does not stabilise within one sample: the cycle "
-                f"{' -> '.join(cycle)} repeats from {net.format_marking(marking)}")
+                f"{' -> '.join(cycle)} repeats from {net.format_marking(marking)}"
+            )
         if len(fired) >= max_firings:
             names = ", ".join(sorted({net.transitions[i].name for i in fired[-50:]}))
             raise LivelockError(
                 f"net '{net.name}' fired {len(fired)} times within one sample without stabilising "
-                f"(still firing: {names})")
+                f"(still firing: {names})"
+            )
         seen[marking] = len(fired)
 
 
@@ -154,8 +166,19 @@ def fast_transitions(net: Net) -> list[FastTransition]:
     out = []
     for i in order:
         t = net.transitions[i]
-        out.append(FastTransition(i, t.inputs, t.reads, t.inhibitors, t.resets, t.outputs, caps, t.guard,
-                      tuple(sorted(t.guard.signals())) if t.guard is not None else ()))
+        out.append(
+            FastTransition(
+                i,
+                t.inputs,
+                t.reads,
+                t.inhibitors,
+                t.resets,
+                t.outputs,
+                caps,
+                t.guard,
+                tuple(sorted(t.guard.signals())) if t.guard is not None else (),
+            )
+        )
     return out
 
 
@@ -198,9 +221,13 @@ def _apply(t: FastTransition, m: list[int]) -> bool:
 Fired = tuple[int, ...]  # transition indices in firing order
 
 
-def step_ready(net: Net, ready: list[FastTransition], marking: tuple[int, ...],
-               max_firings: int = DEFAULT_MAX_FIRINGS_PER_SAMPLE,
-               allowed: Callable[[FastTransition], bool] | None = None) -> tuple[tuple[int, ...], Fired]:
+def step_ready(
+    net: Net,
+    ready: list[FastTransition],
+    marking: tuple[int, ...],
+    max_firings: int = DEFAULT_MAX_FIRINGS_PER_SAMPLE,
+    allowed: Callable[[FastTransition], bool] | None = None,
+) -> tuple[tuple[int, ...], Fired]:
     """``step`` on a marking as a tuple, over ``ready`` (transitions in firing order whose guards hold,
     or, with ``allowed``, whose guards ``allowed`` decides when their arcs are enabled): the hot path of
     the sampled exploration and of the coordinator. Same order (priority, then declaration) and the same
@@ -218,12 +245,15 @@ def step_ready(net: Net, ready: list[FastTransition], marking: tuple[int, ...],
             return tuple(m), tuple(fired)
         key = tuple(m)
         if key in seen:
-            cycle = [net.transitions[i].name for i in fired[seen[key]:]]
+            cycle = [net.transitions[i].name for i in fired[seen[key] :]]
             raise LivelockError(
                 f"net '{net.name}' does not stabilise within one sample: the cycle "
-                f"{' -> '.join(cycle)} repeats from {net.format_marking(Marking(key))}")
+                f"{' -> '.join(cycle)} repeats from {net.format_marking(Marking(key))}"
+            )
         if len(fired) >= max_firings:
             names = ", ".join(sorted({net.transitions[i].name for i in fired[-50:]}))
-            raise LivelockError(f"net '{net.name}' fired {len(fired)} times within one sample without "
-                                f"stabilising (still firing: {names})")
+            raise LivelockError(
+                f"net '{net.name}' fired {len(fired)} times within one sample without "
+                f"stabilising (still firing: {names})"
+            )
         seen[key] = len(fired)

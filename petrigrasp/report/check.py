@@ -37,21 +37,40 @@ def _flows(flows: Sequence[Mapping[str, int]] | None) -> list[dict[str, int]] | 
 def check_to_dict(r: CheckResult) -> dict[str, Any]:
     """The JSON object of one check (keys documented in the README)."""
     net = r.net
-    d: dict[str, Any] = {"net": net.name, "places": len(net.places), "transitions": len(net.transitions),
-                         "arcs": net.arc_count, "semantics": r.semantics}
+    d: dict[str, Any] = {
+        "net": net.name,
+        "places": len(net.places),
+        "transitions": len(net.transitions),
+        "arcs": net.arc_count,
+        "semantics": r.semantics,
+    }
     if r.sampled is not None:
         d["symmetry"] = r.sampled.symmetric
         d["joints"] = list(r.sampled.joints)
     ss = r.state_space
-    d["state_space"] = None if ss is None else {
-        "states": ss.states, "edges": ss.edges, "max_tokens_place": ss.max_tokens_place,
-        "max_tokens_marking": ss.max_tokens_marking}
+    d["state_space"] = (
+        None
+        if ss is None
+        else {
+            "states": ss.states,
+            "edges": ss.edges,
+            "max_tokens_place": ss.max_tokens_place,
+            "max_tokens_marking": ss.max_tokens_marking,
+        }
+    )
     d["bounded"] = r.bounded
     d["unbounded_places"] = list(r.unbounded_places)
     dl = r.deadlock
-    d["deadlock"] = None if dl is None else {  # null: not decided (``undecided`` says why when required)
-        "found": dl.found, "dead_markings": dl.dead_markings, "unexpected": dl.unexpected,
-        "witness": _w(dl.witness)}
+    d["deadlock"] = (
+        None
+        if dl is None
+        else {  # null: not decided (``undecided`` says why when required)
+            "found": dl.found,
+            "dead_markings": dl.dead_markings,
+            "unexpected": dl.unexpected,
+            "witness": _w(dl.witness),
+        }
+    )
     if r.sampled is not None:
         d["terminal_markings"] = [_w(w) for w in r.sampled.terminal_markings]
         d["livelocks"] = r.sampled.livelocks
@@ -83,8 +102,9 @@ def check_to_dict(r: CheckResult) -> dict[str, Any]:
     if r.options.formulas:
         d["formulas"] = [_answer(a) for a in r.formulas]
     d["required"] = sorted(r.required)
-    d["violations"] = [{"property": v.requirement, "message": v.message, "witness": _w(v.witness)}
-                       for v in r.violations]
+    d["violations"] = [
+        {"property": v.requirement, "message": v.message, "witness": _w(v.witness)} for v in r.violations
+    ]
     d["budget_exhausted"] = r.budget_message
     d["undecided"] = dict(r.undecided)
     d["exit_code"] = r.exit_code
@@ -131,9 +151,12 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
         if d.get("symmetry"):
             states += f" (up to joint symmetry, {len(d['joints'])} joints)"
         edges = "edges (samples)" if sampled else "edges (firings)"
-        rows += [("states", states), (edges, f"{ss['edges']:,}"),
-                 ("max tokens in a place", str(ss["max_tokens_place"])),
-                 ("max tokens in a marking", str(ss["max_tokens_marking"]))]
+        rows += [
+            ("states", states),
+            (edges, f"{ss['edges']:,}"),
+            ("max tokens in a place", str(ss["max_tokens_place"])),
+            ("max tokens in a marking", str(ss["max_tokens_marking"])),
+        ]
     rows.append(("bounded", _yes(d.get("bounded"))))
     if d.get("unbounded_places"):
         rows.append(("unbounded places", ", ".join(map(quote, d["unbounded_places"]))))
@@ -144,22 +167,34 @@ def _rows(d: dict[str, Any]) -> list[tuple[str, str]]:
         text = _yes(dl["found"])
         n_dead, n_bad = dl["dead_markings"], dl["unexpected"]
         if n_dead:
-            parts = [f"{n_dead} {'terminal' if d['semantics'] == 'sampled' else 'dead'} "
-                     f"marking{'s' if n_dead != 1 else ''}"]
+            parts = [
+                f"{n_dead} {'terminal' if d['semantics'] == 'sampled' else 'dead'} "
+                f"marking{'s' if n_dead != 1 else ''}"
+            ]
             if n_dead - n_bad:
                 parts.append(f"{n_dead - n_bad} of them declared final")
             text += f" ({', '.join(parts)})"
         rows.append(("deadlock", text))
-    for key, label in (("quasi_live", "quasi-live"), ("live", "live (L4)"), ("one_safe", "1-safe"),
-                       ("stable_marking", "stable marking"), ("reversible", "reversible"),
-                       ("home_state", "home state exists")):
+    for key, label in (
+        ("quasi_live", "quasi-live"),
+        ("live", "live (L4)"),
+        ("one_safe", "1-safe"),
+        ("stable_marking", "stable marking"),
+        ("reversible", "reversible"),
+        ("home_state", "home state exists"),
+    ):
         if key == "live" and d.get("live") is False and terminates(d):
             rows.append((label, "no (the net terminates in its declared final markings)"))
         elif key in d:
             rows.append((label, _yes(d[key])))
     if d.get("dead_transitions"):
-        rows.append(("dead transitions", ", ".join(map(quote, d["dead_transitions"][:10]))
-                     + (" ..." if len(d["dead_transitions"]) > 10 else "")))
+        rows.append(
+            (
+                "dead transitions",
+                ", ".join(map(quote, d["dead_transitions"][:10]))
+                + (" ..." if len(d["dead_transitions"]) > 10 else ""),
+            )
+        )
     if d.get("livelocks"):
         rows.append(("livelocks", str(d["livelocks"])))
     return rows
@@ -178,7 +213,7 @@ def clip(text: str, width: int = LINE_WIDTH, rest: str = "--verbose or --format 
     if len(text) <= width:
         return text
     tail = f" ... ({rest})"
-    return text[:width - len(tail)] + tail
+    return text[: width - len(tail)] + tail
 
 
 def terminates(d: dict[str, Any]) -> bool:
@@ -190,8 +225,10 @@ def terminates(d: dict[str, Any]) -> bool:
 def render_text(r: CheckResult, verbose: bool = False) -> str:
     d = check_to_dict(r)
     d["final"] = r.net.final is not None
-    lines = [f"net {d['net']}: {d['places']} places, {d['transitions']} transitions, {d['arcs']} arcs"
-             + (_SAMPLED if d["semantics"] == "sampled" else "")]
+    lines = [
+        f"net {d['net']}: {d['places']} places, {d['transitions']} transitions, {d['arcs']} arcs"
+        + (_SAMPLED if d["semantics"] == "sampled" else "")
+    ]
     rows = _rows(d)
     width = max(len(k) for k, _ in rows)
     lines += [f"  {k:<{width}}  {v}" for k, v in rows]
@@ -206,8 +243,10 @@ def render_text(r: CheckResult, verbose: bool = False) -> str:
         for t, w in non_live.items():
             lines.append(f"  {quote(t)} is not live: after {_seq(w['sequence'], 12)} it can never fire again")
     elif non_live and terminates(d):
-        lines.append(f"  not live: {len(non_live)} of {d['transitions']} transitions, as in every net that "
-                     "terminates: nothing fires in a final marking (--verbose lists them)")
+        lines.append(
+            f"  not live: {len(non_live)} of {d['transitions']} transitions, as in every net that "
+            "terminates: nothing fires in a final marking (--verbose lists them)"
+        )
     elif non_live:
         t, w = next(iter(non_live.items()))
         more = f" (and {len(non_live) - 1} more: --verbose)" if len(non_live) > 1 else ""
@@ -238,16 +277,19 @@ def render_text(r: CheckResult, verbose: bool = False) -> str:
             witnesses = True
             lines.append(f"  witness: {_seq(v['witness']['sequence'], 12)}")
             lines.append(f"  reaches: {_marking(v['witness']['marking'])}")
-    if d["semantics"] == "sampled" and (witnesses or any(w for _, _, w in
-                                                         (f for _, fs in _extension_rows(r) for f in fs))):
+    if d["semantics"] == "sampled" and (
+        witnesses or any(w for _, _, w in (f for _, fs in _extension_rows(r) for f in fs))
+    ):
         lines.append(f"  {WITNESS_NOTATION}")
     lines.append(f"{_verdict(d)} (required: {_required(d)}; {d['elapsed_s']:.2f} s)")
     return "\n".join(line if verbose else clip(line) for line in lines)
 
 
 # How a sampled witness reads (README, "Nets with signals"), said once in every report that shows one.
-WITNESS_NOTATION = ("witness notation: one controller sample per 'signals {the signals true in it}: what "
-                    "fired', samples separated by ' | '")
+WITNESS_NOTATION = (
+    "witness notation: one controller sample per 'signals {the signals true in it}: what "
+    "fired', samples separated by ' | '"
+)
 
 
 def _required(d: dict[str, Any]) -> str:
@@ -261,7 +303,7 @@ def _value(v: object) -> str:
 
 
 def _short(text: str, limit: int = 90) -> str:
-    return text if len(text) <= limit else text[:limit - 3] + "..."
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _path(w: dict[str, Any]) -> str:
@@ -289,8 +331,11 @@ def _answer_lines(answers: list[dict[str, Any]]) -> list[str]:
 
 
 _SAMPLED = "; sampled semantics (one edge per controller sample)"
-_VERDICT = {0: "OK: every required property holds", 1: "FAILED: a required property is violated",
-            3: "INCOMPLETE: the budget ran out before an answer"}
+_VERDICT = {
+    0: "OK: every required property holds",
+    1: "FAILED: a required property is violated",
+    3: "INCOMPLETE: the budget ran out before an answer",
+}
 
 
 def _verdict(d: dict[str, Any]) -> str:
@@ -302,9 +347,15 @@ def _verdict(d: dict[str, Any]) -> str:
 def render_markdown(r: CheckResult) -> str:
     d = check_to_dict(r)
     sem = _SAMPLED if d["semantics"] == "sampled" else ""
-    out = [f"# Reachability analysis of `{d['net']}`", "",
-           f"{d['places']} places, {d['transitions']} transitions, {d['arcs']} arcs{sem}; "
-           f"analysed in {d['elapsed_s']:.2f} s.", "", "| property | result |", "| --- | --- |"]
+    out = [
+        f"# Reachability analysis of `{d['net']}`",
+        "",
+        f"{d['places']} places, {d['transitions']} transitions, {d['arcs']} arcs{sem}; "
+        f"analysed in {d['elapsed_s']:.2f} s.",
+        "",
+        "| property | result |",
+        "| --- | --- |",
+    ]
     out += [f"| {k} | {v} |" for k, v in _rows(d)]
     out.append("")
     if d["violations"] or d["budget_exhausted"] or d["undecided"]:
@@ -315,7 +366,7 @@ def render_markdown(r: CheckResult) -> str:
             out.append(f"- **{name} not decided**: {why}")
         for v in d["violations"]:
             w = v["witness"]
-            tail = (f" Witness: `{_seq(w['sequence'])}`, reaching `{_marking(w['marking'])}`." if w else "")
+            tail = f" Witness: `{_seq(w['sequence'])}`, reaching `{_marking(w['marking'])}`." if w else ""
             out.append(f"- **{v['property']} violated**: {v['message']}.{tail}")
         out.append("")
     if (d.get("deadlock") or {}).get("witness"):
@@ -327,8 +378,15 @@ def render_markdown(r: CheckResult) -> str:
     for title, findings in _extension_rows(r):
         out += [f"## {title[0].upper()}{title[1:]}", "", "| check | result |", "| --- | --- |"]
         out += [f"| {label} | {verdict} |" for label, verdict, _ in findings]
-        out += [""] + [f"- {label}: after `{_seq(w.sequence)}`, reaching `{_marking(w.marking)}`."
-                       for label, _, w in findings if w is not None] + [""]
+        out += (
+            [""]
+            + [
+                f"- {label}: after `{_seq(w.sequence)}`, reaching `{_marking(w.marking)}`."
+                for label, _, w in findings
+                if w is not None
+            ]
+            + [""]
+        )
     for key, title in (("properties", "Properties (required)"), ("formulas", "Formulas")):
         if d.get(key):
             out += [f"## {title}", "", "| id | answer | formula |", "| --- | --- | --- |"]
@@ -338,15 +396,21 @@ def render_markdown(r: CheckResult) -> str:
                 w = a["witness"]
                 if w is not None:
                     tail = f"; then repeats forever: `{_seq(w['loop'])}`" if "loop" in w else ""
-                    out.append(f"- {a['id']}: {w['role']} `{_seq(w['sequence'])}`, reaching "
-                               f"`{_marking(w['marking'])}`{tail}.")
+                    out.append(
+                        f"- {a['id']}: {w['role']} `{_seq(w['sequence'])}`, reaching "
+                        f"`{_marking(w['marking'])}`{tail}."
+                    )
                 if a.get("note"):
                     out.append(f"- {a['id']}: {a['note']}.")
             out.append("")
     non_live = d.get("non_live") or {}
     if non_live:
-        out += ["## Transitions that are not live", "", "| transition | witness (can never fire after) |",
-                "| --- | --- |"]
+        out += [
+            "## Transitions that are not live",
+            "",
+            "| transition | witness (can never fire after) |",
+            "| --- | --- |",
+        ]
         out += [f"| `{t}` | `{_seq(w['sequence'])}` |" for t, w in list(non_live.items())[:20]]
         out.append("")
     out += ["## Invariants", "", "P-semiflows:", ""] + [f"- `{f}`" for f in _flow_lines(d["p_semiflows"])]

@@ -31,8 +31,9 @@ def state_space_dot(r: CheckResult) -> str | None:
         dead = set(space.dead_states.tolist())
         markings = [space.marking(s) for s in range(space.n_states)]
         names = [t.name for t in net.transitions]
-        edges = [(int(a), int(b), names[t]) for a, b, t in zip(space.src, space.dst, space.transition,
-                                                                strict=True)]
+        edges = [
+            (int(a), int(b), names[t]) for a, b, t in zip(space.src, space.dst, space.transition, strict=True)
+        ]
     else:
         assert isinstance(space, SampledSpace)
         markings = [Marking(m) for m in space.markings]
@@ -40,8 +41,9 @@ def state_space_dot(r: CheckResult) -> str | None:
         ms = space.markings
         moving = backward_closure(space, (a for a, b, _ in space.edges if ms[a] != ms[b]))
         dead = {s for s in range(space.n_states) if s not in moving}
-        edges = [(a, b, " ".join(net.transitions[i].name for i in fired) or "-")
-                 for a, b, fired in space.edges]
+        edges = [
+            (a, b, " ".join(net.transitions[i].name for i in fired) or "-") for a, b, fired in space.edges
+        ]
     for s, m in enumerate(markings):
         style = ', style=filled, fillcolor="#f4a6a6"' if s in dead else ""
         style += ", penwidth=2" if s == 0 else ""
@@ -64,8 +66,11 @@ def write_check_dot(r: CheckResult, path: str | Path) -> tuple[list[Path], str |
     written = [Path(path)]
     graph = state_space_dot(r)
     if graph is None:
-        why = ("no state space was explored" if r.space is None else
-               f"the state space has {r.space.n_states:,} states, more than {RG_DOT_LIMIT} drawable ones")
+        why = (
+            "no state space was explored"
+            if r.space is None
+            else f"the state space has {r.space.n_states:,} states, more than {RG_DOT_LIMIT} drawable ones"
+        )
         return written, why
     rg = state_space_dot_path(path)
     write_atomic(rg, graph)

@@ -57,8 +57,9 @@ def _pyplot() -> Any:
     return plt
 
 
-def _layout(joints: Sequence[str], fingers: dict[str, tuple[str, ...]]
-            ) -> list[tuple[str | None, list[str | None]]]:
+def _layout(
+    joints: Sequence[str], fingers: dict[str, tuple[str, ...]]
+) -> list[tuple[str | None, list[str | None]]]:
     """Joint blocks with their finger's name: one unnamed row of columns when every finger has one
     joint, else one row per finger."""
     groups = [(f, list(js)) for f, js in fingers.items() if set(js) <= set(joints)] if fingers else []
@@ -152,8 +153,9 @@ def check_plot_path(path: str | Path) -> str:
     if fmt not in PLOT_FORMATS:
         known = ", ".join(f".{f}" for f in PLOT_FORMATS)
         got = f"extension '.{fmt}'" if fmt else "no extension"
-        raise InputError(f"{path}: a plot's file name has {got}; its extension names the format, one of "
-                         f"{known}")
+        raise InputError(
+            f"{path}: a plot's file name has {got}; its extension names the format, one of {known}"
+        )
     return fmt
 
 
@@ -199,8 +201,16 @@ def figure_run(result: Any) -> Any:
             for side in ("top", "left", "right"):
                 head.spines[side].set_visible(False)
             head.patch.set_visible(False)
-            head.text(0.0, 0.15, finger, transform=head.transAxes, fontsize=12, fontweight="bold",
-                      ha="left", va="bottom")
+            head.text(
+                0.0,
+                0.15,
+                finger,
+                transform=head.transAxes,
+                fontsize=12,
+                fontweight="bold",
+                ha="left",
+                va="bottom",
+            )
         labelled.append([])
         for c, joint in enumerate(block):
             if joint is None:
@@ -218,10 +228,22 @@ def figure_run(result: Any) -> Any:
             m.plot(t, s.M_s[:, col] * 1e3, "-", color="C3", label="$M_s$ modified")
             m.plot(t, s.M[:, col] * 1e3, "-", color="C1", lw=1, label="$M$ true")
             on_stop = s.phi[:, col] <= s.phi[0, col] + OPEN_STOP_MARGIN_RAD
-            m.plot(t, np.where(on_stop, np.nan, s.M_est[:, col] * 1e3), ":", color="C2", lw=1.2,
-                   label=r"$\hat M_z$ estimate (off the open stop)")
-            d.step(t, s.contact_true[:, col].astype(float), where="post", color="0.6", lw=2.5,
-                   label="contact (true)")
+            m.plot(
+                t,
+                np.where(on_stop, np.nan, s.M_est[:, col] * 1e3),
+                ":",
+                color="C2",
+                lw=1.2,
+                label=r"$\hat M_z$ estimate (off the open stop)",
+            )
+            d.step(
+                t,
+                s.contact_true[:, col].astype(float),
+                where="post",
+                color="0.6",
+                lw=2.5,
+                label="contact (true)",
+            )
             d.step(t, s.contact[:, col].astype(float), where="post", color="k", lw=1, label="$C$ detected")
             d.set_ylim(-0.15, 1.25)
             d.set_yticks([0, 1])
@@ -229,8 +251,9 @@ def figure_run(result: Any) -> Any:
                 ph.step(t, s.phases[:, part.index(joint)], where="post", color="C2", label="phase")
             ph.set_ylim(lo - 0.5, hi + 0.5)
             # the names in the first column, the numbers beside them: every column has the same phases
-            ph.set_yticks(phase_ticks, [f"{n} {names[n]}" if c == 0 and n in names else str(n)
-                                        for n in phase_ticks])
+            ph.set_yticks(
+                phase_ticks, [f"{n} {names[n]}" if c == 0 and n in names else str(n) for n in phase_ticks]
+            )
             v.step(t, s.valve[:, col], where="post", color="C4", lw=1, label="$u_V$")
             v.set_ylim(-0.1, 1.1)
             for ax, label in zip(axs, PANELS, strict=True):
@@ -254,9 +277,13 @@ def figure_run(result: Any) -> Any:
     pump.step(t, s.pump, where="post", color="C5", lw=1, label="$u_P$ (one pump for all joints)")
     pump.axhline(0.0, color="0.5", lw=0.6)
     for e in events:
-        pump.axvline(float(t[min(e.k, t.size) - 1]), color=FEEDBACK_COLOR, lw=1.4,
-                     gid="event:phase3_not_reached",
-                     label=f"'phase 3 not reached' at k = {e.k}: {e.message}")
+        pump.axvline(
+            float(t[min(e.k, t.size) - 1]),
+            color=FEEDBACK_COLOR,
+            lw=1.4,
+            gid="event:phase3_not_reached",
+            label=f"'phase 3 not reached' at k = {e.k}: {e.message}",
+        )
     pump.set_ylim(-1.1, 1.1)
     pump.set_ylabel("pump $u_P$", fontsize=9)
     pump.set_xlabel("t [s]")
@@ -271,22 +298,33 @@ def figure_run(result: Any) -> Any:
             for j in present:
                 for h, lab in zip(*_row_handles(axes_of[j][i]), strict=True):
                     seen.setdefault(lab, h)
-            ax.legend(list(seen.values()), list(seen), loc="upper left", bbox_to_anchor=(1.02, 1.0),
-                      fontsize=7, borderaxespad=0.0, frameon=False)
+            ax.legend(
+                list(seen.values()),
+                list(seen),
+                loc="upper left",
+                bbox_to_anchor=(1.02, 1.0),
+                fontsize=7,
+                borderaxespad=0.0,
+                frameon=False,
+            )
     if ncols > 1:  # the pump's legend in the empty cells beside it
         spare = fig.add_subplot(grid[-1, 1:])
         spare.axis("off")
         spare.legend(*pump.get_legend_handles_labels(), loc="upper left", fontsize=7, frameon=False)
     else:
-        pump.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, borderaxespad=0.0,
-                    frameon=False)
+        pump.legend(
+            loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, borderaxespad=0.0, frameon=False
+        )
     m_ = result.metrics
     row = result.to_dict()
     variant = getattr(result, "variant_name", "on" if result.coordination else "off")
     net_file = shown_path(getattr(result, "net_file", "") or result.net)
-    fig.suptitle(f"{result.scenario.stem}: variant {variant} (net {net_file}, rules {result.rules})\n"
-                 f"phases {phases_text(m_.phases)}, Q_e {m_.Q_e:.2f}, n_uP {m_.n_uP}, n_uV {m_.n_uV:g}, "
-                 f"dx/dy {m_.dx_cm:.3f}/{m_.dy_cm:.3f} cm; {verdict_text(row)}", fontsize=11)
+    fig.suptitle(
+        f"{result.scenario.stem}: variant {variant} (net {net_file}, rules {result.rules})\n"
+        f"phases {phases_text(m_.phases)}, Q_e {m_.Q_e:.2f}, n_uP {m_.n_uP}, n_uV {m_.n_uV:g}, "
+        f"dx/dy {m_.dx_cm:.3f}/{m_.dy_cm:.3f} cm; {verdict_text(row)}",
+        fontsize=11,
+    )
     _stagger_labels(fig, labelled)
     return fig
 
@@ -296,8 +334,15 @@ def _draw_markers(axs: Sequence[Any], times: dict[str, float], span: float) -> l
     the same sample share a label ('k_RC = k_SP3') so that one label names one line."""
     for name, x in times.items():
         for i, ax in enumerate(axs):
-            ax.axvline(x, color=MARKER_COLORS[name], lw=0.9, ls="--", alpha=0.8, gid=f"marker:{name}",
-                       label=_tex(name) if i == 0 else None)
+            ax.axvline(
+                x,
+                color=MARKER_COLORS[name],
+                lw=0.9,
+                ls="--",
+                alpha=0.8,
+                gid=f"marker:{name}",
+                label=_tex(name) if i == 0 else None,
+            )
     items: list[tuple[float, str, str]] = []
     for name, x in sorted(times.items(), key=lambda kv: kv[1]):
         if items and abs(items[-1][0] - x) < 1e-9 * max(span, 1.0):
@@ -308,8 +353,7 @@ def _draw_markers(axs: Sequence[Any], times: dict[str, float], span: float) -> l
     return items
 
 
-def _stagger_labels(fig: Any, rows: Sequence[Sequence[tuple[Any, Sequence[tuple[float, str, str]]]]]
-                    ) -> None:
+def _stagger_labels(fig: Any, rows: Sequence[Sequence[tuple[Any, Sequence[tuple[float, str, str]]]]]) -> None:
     """Each label above its line, on the lowest level where it clears the labels left of it; the titles
     of a row of joints move up together over the levels the row uses. The widths are measured after a
     layout pass, since they are in pixels and the time axis' scale is known only then."""
@@ -324,9 +368,19 @@ def _stagger_labels(fig: Any, rows: Sequence[Sequence[tuple[Any, Sequence[tuple[
         for ax, items in row:
             ends: list[float] = []  # right edge (px) of the last label on each level
             for x, text, color in sorted(items):
-                ann = ax.annotate(text, xy=(x, 1.0), xycoords=("data", "axes fraction"), xytext=(0, 2),
-                                  textcoords="offset points", ha="center", va="bottom", fontsize=LABEL_PT,
-                                  color=color, annotation_clip=False, gid="marker-label")
+                ann = ax.annotate(
+                    text,
+                    xy=(x, 1.0),
+                    xycoords=("data", "axes fraction"),
+                    xytext=(0, 2),
+                    textcoords="offset points",
+                    ha="center",
+                    va="bottom",
+                    fontsize=LABEL_PT,
+                    color=color,
+                    annotation_clip=False,
+                    gid="marker-label",
+                )
                 ann.set_in_layout(False)  # the title's pad makes room for the labels
                 box = ann.get_window_extent(renderer)
                 level = next((i for i, end in enumerate(ends) if box.x0 > end + gap_px), len(ends))
@@ -349,14 +403,22 @@ def _tex(name: str) -> str:
 def _row_handles(ax: Any) -> tuple[list[Any], list[str]]:
     """The panel's own curves, without the marker lines (they are labelled above the first panel)."""
     handles, labels = ax.get_legend_handles_labels()
-    keep = [(h, lab) for h, lab in zip(handles, labels, strict=True)
-            if not str(getattr(h, "get_gid", lambda: "")() or "").startswith("marker:")]
+    keep = [
+        (h, lab)
+        for h, lab in zip(handles, labels, strict=True)
+        if not str(getattr(h, "get_gid", lambda: "")() or "").startswith("marker:")
+    ]
     return [h for h, _ in keep], [lab for _, lab in keep]
 
 
 # -- the sweep's robustness map ---------------------------------------------------------------------
-CATEGORIES = ("aim reached, grasped", "aim reached, not grasped", "aim not reached, grasped",
-              "aim not reached, not grasped", "run failed")
+CATEGORIES = (
+    "aim reached, grasped",
+    "aim reached, not grasped",
+    "aim not reached, grasped",
+    "aim not reached, not grasped",
+    "run failed",
+)
 CATEGORY_COLORS = ("#1a9850", "#a6d96a", "#fdae61", "#d73027", "#bdbdbd")
 
 
@@ -394,11 +456,13 @@ def diff_category(ra: dict[str, Any], rb: dict[str, Any]) -> int:
     if ra.get("error") or rb.get("error"):
         return 4
     return {(True, True): 0, (True, False): 1, (False, True): 2, (False, False): 3}[
-        (bool(ra["complete"]), bool(rb["complete"]))]
+        (bool(ra["complete"]), bool(rb["complete"]))
+    ]
 
 
-def plot_robustness(rows: Iterable[dict[str, Any]], keys: Sequence[str], path: str | Path,
-                    dpi: int = DEFAULT_DPI) -> Path:
+def plot_robustness(
+    rows: Iterable[dict[str, Any]], keys: Sequence[str], path: str | Path, dpi: int = DEFAULT_DPI
+) -> Path:
     """The sweep's map (``figure_robustness``) written to ``path``."""
     return _save(figure_robustness(rows, keys), path, dpi)
 
@@ -408,14 +472,22 @@ def figure_robustness(rows: Iterable[dict[str, Any]], keys: Sequence[str]) -> An
     return figure_sweep(rows, keys, title="minimal aim [1 3 5] and physical verdict")
 
 
-def plot_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], path: str | Path, *, title: str,
-               diff: tuple[str, str] | None = None, dpi: int = DEFAULT_DPI) -> Path:
+def plot_sweep(
+    rows: Iterable[dict[str, Any]],
+    keys: Sequence[str],
+    path: str | Path,
+    *,
+    title: str,
+    diff: tuple[str, str] | None = None,
+    dpi: int = DEFAULT_DPI,
+) -> Path:
     """The sweep's figure (``figure_sweep``) written to ``path`` (PNG, SVG or PDF by its extension)."""
     return _save(figure_sweep(rows, keys, title=title, diff=diff), path, dpi)
 
 
-def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: str,
-                 diff: tuple[str, str] | None = None) -> Any:
+def figure_sweep(
+    rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: str, diff: tuple[str, str] | None = None
+) -> Any:
     """A sweep's runs, one panel per variant in the order the rows first name it, titled with its
     name and net file; ``diff=(A, B)`` adds a panel comparing A and B point by point.
 
@@ -441,8 +513,10 @@ def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: 
     for r in rows:
         missing = [k for k in keys if k not in r.get("vary", {})]
         if missing:
-            raise InputError(f"a sweep row has no value for the varied key '{missing[0]}' "
-                             f"(its keys: {', '.join(sorted(r.get('vary', {}))) or 'none'})")
+            raise InputError(
+                f"a sweep row has no value for the varied key '{missing[0]}' "
+                f"(its keys: {', '.join(sorted(r.get('vary', {}))) or 'none'})"
+            )
     variants: list[str] = []
     for r in rows:
         if variant_of(r) not in variants:
@@ -457,9 +531,11 @@ def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: 
     further = keys[2:]
     facets = sorted({tuple(float(r["vary"][k]) for k in further) for r in rows})
     if len(facets) > MAX_FACETS:
-        raise InputError(f"the sweep has {len(facets)} combinations of {', '.join(further)} (one facet "
-                         f"each), more than {MAX_FACETS}; vary fewer values of these keys, or name them "
-                         "first or second")
+        raise InputError(
+            f"the sweep has {len(facets)} combinations of {', '.join(further)} (one facet "
+            f"each), more than {MAX_FACETS}; vary fewer values of these keys, or name them "
+            "first or second"
+        )
     xs = sorted({float(r["vary"][kx]) for r in rows})
     ys = sorted({float(r["vary"][ky]) for r in rows}) if ky else [0.0]
     ncols = len(variants) + (diff is not None)
@@ -467,15 +543,19 @@ def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: 
         w, h = max(3.2, 0.35 * len(xs) + 1.6), 2.6
     else:
         w, h = max(2.4, 0.42 * len(xs) + 1.3), 0.42 * len(ys) + 1.3
-    fig, axes = plt.subplots(len(facets), ncols, figsize=(w * ncols + 0.5, h * len(facets) + 1.6),
-                             squeeze=False, layout="constrained")
+    fig, axes = plt.subplots(
+        len(facets),
+        ncols,
+        figsize=(w * ncols + 0.5, h * len(facets) + 1.6),
+        squeeze=False,
+        layout="constrained",
+    )
     for f in range(len(facets)):  # the variants share their y axis; the diff strip of one key has its own
         for c in range(1, ncols):
             if ky is not None or c < len(variants):
                 axes[f][c].sharey(axes[f][0])
                 axes[f][c].tick_params(labelleft=False)
-    nets = {v: next((str(r.get("net_file") or "") for r in rows if variant_of(r) == v), "")
-            for v in variants}
+    nets = {v: next((str(r.get("net_file") or "") for r in rows if variant_of(r) == v), "") for v in variants}
     for f, facet in enumerate(facets):
         sel = [r for r in rows if tuple(float(r["vary"][k]) for k in further) == facet]
         facet_text = ", ".join(f"{k} = {v:g}" for k, v in zip(further, facet, strict=True))
@@ -501,17 +581,30 @@ def figure_sweep(rows: Iterable[dict[str, Any]], keys: Sequence[str], *, title: 
             axes[f][0].set_ylabel(ky)
     handles = _sweep_handles(ky is None, any(r.get("error") for r in rows))
     # the diff's legend apart from the map's, titled, so that its classes are not read as the map's
-    fig.legend(handles=handles, loc="outside lower left" if diff else "outside lower center", ncol=4,
-               fontsize=8, frameon=False)
+    fig.legend(
+        handles=handles,
+        loc="outside lower left" if diff else "outside lower center",
+        ncol=4,
+        fontsize=8,
+        frameon=False,
+    )
     if diff is not None:
-        fig.legend(handles=_diff_handles(diff), loc="outside lower right", ncol=2, fontsize=8,
-                   frameon=False, title=f"{diff[0]} vs {diff[1]}", title_fontsize=8)
+        fig.legend(
+            handles=_diff_handles(diff),
+            loc="outside lower right",
+            ncol=2,
+            fontsize=8,
+            frameon=False,
+            title=f"{diff[0]} vs {diff[1]}",
+            title_fontsize=8,
+        )
     fig.suptitle(title, fontsize=11)
     return fig
 
 
-def _draw_map(ax: Any, rows: Sequence[dict[str, Any]], kx: str, ky: str, xs: list[float],
-              ys: list[float]) -> None:
+def _draw_map(
+    ax: Any, rows: Sequence[dict[str, Any]], kx: str, ky: str, xs: list[float], ys: list[float]
+) -> None:
     """One variant's categorical map; a cell that several runs share shows the worst class."""
     cls = np.full((len(ys), len(xs)), -1)
     alarm = np.zeros((len(ys), len(xs)), dtype=bool)
@@ -529,14 +622,22 @@ def _draw_map(ax: Any, rows: Sequence[dict[str, Any]], kx: str, ky: str, xs: lis
     ax.plot(np.array(xs)[gx], np.array(ys)[gy], "x", ms=7, mew=1.6, color="k", ls="none")
 
 
-def _mesh(ax: Any, cls: np.ndarray, colors: Sequence[str], xs: list[float], ys: list[float], kx: str,
-          y_ticks: bool) -> None:
+def _mesh(
+    ax: Any, cls: np.ndarray, colors: Sequence[str], xs: list[float], ys: list[float], kx: str, y_ticks: bool
+) -> None:
     from matplotlib.colors import BoundaryNorm, ListedColormap
 
     cmap = ListedColormap(list(colors))
     norm = BoundaryNorm(np.arange(len(colors) + 1) - 0.5, cmap.N)
-    ax.pcolormesh(_edges(xs), _edges(ys), np.ma.masked_less(cls, 0), cmap=cmap, norm=norm,
-                  edgecolors="white", linewidth=0.5)
+    ax.pcolormesh(
+        _edges(xs),
+        _edges(ys),
+        np.ma.masked_less(cls, 0),
+        cmap=cmap,
+        norm=norm,
+        edgecolors="white",
+        linewidth=0.5,
+    )
     ax.set_xticks(xs, [f"{x:g}" for x in xs], rotation=90 if len(xs) > 8 else 0, fontsize=8)
     if y_ticks:
         ax.set_yticks(ys, [f"{y:g}" for y in ys], fontsize=8)
@@ -556,8 +657,16 @@ def _draw_rates(ax: Any, rows: Sequence[dict[str, Any]], kx: str, xs: list[float
         ax.plot(shown, share, color="k", label=label, gid=f"rate:{key}", **style)
     failed = [sum(1 for r in at[x] if r.get("error")) / len(at[x]) for x in shown]
     if any(failed):
-        ax.plot(shown, failed, ls="none", marker="s", ms=6, color=CATEGORY_COLORS[4], label="run failed",
-                gid="rate:error")
+        ax.plot(
+            shown,
+            failed,
+            ls="none",
+            marker="s",
+            ms=6,
+            color=CATEGORY_COLORS[4],
+            label="run failed",
+            gid="rate:error",
+        )
     ax.set_ylim(-0.06, 1.06)
     ax.set_xticks(xs, [f"{x:g}" for x in xs], rotation=90 if len(xs) > 8 else 0, fontsize=8)
     ax.tick_params(labelsize=8)
@@ -565,8 +674,14 @@ def _draw_rates(ax: Any, rows: Sequence[dict[str, Any]], kx: str, xs: list[float
     ax.grid(alpha=0.3)
 
 
-def _draw_diff(ax: Any, rows: Sequence[dict[str, Any]], diff: tuple[str, str], keys: Sequence[str],
-               xs: list[float], ys: list[float]) -> None:
+def _draw_diff(
+    ax: Any,
+    rows: Sequence[dict[str, Any]],
+    diff: tuple[str, str],
+    keys: Sequence[str],
+    xs: list[float],
+    ys: list[float],
+) -> None:
     """A and B point by point over the first two keys (a strip with one key); a point either lacks is
     blank."""
     kx = keys[0]
@@ -584,8 +699,9 @@ def _draw_diff(ax: Any, rows: Sequence[dict[str, Any]], diff: tuple[str, str], k
         less[p] = cls[p] != 4 and float(ra["moved_cm"]) < float(rb["moved_cm"])
     _mesh(ax, cls, DIFF_COLORS, xs, ys, kx, ky is not None)
     gy, gx = np.nonzero(less)
-    ax.plot(np.array(xs)[gx], np.array(ys)[gy], "v", ms=6, mfc="white", mec="k", ls="none",
-            gid="diff:less-moved")  # white with a black edge: visible on the dark classes too
+    ax.plot(
+        np.array(xs)[gx], np.array(ys)[gy], "v", ms=6, mfc="white", mec="k", ls="none", gid="diff:less-moved"
+    )  # white with a black edge: visible on the dark classes too
 
 
 def _sweep_handles(rates: bool, failed: bool) -> list[Any]:
@@ -596,12 +712,15 @@ def _sweep_handles(rates: bool, failed: bool) -> list[Any]:
     if rates:
         handles = [Line2D([], [], color="k", label=label, **style) for _, label, style in RATES]
         if failed:
-            handles.append(Line2D([], [], ls="none", marker="s", ms=6, color=CATEGORY_COLORS[4],
-                                  label="run failed"))
+            handles.append(
+                Line2D([], [], ls="none", marker="s", ms=6, color=CATEGORY_COLORS[4], label="run failed")
+            )
     else:
         handles = [Patch(color=c, label=lab) for c, lab in zip(CATEGORY_COLORS, CATEGORIES, strict=True)]
-        handles += [Line2D([], [], marker="x", color="k", ls="none", mew=1.6, label="false alarm"),
-                    Line2D([], [], marker="o", color="k", ls="none", ms=3, label="through phase 4")]
+        handles += [
+            Line2D([], [], marker="x", color="k", ls="none", mew=1.6, label="false alarm"),
+            Line2D([], [], marker="o", color="k", ls="none", ms=3, label="through phase 4"),
+        ]
     return handles
 
 
@@ -609,10 +728,21 @@ def _diff_handles(diff: tuple[str, str]) -> list[Any]:
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    handles: list[Any] = [Patch(color=c, label=lab)
-                          for c, lab in zip(DIFF_COLORS, diff_categories(*diff), strict=True)]
-    handles.append(Line2D([], [], marker="v", mfc="white", mec="k", ls="none", ms=6,
-                          label=f"{diff[0]} moved the object less than {diff[1]}"))
+    handles: list[Any] = [
+        Patch(color=c, label=lab) for c, lab in zip(DIFF_COLORS, diff_categories(*diff), strict=True)
+    ]
+    handles.append(
+        Line2D(
+            [],
+            [],
+            marker="v",
+            mfc="white",
+            mec="k",
+            ls="none",
+            ms=6,
+            label=f"{diff[0]} moved the object less than {diff[1]}",
+        )
+    )
     return handles
 
 
@@ -670,22 +800,41 @@ def figure_scene(result: Any) -> Any:
             p = poly * 100
             pts.append(p)
             color = colors[i % len(colors)]
-            ax.plot(p[:, 0], p[:, 1], "-", color=color, lw=7, alpha=0.45, solid_capstyle="round",
-                    gid="finger")
+            ax.plot(
+                p[:, 0], p[:, 1], "-", color=color, lw=7, alpha=0.45, solid_capstyle="round", gid="finger"
+            )
             ax.plot(p[:, 0], p[:, 1], "o-", color=color, lw=1, ms=3)
         cx, cy = s.object_xy_m[k] * 100
         x0, y0 = s.object_xy_m[0] * 100
         ax.add_patch(Circle((cx, cy), r_cm, color="C1", alpha=0.55, gid="object"))
         ax.add_patch(Circle((x0, y0), r_cm, fill=False, ls=":", color="0.3", gid="object-start"))
-        ax.add_patch(Circle((planned.x_cm, planned.y_cm), planned.radius_cm, fill=False, ls="--",
-                            color="0.55", gid="object-planned"))
-        pts.append(np.array([[cx - r_cm, cy - r_cm], [cx + r_cm, cy + r_cm],
-                             [planned.x_cm - planned.radius_cm, planned.y_cm + planned.radius_cm]]))
+        ax.add_patch(
+            Circle(
+                (planned.x_cm, planned.y_cm),
+                planned.radius_cm,
+                fill=False,
+                ls="--",
+                color="0.55",
+                gid="object-planned",
+            )
+        )
+        pts.append(
+            np.array(
+                [
+                    [cx - r_cm, cy - r_cm],
+                    [cx + r_cm, cy + r_cm],
+                    [planned.x_cm - planned.radius_cm, planned.y_cm + planned.radius_cm],
+                ]
+            )
+        )
         ax.axhline(0.0, color="k", lw=2)
         touched = {j for j, c in zip(result.trace.joints, s.contact_true[k], strict=True) if c}
         touching = [f for f, js in fingers.items() if touched & set(js)]
-        ax.set_title(f"{head}\nt = {s.t_s[k]:.2f} s (k = {k + 1}); fingers in contact: "
-                     f"{', '.join(touching) if touching else 'none'}", fontsize=9)
+        ax.set_title(
+            f"{head}\nt = {s.t_s[k]:.2f} s (k = {k + 1}); fingers in contact: "
+            f"{', '.join(touching) if touching else 'none'}",
+            fontsize=9,
+        )
         ax.set_xlabel("x [cm]")
         ax.set_aspect("equal")
         ax.grid(alpha=0.3)
@@ -695,15 +844,19 @@ def figure_scene(result: Any) -> Any:
     axes[0].set_ylim(min(lo[1], -0.5), hi[1])
     axes[0].set_ylabel("y [cm] (palm at 0)")
     names = list(fingers) if len(fingers) == len(polys) else [f"finger {i + 1}" for i in range(len(polys))]
-    handles: list[Any] = [Line2D([], [], color=colors[i % len(colors)], lw=5, alpha=0.6, label=name)
-                          for i, name in enumerate(names)]
+    handles: list[Any] = [
+        Line2D([], [], color=colors[i % len(colors)], lw=5, alpha=0.6, label=name)
+        for i, name in enumerate(names)
+    ]
     handles += [
-               Patch(color="C1", alpha=0.55, label=f"object (r = {r_cm:g} cm)"),
-               Line2D([], [], ls=":", color="0.3", label="object at the start"),
-               Line2D([], [], ls="--", color="0.55", label="object the plan expected"),
-               Line2D([], [], color="k", lw=2, label="palm")]
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 5), fontsize=8,
-               frameon=False)
+        Patch(color="C1", alpha=0.55, label=f"object (r = {r_cm:g} cm)"),
+        Line2D([], [], ls=":", color="0.3", label="object at the start"),
+        Line2D([], [], ls="--", color="0.55", label="object the plan expected"),
+        Line2D([], [], color="k", lw=2, label="palm"),
+    ]
+    fig.legend(
+        handles=handles, loc="outside lower center", ncol=min(len(handles), 5), fontsize=8, frameon=False
+    )
     variant = getattr(result, "variant_name", "on" if result.coordination else "off")
     net_file = shown_path(getattr(result, "net_file", "") or result.net)
     fig.suptitle(f"{sc.stem}: variant {variant} (net {net_file}); hand and object", fontsize=11)

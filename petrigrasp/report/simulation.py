@@ -56,8 +56,10 @@ def lift_lines(row: dict[str, Any]) -> list[str]:
         return []
     if lift["slip_mm"] is None:
         return ["  lift probe          not run (nothing held)"]
-    return [f"  lift probe          {'held' if lift['held'] else 'NOT held'}: from t = {lift['t_s']:.2f} s, "
-            f"support removed, gravity along {lift['direction']}: the object moved {lift['slip_mm']:.2f} mm"]
+    return [
+        f"  lift probe          {'held' if lift['held'] else 'NOT held'}: from t = {lift['t_s']:.2f} s, "
+        f"support removed, gravity along {lift['direction']}: the object moved {lift['slip_mm']:.2f} mm"
+    ]
 
 
 def validity_lines(row: dict[str, Any]) -> list[str]:
@@ -66,9 +68,11 @@ def validity_lines(row: dict[str, Any]) -> list[str]:
         return []
     lim = row["validity"]
     frac, lim_frac = row["max_penetration_fraction"], lim["max_penetration_fraction"]
-    head = (f"  validity            {'valid' if row['valid'] else 'INVALID'} (deepest penetration "
-            f"{frac:.2f} of the radius, limit {lim_frac:g}; "
-            f"torque beyond the actuators at most {lim['max_saturation_s']:g} s)")
+    head = (
+        f"  validity            {'valid' if row['valid'] else 'INVALID'} (deepest penetration "
+        f"{frac:.2f} of the radius, limit {lim_frac:g}; "
+        f"torque beyond the actuators at most {lim['max_saturation_s']:g} s)"
+    )
     lines = [head]
     if not row["valid"]:
         lines += [f"    {why}" for why in row["invalid_reason"].split("; ")]
@@ -76,53 +80,78 @@ def validity_lines(row: dict[str, Any]) -> list[str]:
 
 
 def outcome_rule(o: dict[str, Any]) -> str:
-    lift = (f", and held {o['lift_s']:g} s with the support removed and gravity along +y within "
-            f"{o['lift_max_slip_mm']:g} mm" if o.get("lift_probe") else "")
-    return (f"all fingers touching with >= {o['min_force_N']:g} N summed and mu_s x that >= "
-            f"{o['load_margin']:g} m g for >= {o['min_hold_s']:g} s, released at the end, object moved <= "
-            f"{o['max_move_cm']:g} cm{lift}")
+    lift = (
+        f", and held {o['lift_s']:g} s with the support removed and gravity along +y within "
+        f"{o['lift_max_slip_mm']:g} mm"
+        if o.get("lift_probe")
+        else ""
+    )
+    return (
+        f"all fingers touching with >= {o['min_force_N']:g} N summed and mu_s x that >= "
+        f"{o['load_margin']:g} m g for >= {o['min_hold_s']:g} s, released at the end, object moved <= "
+        f"{o['max_move_cm']:g} cm{lift}"
+    )
 
 
 def render_simulate(row: dict[str, Any], fmt: str = "text") -> str:
     if fmt == "json":
         return json.dumps(row, indent=2)
-    lines = [f"scenario {row['scenario']} ({'with' if row['coordination'] else 'without'} coordination; "
-             f"net '{row['net']}', rules '{row['rules']}')",
-             f"  phases reached      {phases_text(row['phases'])}",
-             f"  minimal aim [1 3 5] {'reached' if row['complete'] else 'NOT reached'}"]
+    lines = [
+        f"scenario {row['scenario']} ({'with' if row['coordination'] else 'without'} coordination; "
+        f"net '{row['net']}', rules '{row['rules']}')",
+        f"  phases reached      {phases_text(row['phases'])}",
+        f"  minimal aim [1 3 5] {'reached' if row['complete'] else 'NOT reached'}",
+    ]
     if row["phase3_not_reached"]:
         alarm = "; FALSE ALARM: the object was grasped" if row["false_alarm"] else ""
         lines.append(f"  feedback            {feedback_text(row)} ({row['feedback']}){alarm}")
-    lines += [f"  n_uP (eq. 22)       {row['n_uP']}",
-              f"  n_uV (eq. 21)       {row['n_uV']:g}",
-              f"  dx / dy             {row['dx_cm']:.3f} / {row['dy_cm']:.3f} cm (net; slid on the support "
-              f"{row['slip_x_cm']:.3f} / {row['slip_y_cm']:.3f} cm)",
-              f"  Q_e (eq. 20)        {row['Q_e']:.3f}  (angles {row['Q_phi']:.3f}, "
-              f"torques {row['Q_M']:.3f}; K_R = {row['K_R_rad_per_Nm']:g} rad/Nm)",
-              f"  per time            valves open {row['valve_open_s']:.3f} s (n_uV t_a), pump "
-              f"{row['pump_reversals_per_s']:.3f} changes/s (n_uP / simulated s), Q_e RMS "
-              f"{row['Q_e_rms']:.5f} (per joint and sample)",
-              f"  physical verdict    {verdict_text(row)}",
-              f"  held / moved        all fingers holding together {row['held_s']:.2f} s; "
-              f"{'released' if row['released'] else 'still touching'} at the end; object moved "
-              f"{row['moved_cm']:.3f} cm",
-              *lift_lines(row),
-              f"  verdict rule        {outcome_rule(row['outcome'])}",
-              *validity_lines(row),
-              f"  simulated           {row['simulated_s']:.2f} s ({row['samples']} samples of "
-              f"{row['t_a_s']:g} s)",
-              f"  duration_s          {row['duration_s']:.3f} (wall clock)"]
+    lines += [
+        f"  n_uP (eq. 22)       {row['n_uP']}",
+        f"  n_uV (eq. 21)       {row['n_uV']:g}",
+        f"  dx / dy             {row['dx_cm']:.3f} / {row['dy_cm']:.3f} cm (net; slid on the support "
+        f"{row['slip_x_cm']:.3f} / {row['slip_y_cm']:.3f} cm)",
+        f"  Q_e (eq. 20)        {row['Q_e']:.3f}  (angles {row['Q_phi']:.3f}, "
+        f"torques {row['Q_M']:.3f}; K_R = {row['K_R_rad_per_Nm']:g} rad/Nm)",
+        f"  per time            valves open {row['valve_open_s']:.3f} s (n_uV t_a), pump "
+        f"{row['pump_reversals_per_s']:.3f} changes/s (n_uP / simulated s), Q_e RMS "
+        f"{row['Q_e_rms']:.5f} (per joint and sample)",
+        f"  physical verdict    {verdict_text(row)}",
+        f"  held / moved        all fingers holding together {row['held_s']:.2f} s; "
+        f"{'released' if row['released'] else 'still touching'} at the end; object moved "
+        f"{row['moved_cm']:.3f} cm",
+        *lift_lines(row),
+        f"  verdict rule        {outcome_rule(row['outcome'])}",
+        *validity_lines(row),
+        f"  simulated           {row['simulated_s']:.2f} s ({row['samples']} samples of {row['t_a_s']:g} s)",
+        f"  duration_s          {row['duration_s']:.3f} (wall clock)",
+    ]
     p = row.get("paper")
     if p:
         table = "III" if row["coordination"] else "IV"
-        lines.append(f"  paper (Table {table}) phases {phases_text(p['phases'])}, n_uP {p['n_uP']}, "
-                     f"n_uV {p['n_uV']}, dx/dy {p['dx_cm']}/{p['dy_cm']} cm, Q_e {p['Q_e']}")
+        lines.append(
+            f"  paper (Table {table}) phases {phases_text(p['phases'])}, n_uP {p['n_uP']}, "
+            f"n_uV {p['n_uV']}, dx/dy {p['dx_cm']}/{p['dy_cm']} cm, Q_e {p['Q_e']}"
+        )
     return "\n".join(lines)
 
 
 # -- compare -----------------------------------------------------------------------------------------
-_COLUMNS = ("scenario", "variant", "LC", "phases", "aim", "n_uP", "n_uV", "dx cm", "dy cm", "Q_e", "grasped",
-            "held s", "moved cm", "valid")
+_COLUMNS = (
+    "scenario",
+    "variant",
+    "LC",
+    "phases",
+    "aim",
+    "n_uP",
+    "n_uV",
+    "dx cm",
+    "dy cm",
+    "Q_e",
+    "grasped",
+    "held s",
+    "moved cm",
+    "valid",
+)
 
 
 def _cells(r: dict[str, Any]) -> list[str]:
@@ -137,21 +166,33 @@ def _cells(r: dict[str, Any]) -> list[str]:
         return pair(format(r[key], spec), p.get(key), key)
 
     aim = "yes" if r["complete"] else "no"
-    return [str(r["scenario"]), str(r.get("variant", "")), "on" if r["coordination"] else "off",
-            pair(phases_text(r["phases"]), phases_text(p["phases"]) if p else "", "phases"),
-            pair(aim, ("yes" if p.get("complete") else "no") if p else "", "complete"),
-            num("n_uP", "d"), num("n_uV", "g"), num("dx_cm", ".3f"), num("dy_cm", ".3f"), num("Q_e", ".2f"),
-            "yes" if r["grasped"] else "no", f"{r['held_s']:.2f}", f"{r['moved_cm']:.3f}",
-            ("yes" if r["valid"] else "no") if "valid" in r else ""]
+    return [
+        str(r["scenario"]),
+        str(r.get("variant", "")),
+        "on" if r["coordination"] else "off",
+        pair(phases_text(r["phases"]), phases_text(p["phases"]) if p else "", "phases"),
+        pair(aim, ("yes" if p.get("complete") else "no") if p else "", "complete"),
+        num("n_uP", "d"),
+        num("n_uV", "g"),
+        num("dx_cm", ".3f"),
+        num("dy_cm", ".3f"),
+        num("Q_e", ".2f"),
+        "yes" if r["grasped"] else "no",
+        f"{r['held_s']:.2f}",
+        f"{r['moved_cm']:.3f}",
+        ("yes" if r["valid"] else "no") if "valid" in r else "",
+    ]
 
 
-LEGEND = ("ours (paper). '*': phases or minimal aim differ from the paper; '!': the change that "
-          "coordination brings to this criterion goes the other way than in the paper (or is below 0.5 % on "
-          "one side only). 'grasped': our physical verdict from the simulation's true contact forces, "
-          "beside the phase logic; 'held s': the longest time all fingers held the object together; "
-          "'moved cm': the largest distance of the object's centre from its start; 'valid': the run stays "
-          "within what the model represents (docs/scenarios.md, 'Validity'). "
-          "Why ours differs where it does: docs/scenarios.md ('Where ours differs, and why').")
+LEGEND = (
+    "ours (paper). '*': phases or minimal aim differ from the paper; '!': the change that "
+    "coordination brings to this criterion goes the other way than in the paper (or is below 0.5 % on "
+    "one side only). 'grasped': our physical verdict from the simulation's true contact forces, "
+    "beside the phase logic; 'held s': the longest time all fingers held the object together; "
+    "'moved cm': the largest distance of the object's centre from its start; 'valid': the run stays "
+    "within what the model represents (docs/scenarios.md, 'Validity'). "
+    "Why ours differs where it does: docs/scenarios.md ('Where ours differs, and why')."
+)
 
 
 def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:
@@ -159,17 +200,25 @@ def render_compare(rows: list[dict[str, Any]], fmt: str = "text") -> str:
     if fmt == "json":
         return json.dumps({"rows": rows}, indent=2)
     k_r = sorted({r["K_R_rad_per_Nm"] for r in rows})
-    head = (f"Tables III (LC on) and IV (LC off): ours beside the paper's; Q_e with K_R = "
-            f"{', '.join(f'{x:g}' for x in k_r)} rad/Nm")
+    head = (
+        f"Tables III (LC on) and IV (LC off): ours beside the paper's; Q_e with K_R = "
+        f"{', '.join(f'{x:g}' for x in k_r)} rad/Nm"
+    )
     table = [list(_COLUMNS)] + [_cells(r) for r in rows]
-    feedback = [f"{r['scenario']} ({r.get('variant', 'LC on' if r['coordination'] else 'LC off')}): "
-                f"{feedback_text(r)} -> reported to the superior level"
-                + (" (FALSE ALARM: the object was grasped)" if r["false_alarm"] else "")
-                for r in rows if r["phase3_not_reached"]]
+    feedback = [
+        f"{r['scenario']} ({r.get('variant', 'LC on' if r['coordination'] else 'LC off')}): "
+        f"{feedback_text(r)} -> reported to the superior level"
+        + (" (FALSE ALARM: the object was grasped)" if r["false_alarm"] else "")
+        for r in rows
+        if r["phase3_not_reached"]
+    ]
     rules = sorted({outcome_rule(r["outcome"]) for r in rows})
-    invalid = [f"scenario {r.get('paper_scenario') or r['scenario']} "
-               f"(LC {'on' if r['coordination'] else 'off'}): INVALID: {r['invalid_reason']}"
-               for r in rows if r.get("valid") is False]
+    invalid = [
+        f"scenario {r.get('paper_scenario') or r['scenario']} "
+        f"(LC {'on' if r['coordination'] else 'off'}): INVALID: {r['invalid_reason']}"
+        for r in rows
+        if r.get("valid") is False
+    ]
     feedback = [f"grasped = {x}" for x in rules] + feedback + invalid
     if fmt == "markdown":
         out = [f"**{head}**", "", "| " + " | ".join(table[0]) + " |", "|" + "---|" * len(table[0])]
@@ -214,8 +263,23 @@ def trace_csv(result: Any) -> str:
     F_n, F_t, slip = stack("contact_force_N"), stack("friction_force_N"), stack("slipping", bool)
     F_sup, sup_slip = stack("support_force_N"), stack("support_slipping", bool)
     head = ["k", "t_s"]
-    per = ("phi_r_deg", "M_r_Nm", "phi_s_deg", "M_s_Nm", "phi_deg", "M_Nm", "M_est_Nm", "contact",
-           "contact_true", "phase", "valve", "p_A_bar", "F_n_N", "F_t_N", "friction")
+    per = (
+        "phi_r_deg",
+        "M_r_Nm",
+        "phi_s_deg",
+        "M_s_Nm",
+        "phi_deg",
+        "M_Nm",
+        "M_est_Nm",
+        "contact",
+        "contact_true",
+        "phase",
+        "valve",
+        "p_A_bar",
+        "F_n_N",
+        "F_t_N",
+        "friction",
+    )
     for j in joints:
         head += [f"{j}.{c}" for c in per]
     head += ["pump", "p_VB_bar", "object_x_cm", "object_y_cm", "support_Fx_N", "support_Fy_N", "support"]
@@ -227,24 +291,70 @@ def trace_csv(result: Any) -> str:
         for c, j in enumerate(joints):
             phase = int(s.phases[i, part.index(j)]) if j in part else ""
             state = "none" if F_n[i, c] <= 0.0 else "slip" if slip[i, c] else "stick"
-            row += [f"{math.degrees(s.phi_r[i, c]):.6g}", f"{s.M_r[i, c]:.6g}",
-                    f"{math.degrees(s.phi_s[i, c]):.6g}", f"{s.M_s[i, c]:.6g}",
-                    f"{math.degrees(s.phi[i, c]):.6g}", f"{s.M[i, c]:.6g}", f"{s.M_est[i, c]:.6g}",
-                    int(s.contact[i, c]), int(s.contact_true[i, c]), phase, f"{s.valve[i, c]:.6g}",
-                    f"{p_A[i, c]:.9g}", f"{F_n[i, c]:.9g}", f"{F_t[i, c]:.9g}", state]
+            row += [
+                f"{math.degrees(s.phi_r[i, c]):.6g}",
+                f"{s.M_r[i, c]:.6g}",
+                f"{math.degrees(s.phi_s[i, c]):.6g}",
+                f"{s.M_s[i, c]:.6g}",
+                f"{math.degrees(s.phi[i, c]):.6g}",
+                f"{s.M[i, c]:.6g}",
+                f"{s.M_est[i, c]:.6g}",
+                int(s.contact[i, c]),
+                int(s.contact_true[i, c]),
+                phase,
+                f"{s.valve[i, c]:.6g}",
+                f"{p_A[i, c]:.9g}",
+                f"{F_n[i, c]:.9g}",
+                f"{F_t[i, c]:.9g}",
+                state,
+            ]
         x, yc = s.object_xy_m[i] * 100
-        row += [f"{s.pump[i]:.6g}", f"{p_VB[i]:.9g}", f"{x:.6g}", f"{yc:.6g}", f"{F_sup[i, 0]:.9g}",
-                f"{F_sup[i, 1]:.9g}", "slip" if sup_slip[i] else "stick"]
+        row += [
+            f"{s.pump[i]:.6g}",
+            f"{p_VB[i]:.9g}",
+            f"{x:.6g}",
+            f"{yc:.6g}",
+            f"{F_sup[i, 0]:.9g}",
+            f"{F_sup[i, 1]:.9g}",
+            "slip" if sup_slip[i] else "stick",
+        ]
         w.writerow(row)
     return buf.getvalue()
 
 
 # -- the sweep CSV -----------------------------------------------------------------------------------
-SWEEP_COLUMNS = ("scenario", "variant", "net", "rules", "coordination", "phases", "complete",
-                 "phase3_not_reached", "feedback_kind", "false_alarm", "grasped", "held_s", "released",
-                 "moved_cm", "n_uP", "n_uV", "dx_cm", "dy_cm", "slip_x_cm", "slip_y_cm", "Q_e", "Q_e_rms",
-                 "valve_open_s", "pump_reversals_per_s", "valid",
-                 "invalid_reason", "saturated", "lift_held", "lift_slip_mm", "error")
+SWEEP_COLUMNS = (
+    "scenario",
+    "variant",
+    "net",
+    "rules",
+    "coordination",
+    "phases",
+    "complete",
+    "phase3_not_reached",
+    "feedback_kind",
+    "false_alarm",
+    "grasped",
+    "held_s",
+    "released",
+    "moved_cm",
+    "n_uP",
+    "n_uV",
+    "dx_cm",
+    "dy_cm",
+    "slip_x_cm",
+    "slip_y_cm",
+    "Q_e",
+    "Q_e_rms",
+    "valve_open_s",
+    "pump_reversals_per_s",
+    "valid",
+    "invalid_reason",
+    "saturated",
+    "lift_held",
+    "lift_slip_mm",
+    "error",
+)
 
 
 def write_sweep_csv(rows: Sequence[dict[str, Any]], keys: Sequence[str], path: str | Path) -> Path:

@@ -8,10 +8,34 @@ from typing import Any
 
 from petrigrasp.io.output import write_atomic
 
-_COLUMNS = ("variant", "net", "check", "runs", "invalid", "aim", "grasped", "false alarms", "missed alarms",
-            "phase 4", "moved cm", "Q_e", "n_uV", "n_uP", "valve open s", "Q_e rms", "pump rev/s")
-_SPEC = {"moved_cm": ".3f", "Q_e": ".2f", "n_uV": ".0f", "n_uP": ".0f", "valve_open_s": ".2f",
-         "Q_e_rms": ".4f", "pump_reversals_per_s": ".2f"}
+_COLUMNS = (
+    "variant",
+    "net",
+    "check",
+    "runs",
+    "invalid",
+    "aim",
+    "grasped",
+    "false alarms",
+    "missed alarms",
+    "phase 4",
+    "moved cm",
+    "Q_e",
+    "n_uV",
+    "n_uP",
+    "valve open s",
+    "Q_e rms",
+    "pump rev/s",
+)
+_SPEC = {
+    "moved_cm": ".3f",
+    "Q_e": ".2f",
+    "n_uV": ".0f",
+    "n_uP": ".0f",
+    "valve_open_s": ".2f",
+    "Q_e_rms": ".4f",
+    "pump_reversals_per_s": ".2f",
+}
 
 
 def _med(v: dict[str, Any], m: str) -> str:
@@ -31,11 +55,32 @@ def _table(summary: dict[str, Any]) -> list[list[str]]:
     out = [list(_COLUMNS)]
     for v in summary["variants"]:
         runs = f"{v['runs']}" + (f" ({v['errors']} failed)" if v["errors"] else "")
-        out.append([v["name"], _net(v), v["check"], runs, str(v.get("invalid", 0)), str(v["aim"]),
-                    str(v["grasped"]), str(v["false_alarms"]), str(v["missed_alarms"]),
-                    str(v["through_phase4"]),
-                    *(_med(v, m) for m in ("moved_cm", "Q_e", "n_uV", "n_uP", "valve_open_s", "Q_e_rms",
-                                           "pump_reversals_per_s"))])
+        out.append(
+            [
+                v["name"],
+                _net(v),
+                v["check"],
+                runs,
+                str(v.get("invalid", 0)),
+                str(v["aim"]),
+                str(v["grasped"]),
+                str(v["false_alarms"]),
+                str(v["missed_alarms"]),
+                str(v["through_phase4"]),
+                *(
+                    _med(v, m)
+                    for m in (
+                        "moved_cm",
+                        "Q_e",
+                        "n_uV",
+                        "n_uP",
+                        "valve_open_s",
+                        "Q_e_rms",
+                        "pump_reversals_per_s",
+                    )
+                ),
+            ]
+        )
     return out
 
 
@@ -55,16 +100,19 @@ def paired_lines(summary: dict[str, Any]) -> list[str]:
                 f"reach it ({c['both_aim']}), {v['name']} moves the object less at {c['better']}, more at "
                 f"{c['worse']}, equally at {c['equal']}; lower Q_e at {c['by']['Q_e']['better']} "
                 f"(higher {c['by']['Q_e']['worse']}), fewer valve samples n_uV at "
-                f"{c['by']['n_uV']['better']} (more {c['by']['n_uV']['worse']})")
+                f"{c['by']['n_uV']['better']} (more {c['by']['n_uV']['worse']})"
+            )
     return lines
 
 
-LEGEND = ("invalid: runs outside what the simulator can model, counted apart; over the others: aim: runs "
-          "reaching the minimal aim [1 3 5]; grasped: the physical verdict; false alarms: 'phase 3 not "
-          "reached' although grasped; missed alarms: the object lost or never held and no feedback; "
-          "phase 4: runs through phase 4; moved cm, Q_e (eq. 20), n_uV (eq. 21), n_uP (eq. 22) and their "
-          "forms per time (valve open s = n_uV t_a, Q_e rms per sample and joint, pump reversals per s): "
-          "median (interquartile range).")
+LEGEND = (
+    "invalid: runs outside what the simulator can model, counted apart; over the others: aim: runs "
+    "reaching the minimal aim [1 3 5]; grasped: the physical verdict; false alarms: 'phase 3 not "
+    "reached' although grasped; missed alarms: the object lost or never held and no feedback; "
+    "phase 4: runs through phase 4; moved cm, Q_e (eq. 20), n_uV (eq. 21), n_uP (eq. 22) and their "
+    "forms per time (valve open s = n_uV t_a, Q_e rms per sample and joint, pump reversals per s): "
+    "median (interquartile range)."
+)
 
 
 def render_summary(summary: dict[str, Any], fmt: str = "text") -> str:

@@ -29,7 +29,25 @@ from .schema import (
     WorldParams,
 )
 
-__all__ = ["BUNDLED", "DATA_DIR", "ContactParams", "ControllerParams", "DetectionParams", "FingerParams",
-           "GripperParams", "IntegrationParams", "JointArrays", "PalmParams", "PlanParams", "PumpParams",
-           "SupportParams", "ValveBlockParams", "ValveParams", "WorldParams", "check_number", "load_params",
-           "parse_params", "read_file"]
+__all__ = [
+    "BUNDLED",
+    "DATA_DIR",
+    "ContactParams",
+    "ControllerParams",
+    "DetectionParams",
+    "FingerParams",
+    "GripperParams",
+    "IntegrationParams",
+    "JointArrays",
+    "PalmParams",
+    "PlanParams",
+    "PumpParams",
+    "SupportParams",
+    "ValveBlockParams",
+    "ValveParams",
+    "WorldParams",
+    "check_number",
+    "load_params",
+    "parse_params",
+    "read_file",
+]

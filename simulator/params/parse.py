@@ -131,7 +131,8 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
                 else:
                     raise ParameterError(f"{rj.path}.{key}: missing (and not in joint_defaults)")
                 per_joint[key].append(
-                    check_number(v, p, positive=kind == "positive", nonneg=kind == "nonneg"))
+                    check_number(v, p, positive=kind == "positive", nonneg=kind == "nonneg")
+                )
             kv.append(rj.num("valve_flow_coefficient_m3_per_s_per_sqrt_Pa", kv_default, positive=True))
             dpl.append(rj.num("valve_laminar_pressure_Pa", dpl_default, positive=True))
             lo, hi = per_joint["min_angle_deg"][-1], per_joint["max_angle_deg"][-1]
@@ -184,22 +185,26 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
         tangential_damping_N_s_per_m=r.num("tangential_damping_N_s_per_m", nonneg=True),
     )
     if contact.mu_dynamic > contact.mu_static:
-        raise ParameterError(f"contact.mu_dynamic: {contact.mu_dynamic} exceeds "
-                             f"mu_static {contact.mu_static}")
+        raise ParameterError(
+            f"contact.mu_dynamic: {contact.mu_dynamic} exceeds mu_static {contact.mu_static}"
+        )
     r.finish()
     r = root.sub("support")
     for gone in ("stiffness_N_per_m", "damping_N_s_per_m"):
         if gone in r.data:
-            raise ParameterError(f"support.{gone}: not a parameter: the support is a rigid Coulomb contact "
-                                 "(simulator/README.md, 'Model'); remove the key")
+            raise ParameterError(
+                f"support.{gone}: not a parameter: the support is a rigid Coulomb contact "
+                "(simulator/README.md, 'Model'); remove the key"
+            )
     support = SupportParams(
         enabled=r.boolean("enabled", True),
         mu_static=r.num("mu_static", nonneg=True),
         mu_dynamic=r.num("mu_dynamic", nonneg=True),
     )
     if support.mu_dynamic > support.mu_static:
-        raise ParameterError(f"support.mu_dynamic: {support.mu_dynamic} exceeds "
-                             f"mu_static {support.mu_static}")
+        raise ParameterError(
+            f"support.mu_dynamic: {support.mu_dynamic} exceeds mu_static {support.mu_static}"
+        )
     r.finish()
     r = root.sub("palm") if root.has("palm") else KeyReader({}, "palm")
     palm = PalmParams(enabled=r.boolean("enabled", True), y_m=r.num("y_m", 0.0))
@@ -237,7 +242,8 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
     if det.off_threshold_Nm > det.on_threshold_Nm:
         raise ParameterError(
             f"detection.off_threshold_Nm: {det.off_threshold_Nm} exceeds "
-            f"on_threshold_Nm {det.on_threshold_Nm}")
+            f"on_threshold_Nm {det.on_threshold_Nm}"
+        )
     r.finish()
     r = root.sub("integration") if root.has("integration") else KeyReader({}, "integration")
     integ = IntegrationParams(
@@ -260,13 +266,29 @@ def parse_params(data: Mapping[str, Any], source: str = "<dict>") -> GripperPara
         contact_preload_Nm=r.num("contact_preload_Nm", 0.0, nonneg=True),
     )
     if plan.contact_preload_Nm > plan.grasp_torque_Nm:
-        raise ParameterError(f"plan.contact_preload_Nm: expected a number <= grasp_torque_Nm "
-                             f"({plan.grasp_torque_Nm}), got {plan.contact_preload_Nm}")
+        raise ParameterError(
+            f"plan.contact_preload_Nm: expected a number <= grasp_torque_Nm "
+            f"({plan.grasp_torque_Nm}), got {plan.contact_preload_Nm}"
+        )
     r.finish()
     root.finish()
     return GripperParams(
-        name=name, source=source, sample_time_s=t_a, joints=tuple(joint_names), fingers=tuple(fingers),
-        pump=pump, valve_block=vb, valves=valves, joint=joint, chain=chain, contact=contact,
-        support=support, palm=palm, world=world, controller=ctrl, detection=det, integration=integ,
+        name=name,
+        source=source,
+        sample_time_s=t_a,
+        joints=tuple(joint_names),
+        fingers=tuple(fingers),
+        pump=pump,
+        valve_block=vb,
+        valves=valves,
+        joint=joint,
+        chain=chain,
+        contact=contact,
+        support=support,
+        palm=palm,
+        world=world,
+        controller=ctrl,
+        detection=det,
+        integration=integ,
         plan=plan,
     )

@@ -41,8 +41,16 @@ class KeyReader:
     def has(self, key: str) -> bool:
         return key in self.data
 
-    def num(self, key: str, default: Any = _MISSING, *, positive: bool = False, nonneg: bool = False,
-            le: float | None = None, ge: float | None = None) -> float:
+    def num(
+        self,
+        key: str,
+        default: Any = _MISSING,
+        *,
+        positive: bool = False,
+        nonneg: bool = False,
+        le: float | None = None,
+        ge: float | None = None,
+    ) -> float:
         v = self.raw(key, default)
         return check_number(v, self._p(key), positive=positive, nonneg=nonneg, le=le, ge=ge)
 
@@ -100,8 +108,15 @@ def shown(v: Any) -> str:
     return s if len(s) <= 60 else s[:57] + "..."
 
 
-def check_number(v: Any, path: str, *, positive: bool = False, nonneg: bool = False,
-                 le: float | None = None, ge: float | None = None) -> float:
+def check_number(
+    v: Any,
+    path: str,
+    *,
+    positive: bool = False,
+    nonneg: bool = False,
+    le: float | None = None,
+    ge: float | None = None,
+) -> float:
     """A finite real number with optional sign/bound constraints, or a ParameterError naming ``path``."""
     if isinstance(v, bool) or not isinstance(v, int | float):
         kind = "a positive number" if positive else "a number"
@@ -155,10 +170,13 @@ def yaml_load(text: str) -> Any:
     class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]  # libyaml's parser
         pass
 
-    float_re = re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    float_re = re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
         |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
         |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
         |[-+]?\.(?:inf|Inf|INF)
-        |\.(?:nan|NaN|NAN))$""", re.X)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    )
     Loader.add_implicit_resolver("tag:yaml.org,2002:float", float_re, list("-+0123456789."))
     return yaml.load(text, Loader=Loader)

@@ -50,22 +50,27 @@ class SampledGraph:
 
     def scope(self, i: int) -> Scope:
         m, sig = self.states[i]
-        return Scope(dict(zip((s.name for s in self.net.signals), sig, strict=True)),
-                     {p.name: c for p, c in zip(self.net.places, m.counts, strict=True)})
+        return Scope(
+            dict(zip((s.name for s in self.net.signals), sig, strict=True)),
+            {p.name: c for p, c in zip(self.net.places, m.counts, strict=True)},
+        )
 
     def describe(self, i: int) -> str:
         m, sig = self.states[i]
         on = [s.name for s, v in zip(self.net.signals, sig, strict=True) if v is True]
-        other = [f"{s.name}={v}" for s, v in zip(self.net.signals, sig, strict=True)
-                 if not isinstance(v, bool)]
+        other = [
+            f"{s.name}={v}" for s, v in zip(self.net.signals, sig, strict=True) if not isinstance(v, bool)
+        ]
         return f"signals {{{', '.join(on + other)}}} -> {self.net.format_marking(m)}"
 
 
 def _allowed(net: Net, state: State) -> list[tuple[Value, ...]]:
     marking, sig = state
     rules = {r.signal: r for r in net.environment}
-    scope = Scope(dict(zip((s.name for s in net.signals), sig, strict=True)),
-                  {p.name: c for p, c in zip(net.places, marking.counts, strict=True)})
+    scope = Scope(
+        dict(zip((s.name for s in net.signals), sig, strict=True)),
+        {p.name: c for p, c in zip(net.places, marking.counts, strict=True)},
+    )
     choices: list[tuple[Value, ...]] = []
     for s, v in zip(net.signals, sig, strict=True):
         if s.kind != "bool":
@@ -104,15 +109,20 @@ def explore_sampled(net: Net, max_states: int = DEFAULT_MAX_STATES) -> SampledGr
             except LivelockError as exc:
                 path = _path_text(states, parent, i, net)
                 err = _Livelock(f"{exc.message}; reached after {len(path)} sample(s)")
-                err.witness = (*path, "signals {" + ", ".join(
-                    n for n, v in zip(sig_names, sig, strict=True) if v is True) + "} -> no stable marking")
+                err.witness = (
+                    *path,
+                    "signals {"
+                    + ", ".join(n for n, v in zip(sig_names, sig, strict=True) if v is True)
+                    + "} -> no stable marking",
+                )
                 raise err from None
             nxt = (m, sig)
             j = index.get(nxt)
             if j is None:
                 if len(states) >= max_states:
-                    raise BudgetExceeded(f"net '{net.name}': more than {max_states} sampled states "
-                                         "(raise --max-states)")
+                    raise BudgetExceeded(
+                        f"net '{net.name}': more than {max_states} sampled states (raise --max-states)"
+                    )
                 j = len(states)
                 index[nxt] = j
                 states.append(nxt)
@@ -155,11 +165,14 @@ class RulesCheck:
         return not self.violations
 
     def format(self) -> str:
-        lines = [f"net '{self.net}' with rules '{self.rules}': {self.states} sampled states, "
-                 f"{self.edges} edges"]
+        lines = [
+            f"net '{self.net}' with rules '{self.rules}': {self.states} sampled states, {self.edges} edges"
+        ]
         if self.ok:
-            lines.append("  every joint in exactly one phase; every marker a rule reads is defined on every "
-                         "path; a final marking reachable from every state")
+            lines.append(
+                "  every joint in exactly one phase; every marker a rule reads is defined on every "
+                "path; a final marking reachable from every state"
+            )
         for v in self.violations:
             lines.append(f"  VIOLATED ({v.kind}): {v.message}")
             lines.extend(f"    {n + 1}. {w}" for n, w in enumerate(v.witness))
@@ -175,16 +188,22 @@ def _witness(g: SampledGraph, target: int, parents: dict[int, int]) -> tuple[str
     return tuple(g.describe(j) for j in reversed(path))
 
 
-def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
-                graph: SampledGraph | None = None) -> RulesCheck:
+def check_rules(
+    net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES, graph: SampledGraph | None = None
+) -> RulesCheck:
     """The checks of this module on ``net`` with ``rules`` (see the module docstring)."""
     if rules.net != net.name:
         raise ModelError(f"rules '{rules.name}' are for net '{rules.net}', not '{net.name}'")
     try:
         g = graph or explore_sampled(net, max_states)
     except LivelockError as exc:
-        return RulesCheck(net.name, rules.name, 0, 0, (
-            Violation("livelock", exc.message, tuple(getattr(exc, "witness", ()))),))
+        return RulesCheck(
+            net.name,
+            rules.name,
+            0,
+            0,
+            (Violation("livelock", exc.message, tuple(getattr(exc, "witness", ()))),),
+        )
     joints = net.joints
     families = [p.family for p in rules.phases]
     cells = {(f, j): net.place_index[f"{f}[{j}]"] for f in families for j in joints}
@@ -197,8 +216,13 @@ def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
         bad = [(j, fs) for j, fs in bad if len(fs) != 1]
         if bad:
             joint, fs = bad[0]
-            violations.append(Violation("phases", f"joint '{joint}' is in {len(fs)} phases "
-                                        f"({', '.join(fs) or 'none'})", _witness(g, i, bfs_parent)))
+            violations.append(
+                Violation(
+                    "phases",
+                    f"joint '{joint}' is in {len(fs)} phases ({', '.join(fs) or 'none'})",
+                    _witness(g, i, bfs_parent),
+                )
+            )
             break
 
     # markers defined on every path
@@ -242,19 +266,28 @@ def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
                 if hit is None or (family, marker) in reported:
                     continue
                 reported.add((family, marker))
-                what = "cannot be decided from the net (it reads the plan or time); assumed undefined" \
-                    if events[marker].conditions[inst] is None else "is not defined"
-                violations.append(Violation(
-                    "marker", f"phase '{family}' reads marker '{marker}'"
-                    f"{'' if inst is None else f' of joint {inst!r}'}, which {what} on this path to a "
-                    f"marking with '{family}[{joint}]'", _witness(g, hit, undef)))
+                what = (
+                    "cannot be decided from the net (it reads the plan or time); assumed undefined"
+                    if events[marker].conditions[inst] is None
+                    else "is not defined"
+                )
+                violations.append(
+                    Violation(
+                        "marker",
+                        f"phase '{family}' reads marker '{marker}'"
+                        f"{'' if inst is None else f' of joint {inst!r}'}, which {what} on this path to a "
+                        f"marking with '{family}[{joint}]'",
+                        _witness(g, hit, undef),
+                    )
+                )
 
     # the declared final markings are reachable, from every reachable state
     if net.final is not None:
         final = [i for i in range(len(g.states)) if bool(net.final.evaluate(g.scope(i)))]
         if not final:
-            violations.append(Violation("final",
-                                        f"no reachable marking satisfies the final predicate {net.final}"))
+            violations.append(
+                Violation("final", f"no reachable marking satisfies the final predicate {net.final}")
+            )
         else:
             preds: list[list[int]] = [[] for _ in g.states]
             for i, out in enumerate(g.successors):
@@ -270,7 +303,12 @@ def check_rules(net: Net, rules: Rules, max_states: int = DEFAULT_MAX_STATES,
                         queue.append(i)
             stuck = next((i for i in range(len(g.states)) if i not in can), None)
             if stuck is not None:
-                violations.append(Violation(
-                    "final", f"from {g.net.format_marking(g.states[stuck][0])} no environment behaviour "
-                    f"reaches the final predicate {net.final}", _witness(g, stuck, bfs_parent)))
+                violations.append(
+                    Violation(
+                        "final",
+                        f"from {g.net.format_marking(g.states[stuck][0])} no environment behaviour "
+                        f"reaches the final predicate {net.final}",
+                        _witness(g, stuck, bfs_parent),
+                    )
+                )
     return RulesCheck(net.name, rules.name, len(g.states), g.edges, tuple(violations))

@@ -98,10 +98,14 @@ def test_producer_without_consumer():
     """ready -produce-> produced -deliver-> ready + buffer. After produce, deliver the marking
     (1, 0, 1) covers the root (1, 0, 0), so buffer is omega. Nodes: (1,0,0), (0,1,0), (1,0,w),
     (0,1,w); ready and produced stay 1-bounded."""
-    net = Net.build("producer", [("ready", 1), "produced", "buffer"], [
-        {"name": "produce", "inputs": {"ready": 1}, "outputs": {"produced": 1}},
-        {"name": "deliver", "inputs": {"produced": 1}, "outputs": {"ready": 1, "buffer": 1}},
-    ])
+    net = Net.build(
+        "producer",
+        [("ready", 1), "produced", "buffer"],
+        [
+            {"name": "produce", "inputs": {"ready": 1}, "outputs": {"produced": 1}},
+            {"name": "deliver", "inputs": {"produced": 1}, "outputs": {"ready": 1, "buffer": 1}},
+        ],
+    )
     r = karp_miller(net)
     assert not r.bounded
     assert r.unbounded_places == ("buffer",)
@@ -115,11 +119,15 @@ def test_producer_without_consumer():
 def test_unbounded_only_after_a_choice():
     """p0 chooses t1 (to a, then stop) or t2 (to b, where t3 loops adding a token to q). Only q is
     unbounded; the witness goes through the choice: prefix (t2,), repeat (t3,)."""
-    net = Net.build("choice", [("p0", 1), "a", "b", "q"], [
-        {"name": "t1", "inputs": {"p0": 1}, "outputs": {"a": 1}},
-        {"name": "t2", "inputs": {"p0": 1}, "outputs": {"b": 1}},
-        {"name": "t3", "inputs": {"b": 1}, "outputs": {"b": 1, "q": 1}},
-    ])
+    net = Net.build(
+        "choice",
+        [("p0", 1), "a", "b", "q"],
+        [
+            {"name": "t1", "inputs": {"p0": 1}, "outputs": {"a": 1}},
+            {"name": "t2", "inputs": {"p0": 1}, "outputs": {"b": 1}},
+            {"name": "t3", "inputs": {"b": 1}, "outputs": {"b": 1, "q": 1}},
+        ],
+    )
     r = karp_miller(net)
     assert r.unbounded_places == ("q",)
     assert r.place_bounds == {"p0": 1, "a": 1, "b": 1, "q": None}
@@ -132,12 +140,16 @@ def test_unbounded_only_after_a_choice():
 def test_second_order_omega():
     """Adding t4: 2 q -> a to the choice net makes a unbounded too, but only through the omega in q
     (t3 t3 t4 repeated): a is named unbounded, yet only q has a direct witness."""
-    net = Net.build("choice2", [("p0", 1), "a", "b", "q"], [
-        {"name": "t1", "inputs": {"p0": 1}, "outputs": {"a": 1}},
-        {"name": "t2", "inputs": {"p0": 1}, "outputs": {"b": 1}},
-        {"name": "t3", "inputs": {"b": 1}, "outputs": {"b": 1, "q": 1}},
-        {"name": "t4", "inputs": {"q": 2}, "outputs": {"a": 1}},
-    ])
+    net = Net.build(
+        "choice2",
+        [("p0", 1), "a", "b", "q"],
+        [
+            {"name": "t1", "inputs": {"p0": 1}, "outputs": {"a": 1}},
+            {"name": "t2", "inputs": {"p0": 1}, "outputs": {"b": 1}},
+            {"name": "t3", "inputs": {"b": 1}, "outputs": {"b": 1, "q": 1}},
+            {"name": "t4", "inputs": {"q": 2}, "outputs": {"a": 1}},
+        ],
+    )
     r = karp_miller(net)
     assert r.unbounded_places == ("a", "q")
     assert r.place_bounds == {"p0": 1, "a": None, "b": 1, "q": None}
@@ -152,11 +164,15 @@ def test_omega_minus_a_constant_is_omega():
     (1,0,0); gen gives (1,1,0) > root, so (1,w,0); stop gives (0,0,1) from the root (eat dead there)
     and (0,w,1) from (1,w,0); eat loops on (0,w,1) since w - 1 = w (and no ancestor is covered there).
     Firings: 2 at the root, 2 at (1,w,0), 1 at (0,w,1)."""
-    net = Net.build("eat", [("g", 1), "q", "h"], [
-        {"name": "gen", "inputs": {"g": 1}, "outputs": {"g": 1, "q": 1}},
-        {"name": "stop", "inputs": {"g": 1}, "outputs": {"h": 1}},
-        {"name": "eat", "inputs": {"q": 1, "h": 1}, "outputs": {"h": 1}},
-    ])
+    net = Net.build(
+        "eat",
+        [("g", 1), "q", "h"],
+        [
+            {"name": "gen", "inputs": {"g": 1}, "outputs": {"g": 1, "q": 1}},
+            {"name": "stop", "inputs": {"g": 1}, "outputs": {"h": 1}},
+            {"name": "eat", "inputs": {"q": 1, "h": 1}, "outputs": {"h": 1}},
+        ],
+    )
     r = karp_miller(net)
     assert rows(r) == {(1, 0, 0), (1, "w", 0), (0, 0, 1), (0, "w", 1)}
     assert r.place_bounds == {"g": 1, "q": None, "h": 1}
@@ -165,9 +181,13 @@ def test_omega_minus_a_constant_is_omega():
 
 def test_read_arcs_are_monotone():
     """gen reads the switch (not consumed) and adds to out: out unbounded; switch stays 1."""
-    net = Net.build("reads", [("switch", 1), "out"], [
-        {"name": "gen", "reads": {"switch": 1}, "outputs": {"out": 1}},
-    ])
+    net = Net.build(
+        "reads",
+        [("switch", 1), "out"],
+        [
+            {"name": "gen", "reads": {"switch": 1}, "outputs": {"out": 1}},
+        ],
+    )
     r = karp_miller(net)
     assert r.unbounded_places == ("out",)
     assert r.place_bounds["switch"] == 1
@@ -195,12 +215,16 @@ def test_weights_and_no_transitions():
 # -- bounded nets -------------------------------------------------------------------------------------
 def test_bounded_mutex_matches_bfs():
     """The 2-process mutex has 3 reachable markings (both idle, 1 critical, 2 critical), 4 firings."""
-    net = Net.build("mutex", [("idle1", 1), "cs1", ("idle2", 1), "cs2", ("mutex", 1)], [
-        {"name": "enter1", "inputs": {"idle1": 1, "mutex": 1}, "outputs": {"cs1": 1}},
-        {"name": "exit1", "inputs": {"cs1": 1}, "outputs": {"idle1": 1, "mutex": 1}},
-        {"name": "enter2", "inputs": {"idle2": 1, "mutex": 1}, "outputs": {"cs2": 1}},
-        {"name": "exit2", "inputs": {"cs2": 1}, "outputs": {"idle2": 1, "mutex": 1}},
-    ])
+    net = Net.build(
+        "mutex",
+        [("idle1", 1), "cs1", ("idle2", 1), "cs2", ("mutex", 1)],
+        [
+            {"name": "enter1", "inputs": {"idle1": 1, "mutex": 1}, "outputs": {"cs1": 1}},
+            {"name": "exit1", "inputs": {"cs1": 1}, "outputs": {"idle1": 1, "mutex": 1}},
+            {"name": "enter2", "inputs": {"idle2": 1, "mutex": 1}, "outputs": {"cs2": 1}},
+            {"name": "exit2", "inputs": {"cs2": 1}, "outputs": {"idle2": 1, "mutex": 1}},
+        ],
+    )
     r = karp_miller(net)
     assert r.bounded
     assert r.unbounded_places == ()
@@ -218,8 +242,17 @@ def load_oracle() -> dict[str, dict[str, str]]:
         return {row["model"]: row for row in csv.DictReader(fh)}
 
 
-@pytest.mark.parametrize("model", ["ERK-PT-000001", "Philosophers-PT-000005", "SharedMemory-PT-000005",
-                                   "BridgeAndVehicles-PT-V04P05N02", "FMS-PT-00002", "CSRepetitions-PT-02"])
+@pytest.mark.parametrize(
+    "model",
+    [
+        "ERK-PT-000001",
+        "Philosophers-PT-000005",
+        "SharedMemory-PT-000005",
+        "BridgeAndVehicles-PT-V04P05N02",
+        "FMS-PT-00002",
+        "CSRepetitions-PT-02",
+    ],
+)
 def test_bounded_mcc_nets_match_the_oracle(model: str):
     """On a bounded net no acceleration happens: the nodes are the reachable markings."""
     oracle = load_oracle()[model]
@@ -232,12 +265,15 @@ def test_bounded_mcc_nets_match_the_oracle(model: str):
 
 
 # -- refusals and budgets -----------------------------------------------------------------------------
-@pytest.mark.parametrize(("feature", "spec", "places"), [
-    ("inhibitor arcs", {"inhibitors": {"p": 1}}, ["p"]),
-    ("reset arcs", {"resets": ["p"]}, ["p"]),
-    ("priorities", {"priority": 2}, ["p"]),
-    ("place capacities", {}, [Place("p", 0, capacity=3)]),
-])
+@pytest.mark.parametrize(
+    ("feature", "spec", "places"),
+    [
+        ("inhibitor arcs", {"inhibitors": {"p": 1}}, ["p"]),
+        ("reset arcs", {"resets": ["p"]}, ["p"]),
+        ("priorities", {"priority": 2}, ["p"]),
+        ("place capacities", {}, [Place("p", 0, capacity=3)]),
+    ],
+)
 def test_non_monotone_nets_are_refused(feature, spec, places):
     net = Net.build("nm", places, [{"name": "t", "outputs": {"p": 1}, **spec}])
     with pytest.raises(InputError, match=feature):
@@ -245,8 +281,9 @@ def test_non_monotone_nets_are_refused(feature, spec, places):
 
 
 def test_guards_are_refused():
-    net = Net.build("g", ["p"], [{"name": "t", "outputs": {"p": 1}, "guard": SignalRef("go")}],
-                    signals=(Signal("go"),))
+    net = Net.build(
+        "g", ["p"], [{"name": "t", "outputs": {"p": 1}, "guard": SignalRef("go")}], signals=(Signal("go"),)
+    )
     with pytest.raises(InputError, match=r"monotone.*guards"):
         karp_miller(net)
 
@@ -254,9 +291,14 @@ def test_guards_are_refused():
 def counter_net(k: int) -> Net:
     """k independent 2-state switches: 2**k reachable markings, bounded."""
     places = [n for i in range(k) for n in ((f"off{i}", 1), f"on{i}")]
-    trans = [t for i in range(k) for t in (
-        TransitionSpec(name=f"up{i}", inputs={f"off{i}": 1}, outputs={f"on{i}": 1}),
-        TransitionSpec(name=f"down{i}", inputs={f"on{i}": 1}, outputs={f"off{i}": 1}))]
+    trans = [
+        t
+        for i in range(k)
+        for t in (
+            TransitionSpec(name=f"up{i}", inputs={f"off{i}": 1}, outputs={f"on{i}": 1}),
+            TransitionSpec(name=f"down{i}", inputs={f"on{i}": 1}, outputs={f"off{i}": 1}),
+        )
+    ]
     return Net.build(f"switches{k}", places, trans)
 
 
@@ -274,11 +316,21 @@ def test_budget_keeps_what_was_found():
     """A generator next to a large bounded part: the omega in q is found at depth 2, long before the
     budget runs out, and is reported with its witness."""
     base = counter_net(12)
-    net = Net.build("mixed", [*base.places, ("g", 1), "q"], [
-        {"name": "gen", "inputs": {"g": 1}, "outputs": {"g": 1, "q": 1}},
-        *(TransitionSpec(name=t.name, inputs=[(base.places[p].name, w) for p, w in t.inputs],
-                         outputs=[(base.places[p].name, w) for p, w in t.outputs]) for t in base.transitions),
-    ])
+    net = Net.build(
+        "mixed",
+        [*base.places, ("g", 1), "q"],
+        [
+            {"name": "gen", "inputs": {"g": 1}, "outputs": {"g": 1, "q": 1}},
+            *(
+                TransitionSpec(
+                    name=t.name,
+                    inputs=[(base.places[p].name, w) for p, w in t.inputs],
+                    outputs=[(base.places[p].name, w) for p, w in t.outputs],
+                )
+                for t in base.transitions
+            ),
+        ],
+    )
     with pytest.raises(CoverabilityBudgetExceeded, match="already known to be unbounded: q") as info:
         karp_miller(net, max_nodes=500)
     assert info.value.unbounded_places == ("q",)
@@ -292,8 +344,16 @@ def test_time_budget():
 
 
 # -- random monotone nets against a capped BFS --------------------------------------------------------
-MONOTONE_NETS = nets(places=(1, 5), transitions=(1, 5), net_name="rand", tokens=st.integers(0, 3),
-                     weights=st.integers(1, 2), inputs=(0, 2), outputs=2, reads=1)
+MONOTONE_NETS = nets(
+    places=(1, 5),
+    transitions=(1, 5),
+    net_name="rand",
+    tokens=st.integers(0, 3),
+    weights=st.integers(1, 2),
+    inputs=(0, 2),
+    outputs=2,
+    reads=1,
+)
 
 
 @settings(max_examples=200, deadline=None)

@@ -84,12 +84,16 @@ def bfs_markings(net: Net, cap: int = 100_000) -> np.ndarray:
 
 # -- textbook nets ------------------------------------------------------------------------------------
 def mutex_net() -> Net:
-    return Net.build("mutex", [("idle1", 1), "cs1", ("idle2", 1), "cs2", ("mutex", 1)], [
-        {"name": "enter1", "inputs": {"idle1": 1, "mutex": 1}, "outputs": {"cs1": 1}},
-        {"name": "exit1", "inputs": {"cs1": 1}, "outputs": {"idle1": 1, "mutex": 1}},
-        {"name": "enter2", "inputs": {"idle2": 1, "mutex": 1}, "outputs": {"cs2": 1}},
-        {"name": "exit2", "inputs": {"cs2": 1}, "outputs": {"idle2": 1, "mutex": 1}},
-    ])
+    return Net.build(
+        "mutex",
+        [("idle1", 1), "cs1", ("idle2", 1), "cs2", ("mutex", 1)],
+        [
+            {"name": "enter1", "inputs": {"idle1": 1, "mutex": 1}, "outputs": {"cs1": 1}},
+            {"name": "exit1", "inputs": {"cs1": 1}, "outputs": {"idle1": 1, "mutex": 1}},
+            {"name": "enter2", "inputs": {"idle2": 1, "mutex": 1}, "outputs": {"cs2": 1}},
+            {"name": "exit2", "inputs": {"cs2": 1}, "outputs": {"idle2": 1, "mutex": 1}},
+        ],
+    )
 
 
 def test_mutex():
@@ -97,8 +101,9 @@ def test_mutex():
     mutex + cs1 + cs2 = 1. Each enter/exit pair is a cycle, the two T-semiflows."""
     net = mutex_net()
     ps = p_semiflows(net)
-    assert as_set(ps) == as_set([{"idle1": 1, "cs1": 1}, {"idle2": 1, "cs2": 1},
-                                 {"mutex": 1, "cs1": 1, "cs2": 1}])
+    assert as_set(ps) == as_set(
+        [{"idle1": 1, "cs1": 1}, {"idle2": 1, "cs2": 1}, {"mutex": 1, "cs1": 1, "cs2": 1}]
+    )
     assert as_set(t_semiflows(net)) == as_set([{"enter1": 1, "exit1": 1}, {"enter2": 1, "exit2": 1}])
     check_semiflow_properties(net, ps, "p")
     assert verify(net, ps, markings=bfs_markings(net)) == []
@@ -127,11 +132,13 @@ def test_producer_consumer():
 
     spec[1]["inputs"] = {"produced": 1, "free": 1}
     spec[2]["outputs"] = {"consumed": 1, "free": 1}
-    net = Net.build("pc3", [("ready_p", 1), "produced", "buffer", ("free", 3), ("ready_c", 1), "consumed"],
-                    spec)
+    net = Net.build(
+        "pc3", [("ready_p", 1), "produced", "buffer", ("free", 3), ("ready_c", 1), "consumed"], spec
+    )
     ps = p_semiflows(net)
-    assert as_set(ps) == as_set([{"ready_p": 1, "produced": 1}, {"ready_c": 1, "consumed": 1},
-                                 {"buffer": 1, "free": 1}])
+    assert as_set(ps) == as_set(
+        [{"ready_p": 1, "produced": 1}, {"ready_c": 1, "consumed": 1}, {"buffer": 1, "free": 1}]
+    )
     assert covered_by_p_semiflows(net, ps)
     assert semiflow_bounds(net, ps)["buffer"] == 3
     assert verify(net, ps, markings=bfs_markings(net)) == []
@@ -140,10 +147,14 @@ def test_producer_consumer():
 def test_weighted_cycle():
     """t1 takes 2 from p1 and puts 3 in p2; t2 takes 3 from p2 and puts 2 in p1.
     y C = 0 at t1: -2 y1 + 3 y2 = 0, so y = (3, 2); C x = 0: x = (1, 1)."""
-    net = Net.build("w", [("p1", 2), "p2"], [
-        {"name": "t1", "inputs": {"p1": 2}, "outputs": {"p2": 3}},
-        {"name": "t2", "inputs": {"p2": 3}, "outputs": {"p1": 2}},
-    ])
+    net = Net.build(
+        "w",
+        [("p1", 2), "p2"],
+        [
+            {"name": "t1", "inputs": {"p1": 2}, "outputs": {"p2": 3}},
+            {"name": "t2", "inputs": {"p2": 3}, "outputs": {"p1": 2}},
+        ],
+    )
     assert p_semiflows(net) == [{"p1": 3, "p2": 2}]
     assert t_semiflows(net) == [{"t1": 1, "t2": 1}]
     assert semiflow_bounds(net) == {"p1": 2, "p2": 3}  # 3*m1 + 2*m2 = 6
@@ -152,11 +163,15 @@ def test_weighted_cycle():
 def test_self_loops_reads_and_isolated_places():
     """A self-loop and a read arc have zero effect; an isolated place is its own unit semiflow; a
     transition with no arcs at all is a T-semiflow by itself."""
-    net = Net.build("loops", [("a", 1), "b", "lone"], [
-        {"name": "loop", "inputs": {"a": 1}, "outputs": {"a": 1}},
-        {"name": "peek", "reads": {"a": 1}, "inputs": {"b": 1}},
-        {"name": "idle"},
-    ])
+    net = Net.build(
+        "loops",
+        [("a", 1), "b", "lone"],
+        [
+            {"name": "loop", "inputs": {"a": 1}, "outputs": {"a": 1}},
+            {"name": "peek", "reads": {"a": 1}, "inputs": {"b": 1}},
+            {"name": "idle"},
+        ],
+    )
     assert as_set(p_semiflows(net)) == as_set([{"a": 1}, {"lone": 1}])
     assert as_set(t_semiflows(net)) == as_set([{"loop": 1}, {"idle": 1}])
 
@@ -179,10 +194,12 @@ def choice_chain(k: int) -> Net:
     places = [("s0", 1)] + [n for i in range(1, k + 1) for n in (f"x{i}", f"y{i}", f"s{i}")]
     trans: list[TransitionSpec] = []
     for i in range(1, k + 1):
-        trans += [{"name": f"u{i}", "inputs": {f"s{i - 1}": 1}, "outputs": {f"x{i}": 1}},
-                  {"name": f"u2_{i}", "inputs": {f"x{i}": 1}, "outputs": {f"s{i}": 1}},
-                  {"name": f"v{i}", "inputs": {f"s{i - 1}": 1}, "outputs": {f"y{i}": 1}},
-                  {"name": f"v2_{i}", "inputs": {f"y{i}": 1}, "outputs": {f"s{i}": 1}}]
+        trans += [
+            {"name": f"u{i}", "inputs": {f"s{i - 1}": 1}, "outputs": {f"x{i}": 1}},
+            {"name": f"u2_{i}", "inputs": {f"x{i}": 1}, "outputs": {f"s{i}": 1}},
+            {"name": f"v{i}", "inputs": {f"s{i - 1}": 1}, "outputs": {f"y{i}": 1}},
+            {"name": f"v2_{i}", "inputs": {f"y{i}": 1}, "outputs": {f"s{i}": 1}},
+        ]
     trans.append({"name": "back", "inputs": {f"s{k}": 1}, "outputs": {"s0": 1}})
     return Net.build(f"chain{k}", places, trans)
 
@@ -221,11 +238,15 @@ def test_large_coefficients_stay_exact():
     """Weights 10**12 and 10**12+1 (coprime) around a cycle: y = (10**12 + 1, 10**12) exactly; the
     engine switches to Python integers where int64 could overflow."""
     big = 10**12
-    net = Net.build("big", [("p", big), "q", "r"], [
-        {"name": "t", "inputs": {"p": big}, "outputs": {"q": big + 1}},
-        {"name": "u", "inputs": {"q": big + 1}, "outputs": {"r": big + 1}},
-        {"name": "v", "inputs": {"r": big + 1}, "outputs": {"p": big}},
-    ])
+    net = Net.build(
+        "big",
+        [("p", big), "q", "r"],
+        [
+            {"name": "t", "inputs": {"p": big}, "outputs": {"q": big + 1}},
+            {"name": "u", "inputs": {"q": big + 1}, "outputs": {"r": big + 1}},
+            {"name": "v", "inputs": {"r": big + 1}, "outputs": {"p": big}},
+        ],
+    )
     assert p_semiflows(net) == [{"p": big + 1, "q": big, "r": big}]
     huge = 2**63 - 1
     assert minimal_semiflows(np.array([[huge], [-huge + 1]], dtype=object)) == [(huge - 1, huge)]
@@ -235,12 +256,16 @@ def test_resets():
     """t resets q. The incidence says q + r is invariant (w and z move a token between q and r), but the reset
     empties q, so by default only semiflows avoiding q are reported (p + s here, untouched by the
     reset); ignore_resets gives the semiflows of the net with the reset arc deleted."""
-    net = Net.build("reset", [("p", 1), ("q", 2), "r", ("s", 1)], [
-        {"name": "t", "inputs": {"p": 1}, "outputs": {"s": 1}, "resets": ["q"]},
-        {"name": "u", "inputs": {"s": 1}, "outputs": {"p": 1}},
-        {"name": "w", "inputs": {"q": 1}, "outputs": {"r": 1}},
-        {"name": "z", "inputs": {"r": 1}, "outputs": {"q": 1}},
-    ])
+    net = Net.build(
+        "reset",
+        [("p", 1), ("q", 2), "r", ("s", 1)],
+        [
+            {"name": "t", "inputs": {"p": 1}, "outputs": {"s": 1}, "resets": ["q"]},
+            {"name": "u", "inputs": {"s": 1}, "outputs": {"p": 1}},
+            {"name": "w", "inputs": {"q": 1}, "outputs": {"r": 1}},
+            {"name": "z", "inputs": {"r": 1}, "outputs": {"q": 1}},
+        ],
+    )
     # Without the reset: {p, s} and {q, r}. With it, q + r drops from 2 to 0 (or 1) when t fires.
     assert as_set(p_semiflows(net, ignore_resets=True)) == as_set([{"p": 1, "s": 1}, {"q": 1, "r": 1}])
     assert as_set(p_semiflows(net)) == as_set([{"p": 1, "s": 1}])
@@ -292,8 +317,13 @@ def small_matrix(draw):
     post = draw(st.lists(st.lists(st.integers(0, 2), min_size=n, max_size=n), min_size=m, max_size=m))
     places = [f"p{i}" for i in range(n)]
     trans: list[TransitionSpec] = [
-        {"name": f"t{j}", "inputs": {places[i]: w for i, w in enumerate(pre[j]) if w},
-         "outputs": {places[i]: w for i, w in enumerate(post[j]) if w}} for j in range(m)]
+        {
+            "name": f"t{j}",
+            "inputs": {places[i]: w for i, w in enumerate(pre[j]) if w},
+            "outputs": {places[i]: w for i, w in enumerate(post[j]) if w},
+        }
+        for j in range(m)
+    ]
     return Net.build("rand", places, trans)
 
 
@@ -379,8 +409,15 @@ def minimal_supports_by_subsets(c: np.ndarray) -> set[tuple[int, ...]]:
 
 
 # Up to 7 places and 6 transitions that mostly move tokens (weights 1..3): rich in semiflows.
-TOKEN_MOVING_NETS = nets(places=(2, 7), transitions=(1, 6), net_name="moving", tokens=st.just(0),
-                         weights=st.integers(1, 3), inputs=(1, 2), outputs=2)
+TOKEN_MOVING_NETS = nets(
+    places=(2, 7),
+    transitions=(1, 6),
+    net_name="moving",
+    tokens=st.just(0),
+    weights=st.integers(1, 3),
+    inputs=(1, 2),
+    outputs=2,
+)
 
 
 @settings(max_examples=200, deadline=None)
@@ -455,8 +492,11 @@ def test_mcc_all_semiflows_check_against_incidence(model: str):
 def supports_and_pairs(draw):
     n_bits = draw(st.integers(2, 130))
     rows = draw(st.lists(st.integers(1, 2**n_bits - 1), min_size=2, max_size=40, unique=True))
-    pairs = draw(st.lists(st.tuples(st.integers(0, len(rows) - 1), st.integers(0, len(rows) - 1)),
-                          min_size=1, max_size=200))
+    pairs = draw(
+        st.lists(
+            st.tuples(st.integers(0, len(rows) - 1), st.integers(0, len(rows) - 1)), min_size=1, max_size=200
+        )
+    )
     return n_bits, rows, [(a, b) for a, b in pairs if a != b] or [(0, 1)]
 
 

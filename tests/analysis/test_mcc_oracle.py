@@ -35,14 +35,22 @@ def _bool(text: str) -> bool:
 def test_oracle(row: dict[str, str], read_net) -> None:
     net = read_net(MCC_DIR / f"{row['model']}.pnml")
     assert (len(net.places), len(net.transitions), net.arc_count) == (
-        int(row["places"]), int(row["transitions"]), int(row["arcs"]))
+        int(row["places"]),
+        int(row["transitions"]),
+        int(row["arcs"]),
+    )
     space = explore(net)
     props = analyse(net, space)
     got = {
-        "states": space.n_states, "rg_edges": space.n_edges,
-        "max_tokens_in_place": space.max_tokens_place, "max_tokens_per_marking": space.max_tokens_marking,
-        "reachability_deadlock": props.deadlock, "dead_markings": props.dead_markings,
-        "liveness": props.live, "quasi_liveness": props.quasi_live, "one_safe": props.one_safe,
+        "states": space.n_states,
+        "rg_edges": space.n_edges,
+        "max_tokens_in_place": space.max_tokens_place,
+        "max_tokens_per_marking": space.max_tokens_marking,
+        "reachability_deadlock": props.deadlock,
+        "dead_markings": props.dead_markings,
+        "liveness": props.live,
+        "quasi_liveness": props.quasi_live,
+        "one_safe": props.one_safe,
         "stable_marking": props.stable_marking,
     }
     want = {k: (_bool(row[k]) if row[k] in ("TRUE", "FALSE") else int(row[k])) for k in got}

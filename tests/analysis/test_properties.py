@@ -17,14 +17,18 @@ def two_traps() -> Net:
     States: s, l1, l2, r1, r2 (5); bottom SCCs {l1, l2} and {r1, r2}; no deadlock; not reversible, no
     home state; no transition is live (left/right fire once; each cycle lacks the other's transitions).
     """
-    return Net.build("traps", [("s", 1), "l1", "l2", "r1", "r2"], [
-        {"name": "left", "inputs": {"s": 1}, "outputs": {"l1": 1}},
-        {"name": "right", "inputs": {"s": 1}, "outputs": {"r1": 1}},
-        {"name": "lf", "inputs": {"l1": 1}, "outputs": {"l2": 1}},
-        {"name": "lb", "inputs": {"l2": 1}, "outputs": {"l1": 1}},
-        {"name": "rf", "inputs": {"r1": 1}, "outputs": {"r2": 1}},
-        {"name": "rb", "inputs": {"r2": 1}, "outputs": {"r1": 1}},
-    ])
+    return Net.build(
+        "traps",
+        [("s", 1), "l1", "l2", "r1", "r2"],
+        [
+            {"name": "left", "inputs": {"s": 1}, "outputs": {"l1": 1}},
+            {"name": "right", "inputs": {"s": 1}, "outputs": {"r1": 1}},
+            {"name": "lf", "inputs": {"l1": 1}, "outputs": {"l2": 1}},
+            {"name": "lb", "inputs": {"l2": 1}, "outputs": {"l1": 1}},
+            {"name": "rf", "inputs": {"r1": 1}, "outputs": {"r2": 1}},
+            {"name": "rb", "inputs": {"r2": 1}, "outputs": {"r1": 1}},
+        ],
+    )
 
 
 def test_two_bottom_sccs() -> None:
@@ -54,11 +58,15 @@ def test_two_bottom_sccs() -> None:
 
 def test_home_state_without_reversibility() -> None:
     """s -> a <-> b: {a, b} is the only bottom SCC, so a is a home state; s is never seen again."""
-    net = Net.build("home", [("s", 1), "a", "b"], [
-        {"name": "go", "inputs": {"s": 1}, "outputs": {"a": 1}},
-        {"name": "ab", "inputs": {"a": 1}, "outputs": {"b": 1}},
-        {"name": "ba", "inputs": {"b": 1}, "outputs": {"a": 1}},
-    ])
+    net = Net.build(
+        "home",
+        [("s", 1), "a", "b"],
+        [
+            {"name": "go", "inputs": {"s": 1}, "outputs": {"a": 1}},
+            {"name": "ab", "inputs": {"a": 1}, "outputs": {"b": 1}},
+            {"name": "ba", "inputs": {"b": 1}, "outputs": {"a": 1}},
+        ],
+    )
     props = analyse(net, explore(net))
     assert props.reversible is False
     assert props.home_state is True
@@ -73,12 +81,16 @@ def test_home_state_without_reversibility() -> None:
 
 def test_deadlock_witness_is_shortest_and_stable_places() -> None:
     """Two ways to a dead end: 'long' needs three firings, 'short' one. The counter place is constant."""
-    net = Net.build("dead", [("p", 1), "q", "r", "done", ("const", 2)], [
-        {"name": "long1", "inputs": {"p": 1}, "outputs": {"q": 1}},
-        {"name": "long2", "inputs": {"q": 1}, "outputs": {"r": 1}},
-        {"name": "long3", "inputs": {"r": 1}, "outputs": {"done": 1}},
-        {"name": "short", "inputs": {"p": 1}, "outputs": {"done": 1}, "reads": {"const": 2}},
-    ])
+    net = Net.build(
+        "dead",
+        [("p", 1), "q", "r", "done", ("const", 2)],
+        [
+            {"name": "long1", "inputs": {"p": 1}, "outputs": {"q": 1}},
+            {"name": "long2", "inputs": {"q": 1}, "outputs": {"r": 1}},
+            {"name": "long3", "inputs": {"r": 1}, "outputs": {"done": 1}},
+            {"name": "short", "inputs": {"p": 1}, "outputs": {"done": 1}, "reads": {"const": 2}},
+        ],
+    )
     space = explore(net)
     props = analyse(net, space)
     assert props.deadlock
@@ -140,6 +152,7 @@ def test_reverse_graph_is_the_transposition(read_net, mcc_dir, monkeypatch, larg
     monkeypatch.setattr(properties, "_LARGE_GRAPH", 0 if large else 10**12)
     compiled = properties._compiled_transpose
     calls: list[bool] = []
+
     def recording(space: StateSpace) -> object:
         calls.append(True)
         return compiled(space)
@@ -182,18 +195,27 @@ def test_deep_graphs_are_searched_by_scipy(monkeypatch, deep: bool) -> None:
     monkeypatch.setattr(properties, "_DEEP_GRAPH", 1000 if deep else 10**12)
     counts: list[int | None] = []
     scipy_count = properties._scipy_bfs_count
+
     def recording(rev: object, start: int, n: int) -> int | None:
         counts.append(scipy_count(rev, start, n))  # type: ignore[arg-type]
         return counts[-1]
 
     monkeypatch.setattr(properties, "_scipy_bfs_count", recording)
-    one_way = explore(Net.build("chain", [("a", 2000), "b"],
-                                [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}]))
+    one_way = explore(
+        Net.build("chain", [("a", 2000), "b"], [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}}])
+    )
     assert one_way.max_depth == 2000
     assert properties.reaches_all(one_way, one_way.n_states - 1)
     assert not properties.reaches_all(one_way, 0)
-    both_ways = explore(Net.build("shuttle", [("a", 2000), "b"],
-                                  [{"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
-                                   {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}}]))
+    both_ways = explore(
+        Net.build(
+            "shuttle",
+            [("a", 2000), "b"],
+            [
+                {"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
+                {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
+            ],
+        )
+    )
     assert properties.reaches_all(both_ways, 0)
     assert counts == ([2001, 1, 2001] if deep else [])

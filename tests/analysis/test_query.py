@@ -34,8 +34,10 @@ MODES = ((0.0, "all"), (2.0, "push"), (2.0, "open"))
 def _three() -> tuple[Net, Q.Evaluator, dict[str, int]]:
     net = loads(THREE)
     space = explore(net)
-    ids = {name: next(s for s in range(space.n_states) if space.markings[s][net.place(name)]) for name in
-           ("start", "left", "right")}
+    ids = {
+        name: next(s for s in range(space.n_states) if space.markings[s][net.place(name)])
+        for name in ("start", "left", "right")
+    }
     return net, Q.Evaluator(Q.graph_of(space)), ids
 
 
@@ -46,21 +48,21 @@ def _formula(net: Net, text: str, source: str = THREE):
 
 # formula -> the states where it holds (by hand, over maximal paths: s1's only path is s1 itself)
 BY_HAND = [
-    ("EX left", {"start"}),                  # s1 has no successor: EX fails there
-    ("AX left", {"left"}),                   # s0 -> s2 breaks it; at s1 no successor can: vacuous
+    ("EX left", {"start"}),  # s1 has no successor: EX fails there
+    ("AX left", {"left"}),  # s0 -> s2 breaks it; at s1 no successor can: vacuous
     ("AX false", {"left"}),
     ("EX true", {"start", "right"}),
     ("deadlock", {"left"}),
-    ("AF left", {"left"}),                   # s0 s2 s2 ... never reaches left
+    ("AF left", {"left"}),  # s0 s2 s2 ... never reaches left
     ("EF left", {"start", "left"}),
-    ("EG not right", {"start", "left"}),     # s0 s1: a maximal (finite) path without right
+    ("EG not right", {"start", "left"}),  # s0 s1: a maximal (finite) path without right
     ("AG not right", {"left"}),
-    ("EG right", {"right"}),                 # the loop on s2
-    ("A[start U left]", {"left"}),           # s0 s2: start stops holding before left
+    ("EG right", {"right"}),  # the loop on s2
+    ("A[start U left]", {"left"}),  # s0 s2: start stops holding before left
     ("E[start U left]", {"start", "left"}),
-    ("AG EF right", {"right"}),              # from s1 right is unreachable; s2 loops in it
+    ("AG EF right", {"right"}),  # from s1 right is unreachable; s2 loops in it
     ("EF AG left", {"start", "left"}),
-    ("AX AX left", {"left"}),                # s0 -> s2 -> s2 without left; at s1 vacuous
+    ("AX AX left", {"left"}),  # s0 -> s2 -> s2 without left; at s1 vacuous
     ("EX fireable(stay)", {"start", "right"}),
 ]
 
@@ -70,8 +72,11 @@ def test_maximal_paths_by_hand(text: str, where: set[str]) -> None:
     net, ev, ids = _three()
     got = ev.sat(_formula(net, text))
     for share, how in MODES:  # every way of doing a level of a search
-        with patch.object(G, "PULL_SHARE", share), patch.object(G, "DENSE_SHARE", share), \
-                patch.object(G, "_level", lambda g, f, o, how=how: how):
+        with (
+            patch.object(G, "PULL_SHARE", share),
+            patch.object(G, "DENSE_SHARE", share),
+            patch.object(G, "_level", lambda g, f, o, how=how: how),
+        ):
             again = Q.Evaluator(Q.graph_of(explore(net))).sat(_formula(net, text))
             assert (again == got).all()
     assert {name for name, s in ids.items() if got[s]} == where
@@ -143,8 +148,13 @@ def test_on_the_fly_stops_at_the_witness_of_an_infinite_net() -> None:
     assert not space.complete
     assert space.n_states == 4
     assert [a.value for a in answers] == [True, False]
-    assert all(a.witness is not None and a.witness.sequence == ("t", "t", "t")
-               and a.note is not None and "on the fly" in a.note for a in answers)
+    assert all(
+        a.witness is not None
+        and a.witness.sequence == ("t", "t", "t")
+        and a.note is not None
+        and "on the fly" in a.note
+        for a in answers
+    )
     # a query that needs the whole space is left undecided when the budget runs out
     answers, _ = Q.answer(net, [Query("never", _formula(net, "EF q < 0", PUMP))], max_states=50)
     assert answers[0].note is not None

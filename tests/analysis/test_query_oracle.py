@@ -34,11 +34,23 @@ from petrigrasp.model.net import Marking, Net
 from petrigrasp.model.semantics import enabled_transitions, fire_sequence
 from tests.paths import MCC
 
-REQUIRED = ("ReachabilityCardinality", "ReachabilityFireability", "UpperBounds", "CTLCardinality",
-            "CTLFireability")
+REQUIRED = (
+    "ReachabilityCardinality",
+    "ReachabilityFireability",
+    "UpperBounds",
+    "CTLCardinality",
+    "CTLFireability",
+)
 LTL = ("LTLCardinality", "LTLFireability")
-SMALL = ("ERK-PT-000001", "Philosophers-PT-000005", "SharedMemory-PT-000005",
-         "BridgeAndVehicles-PT-V04P05N02", "FMS-PT-00002", "CSRepetitions-PT-02", "SwimmingPool-PT-01")
+SMALL = (
+    "ERK-PT-000001",
+    "Philosophers-PT-000005",
+    "SharedMemory-PT-000005",
+    "BridgeAndVehicles-PT-V04P05N02",
+    "FMS-PT-00002",
+    "CSRepetitions-PT-02",
+    "SwimmingPool-PT-01",
+)
 LARGE = "Kanban-PT-00005"
 LTL_SLOW = ("SwimmingPool-PT-01",)
 
@@ -111,8 +123,12 @@ def _check_answers(model: str, category: str, *, decided: bool) -> None:
         e, flipped = q.formula, False
         while isinstance(e, Not):
             e, flipped = e.operand, not flipped
-        if isinstance(e, PathQuantifier) and isinstance(e.path, Finally | Globally) \
-                and (e.quantifier == "E") == isinstance(e.path, Finally) and is_predicate(e.path.operand):
+        if (
+            isinstance(e, PathQuantifier)
+            and isinstance(e.path, Finally | Globally)
+            and (e.quantifier == "E") == isinstance(e.path, Finally)
+            and is_predicate(e.path.operand)
+        ):
             # EF p: a witness ends where p holds; AG p: a counterexample ends where p fails
             assert bool(_holds(net, end, e.path.operand)) == (e.quantifier == "E")
 
@@ -131,8 +147,9 @@ def test_kanban_answers_as_the_oracle() -> None:
 
 
 @pytest.mark.parametrize("category", LTL)
-@pytest.mark.parametrize("model", [pytest.param(m, marks=[pytest.mark.slow] if m in LTL_SLOW else [])
-                                   for m in SMALL])
+@pytest.mark.parametrize(
+    "model", [pytest.param(m, marks=[pytest.mark.slow] if m in LTL_SLOW else []) for m in SMALL]
+)
 def test_ltl_is_answered_as_the_oracle(model: str, category: str) -> None:
     """The stretch goal: every LTL formula of the six smaller nets is decided; on SwimmingPool one
     product exceeds its budget, which its answer says (slow: a minute)."""

@@ -62,7 +62,10 @@ def reference(net: Net, succ: dict[Marking, list[Marking]], e: Expr) -> dict[Mar
     if isinstance(e, Compare):
         a, b = rec(e.left), rec(e.right)
         ops: dict[str, Callable[[object, object], bool]] = {
-            ">=": lambda u, v: u >= v, "<=": lambda u, v: u <= v, "==": lambda u, v: u == v}  # type: ignore[operator]
+            ">=": lambda u, v: u >= v,  # type: ignore[operator]
+            "<=": lambda u, v: u <= v,  # type: ignore[operator]
+            "==": lambda u, v: u == v,
+        }
         return {m: ops[e.op](a[m], b[m]) for m in states}
     if isinstance(e, Not):
         a = rec(e.operand)
@@ -113,21 +116,30 @@ def reference(net: Net, succ: dict[Marking, list[Marking]], e: Expr) -> dict[Mar
 def atoms(net: Net) -> st.SearchStrategy[Expr]:
     places = [p.name for p in net.places]
     names = [t.name for t in net.transitions]
-    count = st.builds(lambda ps, k, op: Compare(op, TokenSum(tuple(ps)), Const(k)),
-                      st.lists(st.sampled_from(places), min_size=1, max_size=2, unique=True),
-                      st.integers(0, 3), st.sampled_from([">=", "<=", "=="]))
-    fire = st.builds(lambda ts: Fireable(tuple(ts)), st.lists(st.sampled_from(names), min_size=1, max_size=2,
-                                                              unique=True))
+    count = st.builds(
+        lambda ps, k, op: Compare(op, TokenSum(tuple(ps)), Const(k)),
+        st.lists(st.sampled_from(places), min_size=1, max_size=2, unique=True),
+        st.integers(0, 3),
+        st.sampled_from([">=", "<=", "=="]),
+    )
+    fire = st.builds(
+        lambda ts: Fireable(tuple(ts)), st.lists(st.sampled_from(names), min_size=1, max_size=2, unique=True)
+    )
     return st.one_of(count, count, fire, st.just(DeadlockAtom()), st.just(Const(True)))
 
 
 def ctl(net: Net) -> st.SearchStrategy[Expr]:
     def extend(inner: st.SearchStrategy[Expr]) -> st.SearchStrategy[Expr]:
-        unary = st.builds(lambda q, op, x: PathQuantifier(q, op(x)), st.sampled_from("AE"),
-                          st.sampled_from([Next, Finally, Globally]), inner)
+        unary = st.builds(
+            lambda q, op, x: PathQuantifier(q, op(x)),
+            st.sampled_from("AE"),
+            st.sampled_from([Next, Finally, Globally]),
+            inner,
+        )
         until = st.builds(lambda q, a, b: PathQuantifier(q, Until(a, b)), st.sampled_from("AE"), inner, inner)
         boolean = st.builds(lambda op, a, b: BoolOp(op, (a, b)), st.sampled_from(["and", "or"]), inner, inner)
         return st.one_of(unary, unary, until, boolean, st.builds(Not, inner))
+
     return st.recursive(atoms(net), extend, max_leaves=6)
 
 
@@ -139,8 +151,11 @@ def net_and_formulas(draw, logic: str = "ctl"):
     if logic == "ctl":
         formulas = draw(st.lists(ctl(net), min_size=1, max_size=4))
     else:
-        paths = st.one_of(st.builds(Finally, atoms(net)), st.builds(Globally, atoms(net)),
-                          st.builds(Until, atoms(net), atoms(net)))
+        paths = st.one_of(
+            st.builds(Finally, atoms(net)),
+            st.builds(Globally, atoms(net)),
+            st.builds(Until, atoms(net), atoms(net)),
+        )
         formulas = draw(st.lists(st.lists(paths, min_size=1, max_size=3), min_size=1, max_size=3))
     return net, ref, formulas
 
@@ -159,14 +174,18 @@ def test_ctl_agrees_with_explicit_fixpoints_in_every_state(case) -> None:
     index = {tuple(int(c) for c in space.markings[s]): s for s in range(space.n_states)}
     assert set(index) == set(succ)
     for share, how in MODES:  # every way of doing a level of a search
-        with patch.object(G, "PULL_SHARE", share), patch.object(G, "DENSE_SHARE", share), \
-                patch.object(G, "_level", lambda g, f, o, how=how: how):
+        with (
+            patch.object(G, "PULL_SHARE", share),
+            patch.object(G, "DENSE_SHARE", share),
+            patch.object(G, "_level", lambda g, f, o, how=how: how),
+        ):
             ev = Q.Evaluator(Q.graph_of(space))
             for f in formulas:
                 want = reference(net, succ, f)
                 got = ev.sat(f)
-                assert {m: bool(got[index[m]]) for m in succ} == {m: bool(v) for m, v in want.items()}, \
+                assert {m: bool(got[index[m]]) for m in succ} == {m: bool(v) for m, v in want.items()}, (
                     f"{f} ({how})"
+                )
 
 
 @SETTINGS

@@ -16,33 +16,48 @@ VIOLATING = {
     # a token loops on `a` and adds one to `p` each time
     "bounded": ("net u place a = 1, p trans t: a -> a, p end", None),
     # {b} enables nothing (P/T); with C true once the net is stuck in {b} whatever C does (sampled)
-    "deadlock-free": ("net d place a = 1, b trans t: a -> b end",
-                      "net d signal C: bool place a = 1, b trans t: a -> b when C end"),
+    "deadlock-free": (
+        "net d place a = 1, b trans t: a -> b end",
+        "net d signal C: bool place a = 1, b trans t: a -> b when C end",
+    ),
     # t fires once and never again
-    "live": ("net l place a = 1, b trans t: a -> b trans u: b -> b end",
-             "net l signal C: bool place a = 1, b trans t: a -> b when C trans u: b -> b when false end"),
+    "live": (
+        "net l place a = 1, b trans t: a -> b trans u: b -> b end",
+        "net l signal C: bool place a = 1, b trans t: a -> b when C trans u: b -> b when false end",
+    ),
     # u needs two tokens in b, which never holds more than one
-    "quasi-live": ("net q place a = 1, b trans t: a -> b trans u: b*2 -> a end",
-                   "net q signal C: bool place a = 1, b "
-                   "trans t: a -> b when C trans u: b -> a when C and not C end"),
+    "quasi-live": (
+        "net q place a = 1, b trans t: a -> b trans u: b*2 -> a end",
+        "net q signal C: bool place a = 1, b trans t: a -> b when C trans u: b -> a when C and not C end",
+    ),
     # two tokens in a
-    "safe": ("net s place a = 2, b trans t: a -> b trans u: b -> a end",
-             "net s signal C: bool place a = 2, b trans t: a -> b when C trans u: b -> a when not C end"),
+    "safe": (
+        "net s place a = 2, b trans t: a -> b trans u: b -> a end",
+        "net s signal C: bool place a = 2, b trans t: a -> b when C trans u: b -> a when not C end",
+    ),
     # once in b, the initial marking {a} never comes back
-    "reversible": ("net r place a = 1, b trans t: a -> b trans u: b -> b end",
-                   "net r signal C: bool place a = 1, b trans t: a -> b when C end"),
+    "reversible": (
+        "net r place a = 1, b trans t: a -> b trans u: b -> b end",
+        "net r signal C: bool place a = 1, b trans t: a -> b when C end",
+    ),
 }
 # a mutex-like cycle satisfies every property on both paths
-GOOD = ("net g place a = 1, b trans t: a -> b trans u: b -> a end",
-        "net g signal C: bool place a = 1, b trans t: a -> b when C trans u: b -> a when not C end")
+GOOD = (
+    "net g place a = 1, b trans t: a -> b trans u: b -> a end",
+    "net g signal C: bool place a = 1, b trans t: a -> b when C trans u: b -> a when not C end",
+)
 
 
 def check(text: str, require: str):
     return run_check(loads(text), CheckOptions(max_states=2_000, require=parse_require(require)))
 
 
-CASES = [(prop, path, text) for prop, texts in VIOLATING.items()
-         for path, text in zip(("pt", "sampled"), texts, strict=True) if text is not None]
+CASES = [
+    (prop, path, text)
+    for prop, texts in VIOLATING.items()
+    for path, text in zip(("pt", "sampled"), texts, strict=True)
+    if text is not None
+]
 
 
 @pytest.mark.parametrize(("prop", "path", "text"), CASES, ids=[f"{c[0]}-{c[1]}" for c in CASES])

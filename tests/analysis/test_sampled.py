@@ -22,10 +22,16 @@ C = SignalRef("C")
 
 def one_joint(rule: SignalRule | None) -> Net:
     """approach -> wait when C; wait -> grasp when not C (contact first made, then let go)."""
-    return Net.build("one", [("approach", 1), "wait", "grasp"], [
-        {"name": "touch", "inputs": {"approach": 1}, "outputs": {"wait": 1}, "guard": C},
-        {"name": "grip", "inputs": {"wait": 1}, "outputs": {"grasp": 1}, "guard": Not(C)},
-    ], signals=(Signal("C"),), environment=(rule,) if rule else ())
+    return Net.build(
+        "one",
+        [("approach", 1), "wait", "grasp"],
+        [
+            {"name": "touch", "inputs": {"approach": 1}, "outputs": {"wait": 1}, "guard": C},
+            {"name": "grip", "inputs": {"wait": 1}, "outputs": {"grasp": 1}, "guard": Not(C)},
+        ],
+        signals=(Signal("C"),),
+        environment=(rule,) if rule else (),
+    )
 
 
 def test_free_contact_by_hand() -> None:
@@ -78,7 +84,10 @@ def test_contact_rules_by_hand() -> None:
     assert space.n_states == 3
     assert space.n_edges == 5
     assert sorted(zip(space.markings, space.memory, strict=True)) == [
-        ((0, 0, 1), (False,)), ((0, 1, 0), (True,)), ((1, 0, 0), (False,))]
+        ((0, 0, 1), (False,)),
+        ((0, 1, 0), (True,)),
+        ((1, 0, 0), (False,)),
+    ]
     props = analyse_sampled(space)
     assert [w.marking for w in props.terminal_markings] == [{"grasp": 1}]
     _replays(space.net, props.terminal_markings[0])
@@ -96,10 +105,15 @@ def _replays(net: Net, w) -> None:
 
 def test_livelock_is_a_finding() -> None:
     """a <-> b while C holds: any sample with C true cycles; the analysis reports it with the path."""
-    net = Net.build("loop", [("a", 1), "b", "c"], [
-        {"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}, "guard": C},
-        {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}, "guard": C},
-    ], signals=(Signal("C"),))
+    net = Net.build(
+        "loop",
+        [("a", 1), "b", "c"],
+        [
+            {"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}, "guard": C},
+            {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}, "guard": C},
+        ],
+        signals=(Signal("C"),),
+    )
     space = explore_sampled(net)
     assert space.n_states == 1
     props = analyse_sampled(space)
@@ -120,15 +134,31 @@ def _two_joint_grasp(n: int) -> Net:
     allc = Aggregate("all", "C", tuple(SignalRef(f"C[{j}]") for j in joints))
     for j in joints:
         cj = SignalRef(f"C[{j}]")
-        trans.append(Transition(f"early[{j}]", ((index[f"approach[{j}]"], 1),), ((index[f"wait[{j}]"], 1),),
-                                guard=BoolOp("and", (cj, Not(allc)))))
-        trans.append(Transition(f"close[{j}]", ((index[f"approach[{j}]"], 1),), ((index[f"grasp[{j}]"], 1),),
-                                guard=allc))
-        trans.append(Transition(f"join[{j}]", ((index[f"wait[{j}]"], 1),), ((index[f"grasp[{j}]"], 1),),
-                                guard=allc))
+        trans.append(
+            Transition(
+                f"early[{j}]",
+                ((index[f"approach[{j}]"], 1),),
+                ((index[f"wait[{j}]"], 1),),
+                guard=BoolOp("and", (cj, Not(allc))),
+            )
+        )
+        trans.append(
+            Transition(
+                f"close[{j}]", ((index[f"approach[{j}]"], 1),), ((index[f"grasp[{j}]"], 1),), guard=allc
+            )
+        )
+        trans.append(
+            Transition(f"join[{j}]", ((index[f"wait[{j}]"], 1),), ((index[f"grasp[{j}]"], 1),), guard=allc)
+        )
     signals = tuple(Signal(f"C[{j}]", family="C") for j in joints)
-    env = tuple(SignalRule(f"C[{j}]", rise=BoolOp("or", (PlaceRef(f"approach[{j}]"), PlaceRef(f"wait[{j}]"))),
-                           fall=PlaceRef(f"wait[{j}]")) for j in joints)
+    env = tuple(
+        SignalRule(
+            f"C[{j}]",
+            rise=BoolOp("or", (PlaceRef(f"approach[{j}]"), PlaceRef(f"wait[{j}]"))),
+            fall=PlaceRef(f"wait[{j}]"),
+        )
+        for j in joints
+    )
     return Net("grasp", tuple(places), tuple(trans), signals=signals, environment=env, joints=joints)
 
 
@@ -157,6 +187,7 @@ def test_two_joints_by_hand() -> None:
     def local(m, mem, k):
         ph = phase[[m[3 * k], m[3 * k + 1], m[3 * k + 2]].index(1)]
         return ph + ("1" if mem[k] else "0")
+
     names = sorted(local(m, mem, 0) + local(m, mem, 1) for m, mem in states)
     assert names == sorted(["A0A0", "W1A0", "A0W1", "W0A0", "A0W0", "W0W1", "W1W0", "W0W0", "G1G1"])
     assert space.n_edges == 33
@@ -177,8 +208,11 @@ def test_symmetry_counts_orbits(joints: int) -> None:
     model = _Model(net, True)
 
     def orbits(space):
-        return {model.canonical(m, dict(zip(space.remembered, mem, strict=True)))[0]
-                for m, mem in zip(space.markings, space.memory, strict=True)}
+        return {
+            model.canonical(m, dict(zip(space.remembered, mem, strict=True)))[0]
+            for m, mem in zip(space.markings, space.memory, strict=True)
+        }
+
     assert orbits(full) == orbits(sym)
     assert sym.n_states == len(orbits(full))
     p_full, p_sym = analyse_sampled(full), analyse_sampled(sym)
@@ -187,8 +221,10 @@ def test_symmetry_counts_orbits(joints: int) -> None:
     def marking_orbit(w):
         key = model.canonical(net.marking(w.marking).counts, blank)[0]
         return key[0], tuple(sorted(v[0] for v in key[2]))
-    assert {marking_orbit(w) for w in p_full.terminal_markings} == {marking_orbit(w) for w in
-                                                                    p_sym.terminal_markings}
+
+    assert {marking_orbit(w) for w in p_full.terminal_markings} == {
+        marking_orbit(w) for w in p_sym.terminal_markings
+    }
     for w in p_sym.terminal_markings:
         _replays(net, w)
 
@@ -198,8 +234,10 @@ def test_symmetry_refused_when_the_order_matters() -> None:
     declaration order, so permuting joints is not a symmetry of the sampled semantics."""
     joints = ("a", "b")
     places = (Place("token", 1), Place("got[a]"), Place("got[b]"))
-    trans = (Transition("take[a]", ((0, 1),), ((1, 1),), guard=SignalRef("go")),
-             Transition("take[b]", ((0, 1),), ((2, 1),), guard=SignalRef("go")))
+    trans = (
+        Transition("take[a]", ((0, 1),), ((1, 1),), guard=SignalRef("go")),
+        Transition("take[b]", ((0, 1),), ((2, 1),), guard=SignalRef("go")),
+    )
     net = Net("race", places, trans, signals=(Signal("go"),), joints=joints)
     assert symmetry_check(net) is None  # structurally symmetric
     with pytest.raises(ModelError, match="order"):
@@ -213,8 +251,10 @@ def test_asymmetric_net_detected() -> None:
     net = _two_joint_grasp(2)
     places = list(net.places)
     places[0] = Place(places[0].name, 2)
-    assert symmetry_check(Net("x", tuple(places), net.transitions, net.signals, net.environment,
-                              net.joints)) is not None
+    assert (
+        symmetry_check(Net("x", tuple(places), net.transitions, net.signals, net.environment, net.joints))
+        is not None
+    )
 
 
 GRASP = Path(__file__).resolve().parents[2] / "nets" / "grasp.pn"
@@ -237,5 +277,9 @@ def test_shipped_grasp_net(joints: int) -> None:
     for w in props.terminal_markings + analyse_sampled(sym).terminal_markings:
         _replays(net, w)
     model = _Model(net, True)
-    assert sym.n_states == len({model.canonical(m, dict(zip(full.remembered, mem, strict=True)))[0]
-                                for m, mem in zip(full.markings, full.memory, strict=True)})
+    assert sym.n_states == len(
+        {
+            model.canonical(m, dict(zip(full.remembered, mem, strict=True)))[0]
+            for m, mem in zip(full.markings, full.memory, strict=True)
+        }
+    )

@@ -13,8 +13,13 @@ from petrigrasp.model import step
 from tests.analysis.sampled_reference import check_rules, explore_sampled
 
 ROOT = Path(__file__).resolve().parents[2]
-GOOD = ["nets/grasp.pn", "nets/uncoordinated.pn", "nets/variants/no_release_wait.pn",
-        "nets/variants/majority_timeout.pn", "nets/variants/leader_follower.pn"]
+GOOD = [
+    "nets/grasp.pn",
+    "nets/uncoordinated.pn",
+    "nets/variants/no_release_wait.pn",
+    "nets/variants/majority_timeout.pn",
+    "nets/variants/leader_follower.pn",
+]
 
 
 @pytest.mark.parametrize("path", GOOD)
@@ -32,11 +37,14 @@ def test_state_counts_of_the_paper_net() -> None:
     assert check_rules(*load_grasp(ROOT / "nets/grasp.pn", joints=4)).states == 239  # type: ignore[arg-type]
 
 
-@pytest.mark.parametrize(("path", "kind", "fragment"), [
-    ("tests/data/flawed_grasp.pn", "phases", "is in 2 phases (approach, wait_contact)"),
-    ("tests/data/flawed_deadlock.pn", "final", "no environment behaviour reaches the final predicate"),
-    ("tests/data/flawed_markers.pn", "marker", "phase 'grasp' reads marker 'k_SP3'"),
-])
+@pytest.mark.parametrize(
+    ("path", "kind", "fragment"),
+    [
+        ("tests/data/flawed_grasp.pn", "phases", "is in 2 phases (approach, wait_contact)"),
+        ("tests/data/flawed_deadlock.pn", "final", "no environment behaviour reaches the final predicate"),
+        ("tests/data/flawed_markers.pn", "marker", "phase 'grasp' reads marker 'k_SP3'"),
+    ],
+)
 def test_flawed_nets_are_rejected_with_a_witness(path: str, kind: str, fragment: str) -> None:
     net, rules = load_grasp(ROOT / path)
     assert rules is not None
@@ -67,7 +75,8 @@ def test_guarded_marker_is_not_required() -> None:
     report = check_rules(doc.nets[0], doc.rules[0])
     assert [v.message for v in report.violations] == [
         "phase 'grasp' reads marker 'k_RC' of joint 'j1', which is not defined on this path to a marking "
-        "with 'grasp[j1]'"]
+        "with 'grasp[j1]'"
+    ]
 
 
 def test_budget() -> None:

@@ -17,25 +17,38 @@ from petrigrasp.model.net import Net, TransitionSpec
 from tests.analysis.explorer_reference import explore_reference
 from tests.paths import MCC
 
-FIELDS = ("keys", "dst", "transition", "indptr", "parent", "parent_transition", "level_offsets",
-          "firing_counts")
+FIELDS = (
+    "keys",
+    "dst",
+    "transition",
+    "indptr",
+    "parent",
+    "parent_transition",
+    "level_offsets",
+    "firing_counts",
+)
 
 
 def _walkers(n: int = 70) -> Net:
     """Two tokens walking a chain of 70 places: keys of 3 words, fields that widen during the run."""
     places = [(f"p{i}", 2 if i == 0 else 0) for i in range(n)]
-    trans: list[TransitionSpec] = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}}
-                                   for i in range(n - 1)]
+    trans: list[TransitionSpec] = [
+        {"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(n - 1)
+    ]
     return Net.build("walkers", places, trans)
 
 
 def _resets() -> Net:
     """Reset arcs and a read arc among growing places (successor keys subtract the reset digits)."""
-    return Net.build("resets", [("a", 6), "b", "c"], [
-        {"name": "ab", "inputs": {"a": 1}, "outputs": {"b": 1}},
-        {"name": "bc", "inputs": {"b": 1}, "outputs": {"c": 2}},
-        {"name": "clear", "inputs": {"c": 3}, "outputs": {"a": 1}, "resets": ["b"]},
-    ])
+    return Net.build(
+        "resets",
+        [("a", 6), "b", "c"],
+        [
+            {"name": "ab", "inputs": {"a": 1}, "outputs": {"b": 1}},
+            {"name": "bc", "inputs": {"b": 1}, "outputs": {"c": 2}},
+            {"name": "clear", "inputs": {"c": 3}, "outputs": {"a": 1}, "resets": ["b"]},
+        ],
+    )
 
 
 NETS = {
@@ -92,8 +105,7 @@ def test_budget_is_exact_on_blocked_levels(monkeypatch) -> None:
     assert offsets[d] - offsets[d - 1] > 4
     n = int(offsets[d + 1])  # the states up to and including level d
     monkeypatch.setattr(explorer, "_BLOCK_STATES", 2)
-    with pytest.raises(BudgetExceeded, match=f"more than {n - 1} states \\(found {n} by BFS "
-                                              f"depth {d},"):
+    with pytest.raises(BudgetExceeded, match=f"more than {n - 1} states \\(found {n} by BFS depth {d},"):
         explore(net, max_states=n - 1)
     with pytest.raises(BudgetExceeded, match=f"found {int(offsets[d + 2])} by BFS depth {d + 1},"):
         explore(net, max_states=n)
@@ -109,7 +121,7 @@ def test_mapped_buffers_grow_keep_their_rows_and_trim(monkeypatch, width: int | 
     expected = np.arange(50_000 * (width or 1), dtype=np.int32).reshape(shape(50_000))
     held = None
     for lo in range(0, 50_000, 1_000):
-        buf.extend(expected[lo:lo + 1_000])
+        buf.extend(expected[lo : lo + 1_000])
         if lo == 20_000:
             held = buf.view()[:10]  # a caller's view across the next growths
     assert buf._map is not None

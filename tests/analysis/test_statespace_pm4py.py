@@ -29,9 +29,16 @@ from pm4py.objects.petri_net.utils.reachability_graph import (  # noqa: E402
 )
 
 # Letters for names (see above): ``pa``, ``ta``, ...
-PLAIN_NETS = nets(places=(1, 5), transitions=(1, 5), name_of=letter_names, net_name="plain",
-                  tokens=st.sampled_from([0, 1, 1, 2, 3]), weights=st.sampled_from([1, 1, 2, 3]),
-                  inputs=(1, 2), outputs=2)
+PLAIN_NETS = nets(
+    places=(1, 5),
+    transitions=(1, 5),
+    name_of=letter_names,
+    net_name="plain",
+    tokens=st.sampled_from([0, 1, 1, 2, 3]),
+    weights=st.sampled_from([1, 1, 2, 3]),
+    inputs=(1, 2),
+    outputs=2,
+)
 
 
 def to_pm4py(net: Net) -> tuple[PetriNet, Marking, list]:

@@ -46,9 +46,17 @@ def conservative_nets(draw) -> Net:
         reads = draw(st.dictionaries(st.integers(0, n_p - 1), st.integers(1, 2), max_size=1))
         inhib = draw(st.dictionaries(st.integers(0, n_p - 1), st.integers(1, 3), max_size=1))
         resets = tuple(sorted(draw(st.sets(st.integers(0, n_p - 1), max_size=1)))) if j == 0 else ()
-        transitions.append(Transition(f"t{j}", ((a, w),), ((b, w),), tuple(sorted(reads.items())),
-                                      tuple(sorted(inhib.items())), resets,
-                                      priority=draw(st.sampled_from([0, 0, 0, 1]))))
+        transitions.append(
+            Transition(
+                f"t{j}",
+                ((a, w),),
+                ((b, w),),
+                tuple(sorted(reads.items())),
+                tuple(sorted(inhib.items())),
+                resets,
+                priority=draw(st.sampled_from([0, 0, 0, 1])),
+            )
+        )
     return Net("conservative", tuple(places), tuple(transitions))
 
 
@@ -63,8 +71,16 @@ MODES: dict[str, dict[str, int]] = {
     "scalar": {"_SCALAR_WORK": 10**9, "_SEEN_SEED": 10**9, "_SEEN_MAX": 10**9, "_RAY_AFTER": 10**9},
     "mixed": {"_SCALAR_WORK": 40, "_SEEN_SEED": 0, "_SEEN_MAX": 8, "_RAY_AFTER": 2, "_RAY_MIN": 2},
 }
-FIELDS = ("markings", "dst", "transition", "indptr", "parent", "parent_transition", "level_offsets",
-          "firing_counts")
+FIELDS = (
+    "markings",
+    "dst",
+    "transition",
+    "indptr",
+    "parent",
+    "parent_transition",
+    "level_offsets",
+    "firing_counts",
+)
 
 
 @contextmanager
@@ -107,9 +123,10 @@ def _check(net: Net) -> None:
     assert len(ours) == len(ref.states)
     assert [ref.dist[m] for m in ours] == space.depth.tolist()
     assert ours[0] == tuple(p.initial for p in net.places)
-    ours_edges = Counter((ours[s], int(t), ours[d])
-                         for s, t, d in zip(space.src.tolist(), space.transition.tolist(), space.dst.tolist(),
-                                            strict=True))
+    ours_edges = Counter(
+        (ours[s], int(t), ours[d])
+        for s, t, d in zip(space.src.tolist(), space.transition.tolist(), space.dst.tolist(), strict=True)
+    )
     assert ours_edges == ref.edge_multiset()
     assert space.src.tolist() == sorted(space.src.tolist())  # source-major
     assert space.max_tokens_place == max(max(m) for m in ref.states)
@@ -172,9 +189,13 @@ def test_against_reference_plain(net: Net) -> None:
 
 def test_wide_fields_and_widening() -> None:
     """A place that grows to 300 tokens (fields widen several times, dtype goes to uint16)."""
-    net = Net.build("grow", [("a", 300), "b"], [
-        {"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
-    ])
+    net = Net.build(
+        "grow",
+        [("a", 300), "b"],
+        [
+            {"name": "move", "inputs": {"a": 1}, "outputs": {"b": 1}},
+        ],
+    )
     space = explore(net)
     assert space.n_states == 301
     assert space.max_tokens_place == 300
@@ -186,8 +207,9 @@ def test_multiword_keys() -> None:
     """Two tokens walking a chain of 70 places: 70 fields that widen to 2 bits, so keys span 3 words."""
     n = 70
     places = [(f"p{i}", 2 if i == 0 else 0) for i in range(n)]
-    trans: list[TransitionSpec] = [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}}
-                                   for i in range(n - 1)]
+    trans: list[TransitionSpec] = [
+        {"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(n - 1)
+    ]
     net = Net.build("chain", places, trans)
     ref = explore_reference(net, 100_000)
     assert ref is not None
@@ -200,10 +222,14 @@ def test_multiword_keys() -> None:
 
 def _pump() -> Net:
     """Unbounded without a transition that only adds tokens: the cycle fwd, back adds one token to c."""
-    return Net.build("pump", [("a", 1), "b", "c"], [
-        {"name": "fwd", "inputs": {"a": 1}, "outputs": {"b": 1, "c": 1}},
-        {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
-    ])
+    return Net.build(
+        "pump",
+        [("a", 1), "b", "c"],
+        [
+            {"name": "fwd", "inputs": {"a": 1}, "outputs": {"b": 1, "c": 1}},
+            {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
+        ],
+    )
 
 
 def test_budget_message() -> None:
@@ -228,10 +254,14 @@ def test_a_transition_that_only_adds_tokens_stops_the_exploration(monkeypatch, w
     from petrigrasp.analysis.statespace import explorer
 
     monkeypatch.setattr(explorer, "_SCALAR_WORK", work)
-    net = Net.build("late", [("a", 3), "q", "p"], [
-        {"name": "step", "inputs": {"a": 1}, "outputs": {"q": 1}},
-        {"name": "gen", "reads": {"q": 3}, "outputs": {"p": 1}},
-    ])
+    net = Net.build(
+        "late",
+        [("a", 3), "q", "p"],
+        [
+            {"name": "step", "inputs": {"a": 1}, "outputs": {"q": 1}},
+            {"name": "gen", "reads": {"q": 3}, "outputs": {"p": 1}},
+        ],
+    )
     with pytest.raises(UnboundedNet) as info:
         explore(net)
     exc = info.value
@@ -248,10 +278,14 @@ def test_a_transition_that_only_adds_tokens_stops_the_exploration(monkeypatch, w
 
 
 def test_progress_and_networkx() -> None:
-    net = Net.build("pair", [("a", 1), "b"], [
-        {"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}},
-        {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
-    ])
+    net = Net.build(
+        "pair",
+        [("a", 1), "b"],
+        [
+            {"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}},
+            {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
+        ],
+    )
     calls = []
     space = explore(net, progress=lambda s, d: calls.append((s, d)))
     assert calls
@@ -282,8 +316,13 @@ def test_bound_hints_change_nothing_but_the_layout(net: Net, data) -> None:
     except BudgetExceeded:
         assume(False)
     exact = plain.place_bounds.tolist()
-    hint = data.draw(st.lists(st.one_of(st.none(), st.integers(0, 8), st.sampled_from(exact)),
-                              min_size=len(exact), max_size=len(exact)))
+    hint = data.draw(
+        st.lists(
+            st.one_of(st.none(), st.integers(0, 8), st.sampled_from(exact)),
+            min_size=len(exact),
+            max_size=len(exact),
+        )
+    )
     for bounds in (exact, hint, [1000] * len(exact), [2**20] * len(exact)):
         space = explore(net, max_states=MAX_STATES, bounds=bounds)
         for field in ("markings", "dst", "transition", "indptr", "parent", "parent_transition"):
@@ -332,8 +371,10 @@ def _modules_reading(name: str) -> list[ModuleType]:
     """The modules of the state-space package that hold ``name`` (a constant one owns, others import)."""
     import petrigrasp.analysis.statespace as statespace
 
-    modules = [importlib.import_module(f"{statespace.__name__}.{info.name}")
-               for info in pkgutil.iter_modules(statespace.__path__)]
+    modules = [
+        importlib.import_module(f"{statespace.__name__}.{info.name}")
+        for info in pkgutil.iter_modules(statespace.__path__)
+    ]
     return [m for m in modules if hasattr(m, name)]
 
 
@@ -349,6 +390,7 @@ def test_semiflow_bounds_spare_the_re_encodings_of_bridge_and_vehicles(monkeypat
     by_name = semiflow_bounds(net, p_semiflows(net))
     layouts: list[list[int]] = []
     make = keys.KeyLayout.make
+
     def recording(r: list[int]) -> keys.KeyLayout:
         layouts.append(r)
         return make(r)
@@ -376,13 +418,17 @@ def chains(draw) -> Net:
         kind = draw(st.sampled_from(["read", "inhibitor", "back"]))
         at = draw(st.integers(1, k))
         if kind == "read":  # fires once b holds ``at`` tokens: a branch off the chain
-            transitions.append(Transition(f"side{j}", ((0, 1),), ((2, 1),), reads=((1, at),),
-                                          priority=draw(st.sampled_from([0, 1]))))
+            transitions.append(
+                Transition(
+                    f"side{j}", ((0, 1),), ((2, 1),), reads=((1, at),), priority=draw(st.sampled_from([0, 1]))
+                )
+            )
         elif kind == "inhibitor":  # c grows while b is below ``at``
             transitions.append(Transition(f"side{j}", ((0, 1),), ((2, 1),), inhibitors=((1, at),)))
         else:  # a token back from b to a: the chain runs into visited states
-            transitions.append(Transition(f"side{j}", ((1, at),), ((0, at),),
-                                          priority=draw(st.sampled_from([0, 1]))))
+            transitions.append(
+                Transition(f"side{j}", ((1, at),), ((0, at),), priority=draw(st.sampled_from([0, 1])))
+            )
     return Net("chain", tuple(places), tuple(transitions))
 
 
@@ -403,6 +449,7 @@ def test_each_path_runs(monkeypatch) -> None:
         def run(self: object, *a: object) -> Any:
             calls.update([name])
             return method(self, *a)
+
         return run
 
     for name in ("_array_level", "_scalar_levels", "_ray_levels"):

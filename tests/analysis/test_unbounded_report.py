@@ -71,10 +71,14 @@ def test_an_always_enabled_transition_settles_deadlock(tmp_path: Path, capsys: p
 
 
 def test_a_marked_semiflow_of_single_token_transitions_settles_deadlock(
-        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     # a + b = 1 always, and t needs one token of a, s one of b: one of them is always enabled
-    code, _, d = _check(tmp_path, capsys, "net v\n  place a = 1, b, c\n  trans t: a -> b, c\n"
-                        "  trans s: b -> a, c\n  trans z: c ->\nend\n")
+    code, _, d = _check(
+        tmp_path,
+        capsys,
+        "net v\n  place a = 1, b, c\n  trans t: a -> b, c\n  trans s: b -> a, c\n  trans z: c ->\nend\n",
+    )
     assert code == 1
     assert d["bounded"] is False
     assert d["deadlock"]["found"] is False
@@ -84,8 +88,13 @@ def test_a_marked_semiflow_of_single_token_transitions_settles_deadlock(
 def test_what_is_not_decided_is_said_so(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     # t pumps b while a is marked; d takes a's token, after which nothing fires: a deadlock exists, but
     # no semiflow shows it and the state space is infinite
-    code, out, d = _check(tmp_path, capsys, "net w\n  place a = 1, b\n  trans t: a -> a, b\n"
-                          "  trans d: a ->\nend\n", "--require", "deadlock-free")
+    code, out, d = _check(
+        tmp_path,
+        capsys,
+        "net w\n  place a = 1, b\n  trans t: a -> a, b\n  trans d: a ->\nend\n",
+        "--require",
+        "deadlock-free",
+    )
     assert code == 3  # nothing required is violated, one requirement is open
     assert d["deadlock"] is None
     assert "deadlock-free" in d["undecided"]

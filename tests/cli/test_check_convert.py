@@ -14,8 +14,9 @@ from tests.paths import MCC
 
 
 def run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "petrigrasp", *args], capture_output=True, text=True,
-                          timeout=120, env=env)
+    return subprocess.run(
+        [sys.executable, "-m", "petrigrasp", *args], capture_output=True, text=True, timeout=120, env=env
+    )
 
 
 def write(tmp_path: Path, name: str, text: str) -> str:
@@ -103,8 +104,20 @@ def test_require_unknown_property_is_bad_input(tmp_path: Path) -> None:
 def test_json_keys_of_design_section_8(capsys: pytest.CaptureFixture) -> None:
     main(["check", str(MCC / "ERK-PT-000001.pnml"), "--format", "json"])
     d = json.loads(capsys.readouterr().out)
-    for key in ("net", "places", "transitions", "state_space", "deadlock", "quasi_live", "live", "one_safe",
-                "stable_marking", "reversible", "dead_transitions", "place_bounds"):
+    for key in (
+        "net",
+        "places",
+        "transitions",
+        "state_space",
+        "deadlock",
+        "quasi_live",
+        "live",
+        "one_safe",
+        "stable_marking",
+        "reversible",
+        "dead_transitions",
+        "place_bounds",
+    ):
         assert key in d
     assert set(d["state_space"]) == {"states", "edges", "max_tokens_place", "max_tokens_marking"}
     assert set(d["deadlock"]) >= {"found", "witness"}
@@ -145,27 +158,39 @@ def test_process_exit_keeps_exit_code_and_whole_output(tmp_path: Path) -> None:
     assert r.stdout.endswith("}\n")
     assert json.loads(r.stdout)["deadlock"]["found"]
     names = {f"p{i}" for i in range(3000)}
-    big = write(tmp_path, "wide.pn", f"net wide place {', '.join(f'{p} = 1' for p in sorted(names))} "
-                                     f"trans t: p0 -> p0 end")
+    big = write(
+        tmp_path,
+        "wide.pn",
+        f"net wide place {', '.join(f'{p} = 1' for p in sorted(names))} trans t: p0 -> p0 end",
+    )
     r = run("check", big, "--format", "json", env=buffered)
     assert r.returncode == 0, r.stderr
     assert r.stdout.endswith("}\n")
     assert len(r.stdout) > 65536
     assert set(json.loads(r.stdout)["place_bounds"]) == names
-    head = subprocess.run(f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
-                          shell=True, capture_output=True, text=True, timeout=120, env=buffered)
+    head = subprocess.run(
+        f"{sys.executable} -m petrigrasp check {big} --format json | head -c 100",
+        shell=True,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=buffered,
+    )
     assert len(head.stdout) == 100
     assert "Traceback" not in head.stderr
     assert "Exception" not in head.stderr
 
 
-@pytest.mark.parametrize("argv", [
-    ["check", "net.pnml", "--format", "json", "--max-states", "10", "--require", "live"],
-    ["convert", "a.pn", "b.pnml", "--joints", "3", "--allow-lossy"],
-    ["simulate", "s.yaml", "--coordination", "off", "--format", "json"],
-    ["compare", "a.yaml", "b.yaml", "--format", "markdown"],
-    ["sweep", "s.yaml", "--vary", "object.x_cm=0:1:3", "--jobs", "2"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["check", "net.pnml", "--format", "json", "--max-states", "10", "--require", "live"],
+        ["convert", "a.pn", "b.pnml", "--joints", "3", "--allow-lossy"],
+        ["simulate", "s.yaml", "--coordination", "off", "--format", "json"],
+        ["compare", "a.yaml", "b.yaml", "--format", "markdown"],
+        ["sweep", "s.yaml", "--vary", "object.x_cm=0:1:3", "--jobs", "2"],
+    ],
+)
 def test_one_command_parser_reads_its_arguments_as_the_whole_one(argv: list[str]) -> None:
     """``main`` builds only the command named first; it must parse that command exactly as the full
     parser does, and every command the full parser knows must be buildable alone."""

@@ -25,13 +25,22 @@ def _check(capsys: pytest.CaptureFixture, *args: str) -> tuple[int, str]:
 
 
 def test_formulas_in_file_order_with_values_and_witnesses(capsys: pytest.CaptureFixture) -> None:
-    code, out = _check(capsys, str(ERK), "--format", "json", "--formulas", str(FORMULAS / "UpperBounds.xml"),
-                       "--formulas", str(FORMULAS / "ReachabilityCardinality.xml"))
+    code, out = _check(
+        capsys,
+        str(ERK),
+        "--format",
+        "json",
+        "--formulas",
+        str(FORMULAS / "UpperBounds.xml"),
+        "--formulas",
+        str(FORMULAS / "ReachabilityCardinality.xml"),
+    )
     assert code == 0  # formulas from a file are answered, not required
     d = json.loads(out)
     ids = [f["id"] for f in d["formulas"]]
-    assert ids == [f"ERK-PT-000001-UpperBounds-{i:02d}" for i in range(16)] + \
-        [f"ERK-PT-000001-ReachabilityCardinality-{i:02d}" for i in range(16)]
+    assert ids == [f"ERK-PT-000001-UpperBounds-{i:02d}" for i in range(16)] + [
+        f"ERK-PT-000001-ReachabilityCardinality-{i:02d}" for i in range(16)
+    ]
     with (MCC / "formula_oracle.csv").open() as f:
         oracle = {r["formula"]: r["answer"] for r in csv.DictReader(f)}
     for a in d["formulas"]:
@@ -57,9 +66,11 @@ def test_bad_formula_file_exits_2_with_its_position(tmp_path: Path) -> None:
     from tests.cli.test_check_convert import run
 
     bad = tmp_path / "bad.xml"
-    bad.write_text("<property-set>\n  <property><id>x</id><formula><exists-path><finally>"
-                   "<is-fireable><transition>nope</transition></is-fireable></finally></exists-path>"
-                   "</formula></property>\n</property-set>\n")
+    bad.write_text(
+        "<property-set>\n  <property><id>x</id><formula><exists-path><finally>"
+        "<is-fireable><transition>nope</transition></is-fireable></finally></exists-path>"
+        "</formula></property>\n</property-set>\n"
+    )
     r = run("check", str(ERK), "--formulas", str(bad))
     assert r.returncode == 2
     assert "Traceback" not in r.stderr
@@ -91,7 +102,7 @@ def test_the_shipped_grasp_properties_hold(capsys: pytest.CaptureFixture) -> Non
 def test_the_readme_counterexample_is_what_check_prints(capsys: pytest.CaptureFixture) -> None:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     start = readme.index("$ petrigrasp check tests/data/flawed_early_grip.pn")
-    shown = readme[start:readme.index("```", start)]
+    shown = readme[start : readme.index("```", start)]
     _, out = _check(capsys, str(DATA / "flawed_early_grip.pn"))
     lines = shown.splitlines()[1:]
     assert len(lines) > 5
@@ -104,8 +115,10 @@ def test_the_readme_counterexample_is_what_check_prints(capsys: pytest.CaptureFi
 def test_a_lasso_replays_and_returns(capsys: pytest.CaptureFixture, tmp_path: Path) -> None:
     """AF q fails on a net that can circle between p and r forever: the counterexample is a lasso."""
     f = tmp_path / "circle.pn"
-    f.write_text("net circle\n  place p = 1, q, r\n  trans a: p -> r\n  trans b: r -> p\n  trans c: p -> q\n"
-                 "  property reach_q: AF q > 0\nend\n")
+    f.write_text(
+        "net circle\n  place p = 1, q, r\n  trans a: p -> r\n  trans b: r -> p\n  trans c: p -> q\n"
+        "  property reach_q: AF q > 0\nend\n"
+    )
     code, out = _check(capsys, str(f), "--format", "json", "--require", "bounded")
     assert code == 1
     w = json.loads(out)["properties"][0]["witness"]

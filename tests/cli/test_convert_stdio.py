@@ -17,8 +17,9 @@ CHAIN = "net chain place a = 1, b, c trans t: a -> b trans u: b, c?-1 -> c end\n
 
 
 def run(*args: str, stdin: str = "") -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "petrigrasp", *args], input=stdin, capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "petrigrasp", *args], input=stdin, capture_output=True, text=True, timeout=120
+    )
 
 
 def test_pn_from_stdin_to_a_pnml_file(tmp_path: Path) -> None:
@@ -60,22 +61,47 @@ def test_check_reads_stdin() -> None:
     assert json.loads(r.stdout)["deadlock"]["witness"]["sequence"] == ["t", "u"]
 
 
-@pytest.mark.parametrize(("args", "stdin", "message"), [
-    (("check", "-"), CHAIN, "NET '-' does not name its format; give it with --input-format (pn, pnml, net)"),
-    (("check", "-", "--input-format", "pn"), "net a place p trans t p -> end",
-     "<stdin>:1:23: unexpected 'p'"),
-    (("check", "-", "--input-format", "pnml"), "<pnml><net id='n'><page id='g'><place id='p'/>",
-     "<stdin>:1:"),
-    (("convert", "-", "-", "--input-format", "pn"), CHAIN,
-     "OUT '-' does not name its format; give it with --format"),
-    (("convert", "-", "x.pnml"), CHAIN, "IN '-' does not name its format; give it with --format"),
-    (("convert", str(NETS / "grasp.pn"), "x.pnml", "--format", "pn"), "",
-     "--format pn: IN and OUT name their formats by their extensions"),
-    (("convert", "-", "-", "--input-format", "pn", "--format", "pnml"), CHAIN.replace("c?-1", "c?-2"),
-     "inhibitor arcs of weight above 1 (on 'u'"),
-    (("convert", str(MCC / "ERK-PT-000001.pnml"), "-", "--format", "pn", "--joints", "2"), "",
-     "--joints applies to .pn sources only"),
-])
+@pytest.mark.parametrize(
+    ("args", "stdin", "message"),
+    [
+        (
+            ("check", "-"),
+            CHAIN,
+            "NET '-' does not name its format; give it with --input-format (pn, pnml, net)",
+        ),
+        (
+            ("check", "-", "--input-format", "pn"),
+            "net a place p trans t p -> end",
+            "<stdin>:1:23: unexpected 'p'",
+        ),
+        (
+            ("check", "-", "--input-format", "pnml"),
+            "<pnml><net id='n'><page id='g'><place id='p'/>",
+            "<stdin>:1:",
+        ),
+        (
+            ("convert", "-", "-", "--input-format", "pn"),
+            CHAIN,
+            "OUT '-' does not name its format; give it with --format",
+        ),
+        (("convert", "-", "x.pnml"), CHAIN, "IN '-' does not name its format; give it with --format"),
+        (
+            ("convert", str(NETS / "grasp.pn"), "x.pnml", "--format", "pn"),
+            "",
+            "--format pn: IN and OUT name their formats by their extensions",
+        ),
+        (
+            ("convert", "-", "-", "--input-format", "pn", "--format", "pnml"),
+            CHAIN.replace("c?-1", "c?-2"),
+            "inhibitor arcs of weight above 1 (on 'u'",
+        ),
+        (
+            ("convert", str(MCC / "ERK-PT-000001.pnml"), "-", "--format", "pn", "--joints", "2"),
+            "",
+            "--joints applies to .pn sources only",
+        ),
+    ],
+)
 def test_bad_input_is_named_and_exits_2(args: tuple[str, ...], stdin: str, message: str) -> None:
     r = run(*args, stdin=stdin)
     assert r.returncode == 2, r.stderr

@@ -24,8 +24,9 @@ print(len(net.places), rules.name, "lark" in sys.modules)
 
 def _fresh(tmp: Path, *args: str) -> list[str]:
     env = {**os.environ, "PETRIGRASP_CACHE_DIR": str(tmp)}
-    return subprocess.run([sys.executable, "-c", SNIPPET, *args], env=env, capture_output=True, text=True,
-                          check=True).stdout.split()
+    return subprocess.run(
+        [sys.executable, "-c", SNIPPET, *args], env=env, capture_output=True, text=True, check=True
+    ).stdout.split()
 
 
 def test_a_second_process_reads_the_model_without_the_parser(tmp_path: Path) -> None:
@@ -52,8 +53,9 @@ def test_the_cached_document_equals_the_parsed_one(tmp_path: Path, monkeypatch: 
     assert loads_document(edited, "grasp.pn", 4).rules[0] != built.rules[0]
 
 
-def test_a_corrupt_file_is_rebuilt_and_a_bad_text_is_never_stored(tmp_path: Path,
-                                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_corrupt_file_is_rebuilt_and_a_bad_text_is_never_stored(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     monkeypatch.setenv("PETRIGRASP_CACHE_DIR", str(tmp_path))
     text = "net n\n  place p = 1\n  trans t: p -> p\nend\n"
     doc = loads_document(text, "n.pn")

@@ -35,8 +35,13 @@ def test_grammar_has_no_lalr_conflicts() -> None:
 def test_template_instantiates_one_place_and_transition_per_joint() -> None:
     net = loads(GRASP)
     assert [p.name for p in net.places] == [
-        "approach[thumb]", "approach[fore]", "waiting[thumb]", "waiting[fore]",
-        "grasping[thumb]", "grasping[fore]"]
+        "approach[thumb]",
+        "approach[fore]",
+        "waiting[thumb]",
+        "waiting[fore]",
+        "grasping[thumb]",
+        "grasping[fore]",
+    ]
     assert net.joints == ("thumb", "fore")
     assert len(net.transitions) == 6
     assert [s.name for s in net.signals] == ["C[thumb]", "C[fore]"]
@@ -126,9 +131,46 @@ def test_comments_and_line_breaks_are_free() -> None:
 
 
 _ALPHABET = string.ascii_letters[:8] + string.digits[:4] + " \n#[]()*?-,:=;.<>!+_"
-_TOKENS = ["net", "end", "place", "trans", "signal", "env", "final", "over", "in", "for", "when", "rise",
-           "fall", "bool", "int", "real", "capacity", "priority", "reset", "all", "any", "count", "size",
-           "and", "or", "not", "true", "false", "->", "J", "j", "p", "q", "C", "1", "2", "0", "-1"]
+_TOKENS = [
+    "net",
+    "end",
+    "place",
+    "trans",
+    "signal",
+    "env",
+    "final",
+    "over",
+    "in",
+    "for",
+    "when",
+    "rise",
+    "fall",
+    "bool",
+    "int",
+    "real",
+    "capacity",
+    "priority",
+    "reset",
+    "all",
+    "any",
+    "count",
+    "size",
+    "and",
+    "or",
+    "not",
+    "true",
+    "false",
+    "->",
+    "J",
+    "j",
+    "p",
+    "q",
+    "C",
+    "1",
+    "2",
+    "0",
+    "-1",
+]
 
 
 @settings(max_examples=300, deadline=None)

@@ -17,8 +17,9 @@ SNIPPET = "from petrigrasp.dsl.parser import _parser, cache_file; _parser(); pri
 
 
 def _in_fresh_process(env: dict[str, str]) -> str:
-    out = subprocess.run([sys.executable, "-c", SNIPPET], env={**os.environ, **env}, capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", SNIPPET], env={**os.environ, **env}, capture_output=True, text=True, check=True
+    )
     return out.stdout.strip()
 
 

@@ -57,8 +57,14 @@ def test_operators_and_their_precedence() -> None:
 
 
 def test_each_quantifier_and_path_operator() -> None:
-    ops = {"AG": ("A", Globally), "AF": ("A", Finally), "AX": ("A", Next), "EG": ("E", Globally),
-           "EF": ("E", Finally), "EX": ("E", Next)}
+    ops = {
+        "AG": ("A", Globally),
+        "AF": ("A", Finally),
+        "AX": ("A", Next),
+        "EG": ("E", Globally),
+        "EF": ("E", Finally),
+        "EX": ("E", Next),
+    }
     for op, (quant, path) in ops.items():
         (q,) = props(f"property x: {op} q[fore] >= 1")
         assert q.formula == PathQuantifier(quant, path(Compare(">=", PlaceRef("q[fore]"), Const(1))))
@@ -84,13 +90,28 @@ CASES = [
     ("temporal operator in a guard", None, DSLSemanticError, "belong in 'property' statements", None),
     ("unknown place", "property x: AG r > 0", DSLSemanticError, "unknown place or signal 'r'", 18),
     ("misspelt transition", "property x: EF fireable(tt)", DSLSemanticError, "did you mean 't'", 27),
-    ("fireable of a place", "property x: EF fireable(p[thumb])", DSLSemanticError,
-     "'p' is a place, expected a transition", 27),
+    (
+        "fireable of a place",
+        "property x: EF fireable(p[thumb])",
+        DSLSemanticError,
+        "'p' is a place, expected a transition",
+        27,
+    ),
     ("a count is not a condition", "property x: AG count(q)", DSLSemanticError, "needs a condition", 18),
-    ("a temporal formula compared", "property x: (AG p[thumb]) + 1 > 0", DSLSemanticError,
-     "cannot be compared", 15),
-    ("a signal the state does not keep", "property x: AG go", DSLSemanticError,
-     "not part of the analysed state", 18),
+    (
+        "a temporal formula compared",
+        "property x: (AG p[thumb]) + 1 > 0",
+        DSLSemanticError,
+        "cannot be compared",
+        15,
+    ),
+    (
+        "a signal the state does not keep",
+        "property x: AG go",
+        DSLSemanticError,
+        "not part of the analysed state",
+        18,
+    ),
     ("property twice", "property x: AG true\n  property x: EF true", DSLSemanticError, "declared twice", 3),
     ("until without U", "property x: A[p[thumb] q[thumb]]", DSLSyntaxError, "'U'", 26),
     ("quantifier without brackets", "property x: A p[thumb]", DSLSyntaxError, "'['", 17),
@@ -99,8 +120,9 @@ CASES = [
 
 
 @pytest.mark.parametrize(("label", "text", "cls", "fragment", "column"), CASES, ids=[c[0] for c in CASES])
-def test_labelled_errors(label: str, text: str | None, cls: type[PetrigraspError], fragment: str,
-                         column: int | None) -> None:
+def test_labelled_errors(
+    label: str, text: str | None, cls: type[PetrigraspError], fragment: str, column: int | None
+) -> None:
     if text is None:
         source = NET.replace("when C[j]", "when AG C[j]") + "end\n"
         line = 5

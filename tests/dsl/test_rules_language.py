@@ -49,11 +49,20 @@ def test_table_i_markers_kinds_and_scopes() -> None:
     assert rules is not None
     got = {m.name: (m.kind, m.scope, sorted(m.depends)) for m in rules.markers}
     assert got == {
-        "k_PC": ("plan", "joint", []), "k_PDE": ("plan", "joint", []), "k_RC": ("event", "joint", []),
-        "k_SP3": ("event", "global", []), "k_EQ": ("plan", "joint", ["k_PDE", "k_RC"]),
-        "k_SP5": ("event", "global", [])}
-    assert rules.phase_numbers == {"approach": 1, "wait_contact": 2, "grasp": 3, "wait_release": 4,
-                                   "disengage": 5}
+        "k_PC": ("plan", "joint", []),
+        "k_PDE": ("plan", "joint", []),
+        "k_RC": ("event", "joint", []),
+        "k_SP3": ("event", "global", []),
+        "k_EQ": ("plan", "joint", ["k_PDE", "k_RC"]),
+        "k_SP5": ("event", "global", []),
+    }
+    assert rules.phase_numbers == {
+        "approach": 1,
+        "wait_contact": 2,
+        "grasp": 3,
+        "wait_release": 4,
+        "disengage": 5,
+    }
     assert [s.name for s in rules.signals] == ["release", "timeout"]
 
 
@@ -61,20 +70,28 @@ def test_marker_requirements_follow_dependencies() -> None:
     _, rules = load_grasp(ROOT / "nets/grasp.pn")
     assert rules is not None
     assert marker_requirements(rules) == {
-        "approach": frozenset(), "wait_contact": {"k_RC"}, "grasp": {"k_RC", "k_PC", "k_SP3"},
-        "wait_release": {"k_RC"}, "disengage": {"k_EQ", "k_RC", "k_PDE", "k_SP5"}}
+        "approach": frozenset(),
+        "wait_contact": {"k_RC"},
+        "grasp": {"k_RC", "k_PC", "k_SP3"},
+        "wait_release": {"k_RC"},
+        "disengage": {"k_EQ", "k_RC", "k_PDE", "k_SP5"},
+    }
 
 
 def test_defined_guards_remove_requirements() -> None:
     # in 'then', k_RC counts as defined, and so does everything k_EQ needs from it
-    d = doc("  marker k_PDE = first k where phi_r[k] < phi_r[k - 1]\n  marker k_RC = first k where C[k]\n"
-            "  marker k_EQ = first k where k >= k_PDE and phi_r[k] <= phi_r[k_RC]\n",
-            "  phase approach: phi = phi_r[k]; M = 0 Nm\n"
-            "  phase grasp: phi = if defined(k_RC) then phi_r[k_EQ] else phi_r[k]; M = 0 Nm\n")
+    d = doc(
+        "  marker k_PDE = first k where phi_r[k] < phi_r[k - 1]\n  marker k_RC = first k where C[k]\n"
+        "  marker k_EQ = first k where k >= k_PDE and phi_r[k] <= phi_r[k_RC]\n",
+        "  phase approach: phi = phi_r[k]; M = 0 Nm\n"
+        "  phase grasp: phi = if defined(k_RC) then phi_r[k_EQ] else phi_r[k]; M = 0 Nm\n",
+    )
     assert marker_requirements(d.rules[0]) == {"approach": frozenset(), "grasp": {"k_EQ", "k_PDE"}}
-    d = doc("  marker k_RC = first k where C[k]\n",
-            "  phase approach: phi = phi_r[k]; M = 0 Nm\n"
-            "  phase grasp: phi = phi_r[k]; M = if defined(k_RC) and k > k_RC then 1 Nm else 0 Nm\n")
+    d = doc(
+        "  marker k_RC = first k where C[k]\n",
+        "  phase approach: phi = phi_r[k]; M = 0 Nm\n"
+        "  phase grasp: phi = phi_r[k]; M = if defined(k_RC) and k > k_RC then 1 Nm else 0 Nm\n",
+    )
     assert marker_requirements(d.rules[0])["grasp"] == frozenset()
 
 
@@ -94,8 +111,10 @@ def test_marker_events_are_net_predicates() -> None:
 
 
 def test_units_degrees_seconds_and_samples() -> None:
-    d = doc("  param a = 90 deg, t = 0.25 s, n = 3 samples, M_x = 2 * 0.5 Nm\n"
-            "  marker k_X = first k where k >= n + samples(t)\n")
+    d = doc(
+        "  param a = 90 deg, t = 0.25 s, n = 3 samples, M_x = 2 * 0.5 Nm\n"
+        "  marker k_X = first k where k >= n + samples(t)\n"
+    )
     r = d.rules[0]
     values = r.param_values()
     assert math.isclose(values["a"], math.pi / 2)
@@ -103,8 +122,9 @@ def test_units_degrees_seconds_and_samples() -> None:
     assert values["M_x"] == 1.0
     assert [p.unit for p in r.params] == ["rad", "s", "samples", "Nm"]
     # a plan marker without signals: first k >= 3 + ceil(0.25 / t_a) = 3 + 3 with t_a = 0.1 s
-    ctx = Context(0, None, ("a", "b"), {"phi_r": np.zeros((10, 2)), "M_r": np.zeros((10, 2))}, 10, 0.1,
-                  values, {}, {})
+    ctx = Context(
+        0, None, ("a", "b"), {"phi_r": np.zeros((10, 2)), "M_r": np.zeros((10, 2))}, 10, 0.1, values, {}, {}
+    )
     m = r.marker("k_X")
     assert m.kind == "plan"
     assert m.scope == "global"
@@ -117,9 +137,11 @@ def test_units_degrees_seconds_and_samples() -> None:
 
 
 def test_if_then_else_and_count() -> None:
-    d = doc("  marker k_RC = first k where C[k]\n  marker k_2 = first k where count(C) >= 2\n",
-            "  phase approach: phi = if C then phi_r[k_RC] else phi_r[k]; M = 0 Nm\n"
-            "  phase grasp: phi = phi_r[k]; M = 0 Nm\n")
+    d = doc(
+        "  marker k_RC = first k where C[k]\n  marker k_2 = first k where count(C) >= 2\n",
+        "  phase approach: phi = if C then phi_r[k_RC] else phi_r[k]; M = 0 Nm\n"
+        "  phase grasp: phi = phi_r[k]; M = 0 Nm\n",
+    )
     r = d.rules[0]
     assert r.marker("k_2").scope == "global"
     assert r.marker("k_2").kind == "event"
@@ -141,8 +163,10 @@ def test_builtin_sign_constraints_apply_to_overrides() -> None:
 
 
 def test_a_file_may_hold_several_nets_and_rules_in_any_order() -> None:
-    text = ("rules r2 for g\n  phase approach: phi = phi_r[k]; M = 0 Nm\n  phase grasp: phi = phi_r[k]; "
-            "M = 0 Nm\nend\n" + NET + "net other place p end\n")
+    text = (
+        "rules r2 for g\n  phase approach: phi = phi_r[k]; M = 0 Nm\n  phase grasp: phi = phi_r[k]; "
+        "M = 0 Nm\nend\n" + NET + "net other place p end\n"
+    )
     d = loads_document(text)
     assert [n.name for n in d.nets] == ["g", "other"]
     assert d.rules_for("g") is not None
@@ -153,10 +177,54 @@ def test_a_file_may_hold_several_nets_and_rules_in_any_order() -> None:
         loads_document(text + text.split(NET)[0])
 
 
-_TOKENS = ["rules", "for", "g", "end", "param", "require", "marker", "first", "where", "signal", "phase",
-           "phi", "M", "=", ":", ";", ",", "k", "k_RC", "C", "C[k]", "phi_r[k]", "M_r[k_RC]", "0.02", "Nm",
-           "rad", "s", "clamp(", "defined(", ")", "all(", "any(", "if", "then", "else", "and", "not", ">",
-           "+", "-", "*", "1", "approach", "grasp", "release", "true"]
+_TOKENS = [
+    "rules",
+    "for",
+    "g",
+    "end",
+    "param",
+    "require",
+    "marker",
+    "first",
+    "where",
+    "signal",
+    "phase",
+    "phi",
+    "M",
+    "=",
+    ":",
+    ";",
+    ",",
+    "k",
+    "k_RC",
+    "C",
+    "C[k]",
+    "phi_r[k]",
+    "M_r[k_RC]",
+    "0.02",
+    "Nm",
+    "rad",
+    "s",
+    "clamp(",
+    "defined(",
+    ")",
+    "all(",
+    "any(",
+    "if",
+    "then",
+    "else",
+    "and",
+    "not",
+    ">",
+    "+",
+    "-",
+    "*",
+    "1",
+    "approach",
+    "grasp",
+    "release",
+    "true",
+]
 
 
 @settings(max_examples=300, deadline=None)
@@ -185,8 +253,10 @@ def test_scaled_units_are_converted_to_the_rules_si_units() -> None:
     from petrigrasp.dsl import loads_grasp
 
     grasp = (ROOT / "nets" / "grasp.pn").read_text(encoding="utf-8")
-    text = grasp.replace("param M_hold = 0.02 Nm, M_release = -0.01 Nm",
-                         "param M_hold = 12 mNm, M_release = -10 mNm, a = 5 mrad, b = 1.5 deg, c = 250 ms")
+    text = grasp.replace(
+        "param M_hold = 0.02 Nm, M_release = -0.01 Nm",
+        "param M_hold = 12 mNm, M_release = -10 mNm, a = 5 mrad, b = 1.5 deg, c = 250 ms",
+    )
     _, rules = loads_grasp(text, "g.pn")
     assert rules is not None
     values = rules.param_values()

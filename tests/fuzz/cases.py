@@ -165,8 +165,9 @@ def size_and_depth() -> Iterator[Case]:
             expect = None if codes == OK_OR_VIOLATED else r"n\.pn:\d+:\d+: .*too deeply nested"
             # parsing is linear, about 0.5 s per 1000 levels of these templates (lark, 30 us a token)
             limit = 60.0 if n > 1000 else 15.0
-            yield Case(f"nested-{what}-{n}", check("n.pn"), {"n.pn": pn(body)}, codes, expect=expect,
-                       limit_s=limit)
+            yield Case(
+                f"nested-{what}-{n}", check("n.pn"), {"n.pn": pn(body)}, codes, expect=expect, limit_s=limit
+            )
     # the same in a guard, which the coordinator compiles, and in rules blocks
     deep_guard = _nested(MAX_NESTING // 2 - 2, "c and (c or ({}))", "c")
     yield Case(
@@ -456,10 +457,20 @@ def special_files() -> Iterator[Case]:
     where: tuple[tuple[str, tuple[str, ...], str, dict[str, str], str | None], ...] = (
         ("scenario", ("simulate", "s.yaml"), "s.yaml", {}, None),
         ("include", simulate_s, "scenarios/x.yaml", {"scenarios/s.yaml": including("x.yaml")}, r"x\.yaml"),
-        ("gripper-file", simulate_s, "scenarios/g.yaml",
-         with_common("parameters: two-finger ", "parameters: g.yaml "), r"g\.yaml"),
-        ("net-file", simulate_s, "nets/x.pn", with_common("net: ../nets/grasp.pn", "net: ../nets/x.pn"),
-         r"x\.pn"),
+        (
+            "gripper-file",
+            simulate_s,
+            "scenarios/g.yaml",
+            with_common("parameters: two-finger ", "parameters: g.yaml "),
+            r"g\.yaml",
+        ),
+        (
+            "net-file",
+            simulate_s,
+            "nets/x.pn",
+            with_common("net: ../nets/grasp.pn", "net: ../nets/x.pn"),
+            r"x\.pn",
+        ),
         ("formulas", check("nets/grasp.pn", "--formulas", "f.xml"), "f.xml", {}, r"f\.xml"),
     )
     for what, spec in (
@@ -469,8 +480,9 @@ def special_files() -> Iterator[Case]:
         ("dev-zero", Symlink("/dev/zero")),
     ):
         for prefix, argv, special, others, expect in where:
-            yield Case(f"{prefix}-{what}", argv, {special: spec, **others}, BAD_INPUT, isolated=True,
-                       expect=expect)
+            yield Case(
+                f"{prefix}-{what}", argv, {special: spec, **others}, BAD_INPUT, isolated=True, expect=expect
+            )
     yield Case(
         "scenario-bom",
         ("simulate", "scenarios/s.yaml"),
@@ -763,10 +775,18 @@ def outputs() -> Iterator[Case]:
         BAD_INPUT,
         expect=same,
     )
-    for what, read in (("scenario", "scenarios/scenario-1.yaml"), ("included", "scenarios/common.yaml"),
-                       ("net", "nets/grasp.pn")):
-        yield Case(f"trace-is-{what}", ("simulate", "scenarios/scenario-1.yaml", "--trace", read), {},
-                   BAD_INPUT, expect=same)
+    for what, read in (
+        ("scenario", "scenarios/scenario-1.yaml"),
+        ("included", "scenarios/common.yaml"),
+        ("net", "nets/grasp.pn"),
+    ):
+        yield Case(
+            f"trace-is-{what}",
+            ("simulate", "scenarios/scenario-1.yaml", "--trace", read),
+            {},
+            BAD_INPUT,
+            expect=same,
+        )
     yield Case(
         "plot-is-scenario",
         ("simulate", "scenarios/scenario-1.yaml", "--plot", "scenarios/scenario-1.yaml"),
@@ -1056,12 +1076,19 @@ def accepted() -> Iterator[Case]:
 # -- messages that blame the wrong spot -----------------------------------------------------------------
 def messages() -> Iterator[Case]:
     # an unknown name is blamed on its own key in the including file, not on the included file's net
-    unknown = (("net-name", "net_name: nosuch", "net_name"), ("rules", "rules: nosuch", "rules"),
-               ("param", "params:\n    M_hld: 1", r"params\.M_hld"))
+    unknown = (
+        ("net-name", "net_name: nosuch", "net_name"),
+        ("rules", "rules: nosuch", "rules"),
+        ("param", "params:\n    M_hld: 1", r"params\.M_hld"),
+    )
     for name, added, key in unknown:
-        yield Case(f"blame-unknown-{name}", ("simulate", "scenarios/s.yaml"),
-                   {"scenarios/s.yaml": SCENARIO + f"coordination:\n  {added}\n"}, BAD_INPUT,
-                   expect=rf"s\.yaml:\d+: coordination\.{key}")
+        yield Case(
+            f"blame-unknown-{name}",
+            ("simulate", "scenarios/s.yaml"),
+            {"scenarios/s.yaml": SCENARIO + f"coordination:\n  {added}\n"},
+            BAD_INPUT,
+            expect=rf"s\.yaml:\d+: coordination\.{key}",
+        )
     yield Case(
         "blame-gripper-directory",
         ("simulate", "scenarios/s.yaml"),

@@ -186,8 +186,13 @@ def _run_in_process(case: Case, root: Path) -> Outcome:
         plt = sys.modules.get("matplotlib.pyplot")  # figures a case left open, if it drew any
         if plt is not None:
             plt.close("all")
-    return Outcome(code, out.getvalue().decode("utf-8", "replace"), err.getvalue().decode("utf-8", "replace"),
-                   escaped, hung)
+    return Outcome(
+        code,
+        out.getvalue().decode("utf-8", "replace"),
+        err.getvalue().decode("utf-8", "replace"),
+        escaped,
+        hung,
+    )
 
 
 def _address_space() -> int:
@@ -214,14 +219,25 @@ def _run_isolated(case: Case, root: Path) -> Outcome:
         stdout = stack.enter_context(open(case.stdout_path, "wb")) if case.stdout_path else subprocess.PIPE
         try:
             command = [sys.executable, "-c", _ISOLATED, str(MEMORY_LIMIT_BYTES), json.dumps(case.argv)]
-            r = subprocess.run(command,
-                               cwd=root, input=case.stdin, stdout=stdout, stderr=subprocess.PIPE,
-                               timeout=case.limit_s, env=env)
+            r = subprocess.run(
+                command,
+                cwd=root,
+                input=case.stdin,
+                stdout=stdout,
+                stderr=subprocess.PIPE,
+                timeout=case.limit_s,
+                env=env,
+            )
         except subprocess.TimeoutExpired as exc:
-            return Outcome(None, (exc.stdout or b"").decode("utf-8", "replace"),
-                           (exc.stderr or b"").decode("utf-8", "replace"), hung=True)
-    return Outcome(r.returncode, (r.stdout or b"").decode("utf-8", "replace"),
-                   r.stderr.decode("utf-8", "replace"))
+            return Outcome(
+                None,
+                (exc.stdout or b"").decode("utf-8", "replace"),
+                (exc.stderr or b"").decode("utf-8", "replace"),
+                hung=True,
+            )
+    return Outcome(
+        r.returncode, (r.stdout or b"").decode("utf-8", "replace"), r.stderr.decode("utf-8", "replace")
+    )
 
 
 # -- the promises -----------------------------------------------------------------------------------

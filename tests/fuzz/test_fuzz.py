@@ -17,8 +17,14 @@ from tests.fuzz.harness import Case, check, run_case
 CASES = all_cases()
 # Cases of several seconds each: the 20,000-place nets and the nestings of 20,000 levels (those of 500
 # already pass Python's recursion limit).
-SLOW = {"net-20000-places", "net-20000-places-pnml", "joints-64-template", "simulate-outputs-ok",
-        "sweep-jobs-many", *(c.id for c in CASES if c.id.startswith("nested-") and c.id.endswith("-20000"))}
+SLOW = {
+    "net-20000-places",
+    "net-20000-places-pnml",
+    "joints-64-template",
+    "simulate-outputs-ok",
+    "sweep-jobs-many",
+    *(c.id for c in CASES if c.id.startswith("nested-") and c.id.endswith("-20000")),
+}
 
 
 def _param(case: Case):  # a pytest ParameterSet

@@ -25,8 +25,13 @@ print(result.exit_code, len(called))
 
 def _run(tmp_path: Path, net: Path, joints: int = 2) -> str:
     env = {**os.environ, "PETRIGRASP_CACHE_DIR": str(tmp_path)}
-    out = subprocess.run([sys.executable, "-c", SNIPPET, str(net), str(joints)], env=env, capture_output=True,
-                         text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", SNIPPET, str(net), str(joints)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return out.stdout.strip()
 
 

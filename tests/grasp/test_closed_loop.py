@@ -45,9 +45,20 @@ class ToyPlant:
     def _sample(self, torque: np.ndarray) -> ToySample:
         touching = self.phi >= np.array(self.contact_angle) - 1e-9
         z = np.zeros(len(self.joints))
-        return ToySample(self.k * self.sample_time_s, self.phi.copy(), torque,
-                         np.where(touching, torque, 0.0), touching, touching, np.where(touching, 1.0, 0.0), z,
-                         0.0, z, np.zeros(2), z.astype(int))
+        return ToySample(
+            self.k * self.sample_time_s,
+            self.phi.copy(),
+            torque,
+            np.where(touching, torque, 0.0),
+            touching,
+            touching,
+            np.where(touching, 1.0, 0.0),
+            z,
+            0.0,
+            z,
+            np.zeros(2),
+            z.astype(int),
+        )
 
     def reset(self) -> ToySample:
         self.phi, self.k = np.zeros(len(self.joints)), 0
@@ -96,8 +107,9 @@ def test_closed_loop_checks_joints_and_sample_time(grasp) -> None:
         closed_loop(c, ToyPlant((3.0, 7.0), joints=("a", "b")))
 
 
-def _baseline(contact: Callable[[int], tuple[bool, ...]],
-              m_z: Callable[[int], Sequence[float]]) -> tuple[int, ...]:
+def _baseline(
+    contact: Callable[[int], tuple[bool, ...]], m_z: Callable[[int], Sequence[float]]
+) -> tuple[int, ...]:
     net, rules = load_grasp(ROOT / "nets/uncoordinated.pn")
     assert rules is not None
     phi, M = plan(2)
@@ -123,8 +135,9 @@ def test_baseline_observer_reads_table_iv() -> None:
     assert _baseline(lambda k: (False, False), lambda k: (0.0, 0.0)) == (1,)
 
 
-def test_the_time_budget_leaves_out_the_first_samples_one_time_costs(grasp, monkeypatch: pytest.MonkeyPatch
-                                                                       ) -> None:
+def test_the_time_budget_leaves_out_the_first_samples_one_time_costs(
+    grasp, monkeypatch: pytest.MonkeyPatch
+) -> None:
     # a fresh install compiles the plant's kernel in its first step (up to a minute): that is not the
     # run's pace. A fake clock: the first step costs 1000 s, every later one 0.01 s.
     from petrigrasp.errors import BudgetExceeded

@@ -213,8 +213,9 @@ def test_bad_plans_and_inputs_are_input_errors(grasp) -> None:
 def test_a_rule_reading_an_undefined_marker_names_it(grasp) -> None:
     from petrigrasp.dsl import loads_grasp
 
-    text = (grasp[1].source or "").replace("phase approach:     phi = phi_r[k];",
-                                           "phase approach:     phi = phi_r[k_RC];")
+    text = (grasp[1].source or "").replace(
+        "phase approach:     phi = phi_r[k];", "phase approach:     phi = phi_r[k_RC];"
+    )
     net, rules = loads_grasp(text, "grasp.pn")
     assert rules is not None
     c = make(net, rules)
@@ -237,6 +238,7 @@ def test_remembered_net_steps_fire_as_the_net_does(grasp) -> None:
         run(afresh, _replay(contact))
         assert remembered._step_memo, "the paper's net reads only signals and marking: steps are remembered"
         a, b = remembered.finish(), afresh.finish()
-        assert [(r.fired, r.marking, r.phi_s, r.M_s) for r in a.records] == \
-            [(r.fired, r.marking, r.phi_s, r.M_s) for r in b.records]
+        assert [(r.fired, r.marking, r.phi_s, r.M_s) for r in a.records] == [
+            (r.fired, r.marking, r.phi_s, r.M_s) for r in b.records
+        ]
         assert a.events == b.events

@@ -28,7 +28,10 @@ def test_the_five_finger_scenarios_instantiate_the_nets_over_the_hand() -> None:
         assert s.coordination.joints == joints  # over: gripper
         assert s.baseline.joints == ("thumb_1", "forefinger_1", "middle_1", "ring_1", "little_1")
         planned += (s.object.radius_cm, s.object.x_cm, s.object.y_cm) == (
-            s.planned_object.radius_cm, s.planned_object.x_cm, s.planned_object.y_cm)
+            s.planned_object.radius_cm,
+            s.planned_object.x_cm,
+            s.planned_object.y_cm,
+        )
     assert planned == 1  # the planned object and perturbed ones
 
 
@@ -59,12 +62,20 @@ def test_a_short_coordinated_five_finger_run() -> None:
     fig = figure_run(r)
     try:
         assert sum(1 for ax in fig.axes if ax.lines) == 15 * 5 + 1  # a row per finger, a column per joint
-        assert [ax.get_title() for ax in fig.axes if ax.get_title()][:4] == ["thumb_1", "thumb_2", "thumb_3",
-                                                                           "forefinger_1"]
+        assert [ax.get_title() for ax in fig.axes if ax.get_title()][:4] == [
+            "thumb_1",
+            "thumb_2",
+            "thumb_3",
+            "forefinger_1",
+        ]
         # grouped by finger: each block of rows is headed by its finger's name, above that finger's joints
         fig.canvas.draw()
-        heads = [(t.get_text(), t.get_window_extent().y0) for ax in fig.axes for t in ax.texts
-                 if t.get_text() in r.fingers]
+        heads = [
+            (t.get_text(), t.get_window_extent().y0)
+            for ax in fig.axes
+            for t in ax.texts
+            if t.get_text() in r.fingers
+        ]
         assert [h for h, _ in heads] == list(r.fingers)
         for (finger, y), nxt in zip(heads, [*heads[1:], (None, -1.0)], strict=True):
             tops = [ax.get_window_extent().y1 for ax in fig.axes if ax.get_title() in r.fingers[finger]]

@@ -10,8 +10,13 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_fluid_table_rows_add_up_and_follow_the_effort() -> None:
-    out = subprocess.run([sys.executable, str(ROOT / "examples" / "fluid_moved.py")], capture_output=True,
-                         text=True, timeout=300, check=True).stdout.splitlines()
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "fluid_moved.py")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    ).stdout.splitlines()
     rows = {(int(f[0]), f[1]): [float(x) for x in f[2:]] for f in (line.split() for line in out[1:])}
     assert len(rows) == 12
     for total, before, after, torque_path, n_uv in rows.values():

@@ -14,8 +14,13 @@ from petrigrasp.model import Marking, step
 from tests.analysis.sampled_reference import check_rules
 from tests.paths import ROOT
 
-NETS = sorted([ROOT / "nets" / "grasp.pn", ROOT / "nets" / "uncoordinated.pn",
-               *(ROOT / "nets" / "variants").glob("*.pn")])
+NETS = sorted(
+    [
+        ROOT / "nets" / "grasp.pn",
+        ROOT / "nets" / "uncoordinated.pn",
+        *(ROOT / "nets" / "variants").glob("*.pn"),
+    ]
+)
 
 
 def run_check(net, rules) -> CheckResult:
@@ -26,6 +31,8 @@ def facts(result: CheckResult) -> dict:
     """The coordination findings by key: the verdict, or the witness where there is one."""
     [ext] = [e for e in result.extensions if e.name == "coordination"]
     return {f.key: (f.witness if f.witness is not None else f.holds) for f in ext.findings}
+
+
 FLAWED = {"flawed_grasp.pn": "phases", "flawed_deadlock.pn": "final", "flawed_markers.pn": "markers"}
 
 
@@ -78,8 +85,9 @@ def test_flawed_phase_witness_shows_a_joint_in_two_phases() -> None:
     assert any(c != 1 for c in counts.values())
 
 
-@pytest.mark.parametrize("path", [*NETS, *(ROOT / "tests" / "data" / n for n in sorted(FLAWED))],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize(
+    "path", [*NETS, *(ROOT / "tests" / "data" / n for n in sorted(FLAWED))], ids=lambda p: p.name
+)
 def test_verdicts_agree_with_the_independent_explorer(path: Path) -> None:
     # sampled_reference.py explores the sampled semantics without symmetry and tracks markers by its own
     # backward search; the kinds of violation must be the same
@@ -87,8 +95,11 @@ def test_verdicts_agree_with_the_independent_explorer(path: Path) -> None:
     assert rules is not None
     ours = {v.requirement for v in run_check(net, rules).violations} & {"phases", "markers", "final"}
     kinds = {"marker": "markers"}  # its name for the same finding
-    theirs = {kinds.get(v.kind, v.kind) for v in check_rules(net, rules).violations} & {"phases", "markers",
-                                                                                         "final"}
+    theirs = {kinds.get(v.kind, v.kind) for v in check_rules(net, rules).violations} & {
+        "phases",
+        "markers",
+        "final",
+    }
     assert ours == theirs
 
 
@@ -101,14 +112,20 @@ def test_symmetric_and_exact_explorations_agree_on_four_joints() -> None:
     mons = monitors(net, rules)
     exact = explore_sampled(net, symmetry=False, monitors=mons)
     sym = explore_sampled(net, symmetry=True, monitors=mons)
+
     # every exact state's orbit is a symmetric state: sort the joints' local vectors to compare
     def orbit(m: tuple[int, ...], mem: tuple) -> tuple:
-        local = sorted(tuple(m[net.place_index[f"{f}[{j}]"]] for f in (p.family for p in rules.phases))
-                       + tuple(v for x, v in zip(exact.remembered, mem, strict=True) if x.endswith(f"[{j}]"))
-                       for j in net.joints)
-        glob = (tuple(c for p, c in zip(net.places, m, strict=True) if "[" not in p.name),
-                tuple(v for x, v in zip(exact.remembered, mem, strict=True) if "[" not in x))
+        local = sorted(
+            tuple(m[net.place_index[f"{f}[{j}]"]] for f in (p.family for p in rules.phases))
+            + tuple(v for x, v in zip(exact.remembered, mem, strict=True) if x.endswith(f"[{j}]"))
+            for j in net.joints
+        )
+        glob = (
+            tuple(c for p, c in zip(net.places, m, strict=True) if "[" not in p.name),
+            tuple(v for x, v in zip(exact.remembered, mem, strict=True) if "[" not in x),
+        )
         return glob, tuple(local)
+
     assert len({orbit(m, mem) for m, mem in zip(exact.markings, exact.memory, strict=True)}) == sym.n_states
 
 
@@ -144,11 +161,17 @@ def test_marker_requirements_of_table_I_by_hand() -> None:
     _, rules = load_grasp(ROOT / "nets" / "grasp.pn")
     assert rules is not None
     assert marker_requirements(rules) == {
-        "approach": frozenset(), "wait_contact": {"k_RC"}, "grasp": {"k_RC", "k_PC", "k_SP3"},
-        "wait_release": {"k_RC"}, "disengage": {"k_EQ", "k_SP5", "k_PDE", "k_RC"}}
+        "approach": frozenset(),
+        "wait_contact": {"k_RC"},
+        "grasp": {"k_RC", "k_PC", "k_SP3"},
+        "wait_release": {"k_RC"},
+        "disengage": {"k_EQ", "k_SP5", "k_PDE", "k_RC"},
+    }
     events = marker_events(rules, ("thumb", "forefinger"))
     assert set(events) == {"k_RC", "k_SP3", "k_SP5"}
     assert {j: str(c) for j, c in events["k_RC"].conditions.items()} == {
-        "thumb": "C[thumb]", "forefinger": "C[forefinger]"}
+        "thumb": "C[thumb]",
+        "forefinger": "C[forefinger]",
+    }
     assert str(events["k_SP3"].conditions[None]) == "all(grasp)"
     assert str(events["k_SP5"].conditions[None]) == "all(disengage)"

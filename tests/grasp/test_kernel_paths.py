@@ -17,8 +17,22 @@ from petrigrasp.grasp.scenario import load_scenario
 from simulator import jit, load_params
 
 SCEN = Path(__file__).resolve().parents[2] / "scenarios"
-KEYS = ("phases", "complete", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e", "Q_phi", "Q_M", "held_s", "released",
-        "grasped", "false_alarm", "moved_cm")
+KEYS = (
+    "phases",
+    "complete",
+    "n_uP",
+    "n_uV",
+    "dx_cm",
+    "dy_cm",
+    "Q_e",
+    "Q_phi",
+    "Q_M",
+    "held_s",
+    "released",
+    "grasped",
+    "false_alarm",
+    "moved_cm",
+)
 REL = 1e-9
 needs_numba = pytest.mark.skipif(not jit.load(), reason="numba does not import")
 
@@ -46,8 +60,17 @@ def _agree(monkeypatch, scenario, coordination: bool, k_max: int | None = None) 
     assert a.trace.phases.tolist() == b.trace.phases.tolist()
     for name in ("contact", "mode", "valve", "contact_true"):
         assert np.array_equal(a.trace.plant_series(name), b.trace.plant_series(name)), name
-    for name in ("phi_rad", "torque_Nm", "torque_est_Nm", "contact_force_N", "pressure_Pa", "object_xy_m",
-                 "pump", "friction_force_N", "support_force_N"):
+    for name in (
+        "phi_rad",
+        "torque_Nm",
+        "torque_est_Nm",
+        "contact_force_N",
+        "pressure_Pa",
+        "object_xy_m",
+        "pump",
+        "friction_force_N",
+        "support_force_N",
+    ):
         va, vb = a.trace.plant_series(name), b.trace.plant_series(name)
         scale = float(np.ptp(vb)) or 1.0
         assert float(np.max(np.abs(va - vb))) <= REL * scale, (scenario.name, coordination, name)

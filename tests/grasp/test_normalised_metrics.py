@@ -18,8 +18,10 @@ COMMON = SCENARIOS / "common.yaml"
 
 def _scenario_at(tmp_path: Path, t_a: float) -> Path:
     p = tmp_path / f"t_a_{t_a:g}.yaml"
-    p.write_text(f"include: {COMMON}\ngripper:\n  sample_time_s: {t_a}\n"
-                 "object:\n  radius_cm: 1.5\n  x_cm: 0.0\n  y_cm: 4.75\n")
+    p.write_text(
+        f"include: {COMMON}\ngripper:\n  sample_time_s: {t_a}\n"
+        "object:\n  radius_cm: 1.5\n  x_cm: 0.0\n  y_cm: 4.75\n"
+    )
     return p
 
 

@@ -30,8 +30,18 @@ def run5(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, list[dict[str,
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        code = main(["simulate", str(SCENARIOS / "scenario-5.yaml"), "--coordination", "off",
-                     "--format", "json", "--trace", str(out)])
+        code = main(
+            [
+                "simulate",
+                str(SCENARIOS / "scenario-5.yaml"),
+                "--coordination",
+                "off",
+                "--format",
+                "json",
+                "--trace",
+                str(out),
+            ]
+        )
     assert code == 0
     with out.open(encoding="utf-8") as f:
         return json.loads(buf.getvalue()), list(csv.DictReader(f))
@@ -40,9 +50,16 @@ def run5(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, list[dict[str,
 def test_object_lists_every_parameter_that_ran(run5) -> None:
     d, _ = run5
     # scenario-5.yaml gives radius and place only; the rest are the defaults that ran
-    assert d["object"] == {"radius_cm": 1.275, "x_cm": -0.25, "y_cm": 4.75, "mass_kg": MASS,
-                           "k_F_N_per_m": 500.0, "normal_damping_N_s_per_m": 2.0, "mu_static": MU_S,
-                           "mu_dynamic": MU_D}
+    assert d["object"] == {
+        "radius_cm": 1.275,
+        "x_cm": -0.25,
+        "y_cm": 4.75,
+        "mass_kg": MASS,
+        "k_F_N_per_m": 500.0,
+        "normal_damping_N_s_per_m": 2.0,
+        "mu_static": MU_S,
+        "mu_dynamic": MU_D,
+    }
 
 
 def test_friction_within_coulomb(run5) -> None:
@@ -89,5 +106,3 @@ def test_torque_balance_of_a_joint_at_rest(run5) -> None:
                 assert balance == pytest.approx(float(b[f"{j}.M_Nm"]), abs=2e-3), (b["k"], j)
                 checked += 1
     assert checked > 100
-
-

@@ -44,7 +44,7 @@ def _labels_apart(fig) -> None:
         seen += len(boxes)
         for i, a in enumerate(boxes):
             assert not _overlap(a, _extent(ax.title, fig)), ax.get_title()
-            for b in boxes[i + 1:]:
+            for b in boxes[i + 1 :]:
                 assert not _overlap(a, b), ax.get_title()
     assert seen
 
@@ -73,8 +73,13 @@ def test_fig3_of_a_coordinated_run(run_6) -> None:
     try:
         data = [ax for ax in fig.axes if ax.lines]
         assert len(data) == 2 * 5 + 1  # five panels per joint and the pump
-        assert [ax.get_ylabel() for ax in data[:5]] == ["angle [deg]", "torque [mNm]", "contact", "phase",
-                                                         "valve $u_V$"]
+        assert [ax.get_ylabel() for ax in data[:5]] == [
+            "angle [deg]",
+            "torque [mNm]",
+            "contact",
+            "phase",
+            "valve $u_V$",
+        ]
         titles = {ax.get_title() for ax in fig.axes if ax.get_title()}
         assert {"thumb", "forefinger"} <= titles
         per_joint: dict[int, set[str]] = {}
@@ -132,9 +137,17 @@ def _rows() -> list[dict]:
     }
     for mode in (True, False):
         for (x, y), (complete, grasped, alarm, phases, error) in cases.items():
-            rows.append({"vary": {"object.x_cm": x, "object.radius_cm": y}, "coordination": mode,
-                         "complete": complete, "grasped": grasped, "false_alarm": alarm, "phases": phases,
-                         "error": error})
+            rows.append(
+                {
+                    "vary": {"object.x_cm": x, "object.radius_cm": y},
+                    "coordination": mode,
+                    "complete": complete,
+                    "grasped": grasped,
+                    "false_alarm": alarm,
+                    "phases": phases,
+                    "error": error,
+                }
+            )
     return rows
 
 
@@ -149,19 +162,20 @@ def test_robustness_map_classes_and_marks(tmp_path: Path) -> None:
             mesh = ax.collections[0]
             assert np.array_equal(np.asarray(mesh.get_array()).reshape(2, 3), expected)
             assert ax.get_xlabel() == "object.x_cm"
-            marks = {ln.get_marker(): sorted(zip(ln.get_xdata(), ln.get_ydata(), strict=True))
-                     for ln in ax.lines}
+            marks = {
+                ln.get_marker(): sorted(zip(ln.get_xdata(), ln.get_ydata(), strict=True)) for ln in ax.lines
+            }
             assert marks["x"] == [(1.0, 1.0), (1.0, 2.0)]  # false alarms
             assert marks["o"] == [(0.5, 1.0), (1.0, 2.0)]  # through phase 4
         assert axes[0].get_ylabel() == "object.radius_cm"
         labels = [t.get_text() for lg in fig.legends for t in lg.get_texts()]
-        assert labels[:len(CATEGORIES)] == list(CATEGORIES)
+        assert labels[: len(CATEGORIES)] == list(CATEGORIES)
         assert "false alarm" in labels
         _legends_outside(fig)
         fig.canvas.draw()
         titles = [_extent(ax.title, fig) for ax in axes] + [_extent(fig._suptitle, fig)]
         for i, a in enumerate(titles):
-            for b in titles[i + 1:]:
+            for b in titles[i + 1 :]:
                 assert not _overlap(a, b)
     finally:
         plt.close(fig)
@@ -219,8 +233,12 @@ def test_fig3_draws_a_phase_beyond_five(run_majority) -> None:
 
     tr = run_majority.trace
     k_sp3 = tr.markers["k_SP3"]
-    recs = [replace(r, phases=(6, *r.phases[1:]), phase_places=("squeeze", *r.phase_places[1:]))
-            if k_sp3 <= r.k < k_sp3 + 20 else r for r in tr.records]
+    recs = [
+        replace(r, phases=(6, *r.phases[1:]), phase_places=("squeeze", *r.phase_places[1:]))
+        if k_sp3 <= r.k < k_sp3 + 20
+        else r
+        for r in tr.records
+    ]
     result = replace(run_majority, trace=replace(tr, records=tuple(recs)))
     fig = figure_run(result)
     try:
@@ -242,8 +260,9 @@ def test_fig3_marks_the_feedback_with_its_sample_and_reason() -> None:
         lines = [ln for ax in fig.axes for ln in ax.lines if ln.get_gid() == "event:phase3_not_reached"]
         assert len(lines) == 2 * 5 + 1  # every panel of both joints and the pump
         assert [float(ln.get_xdata()[0]) for ln in lines] == [pytest.approx(r.trace.t_s[event.k - 1])] * 11
-        legend = " ".join(t.get_text() for lg in (ax.get_legend() for ax in fig.axes) if lg
-                          for t in lg.get_texts())
+        legend = " ".join(
+            t.get_text() for lg in (ax.get_legend() for ax in fig.axes) if lg for t in lg.get_texts()
+        )
         assert f"k = {event.k}" in legend
         assert event.message in legend
         _labels_apart(fig)
@@ -277,19 +296,52 @@ def test_plot_formats_and_resolution(run_majority, tmp_path: Path) -> None:
 
 
 # -- sweeps over variants (rows built by hand: plotting needs no simulation) ------------------------
-NETS = {"grasp": "nets/grasp.pn", "baseline": "nets/uncoordinated.pn",
-        "majority_timeout": "nets/variants/majority_timeout.pn"}
+NETS = {
+    "grasp": "nets/grasp.pn",
+    "baseline": "nets/uncoordinated.pn",
+    "majority_timeout": "nets/variants/majority_timeout.pn",
+}
 
 
-def _row(variant: str, vary: dict, complete: bool, grasped: bool, moved: float, *, alarm: bool = False,
-         phases=(1, 3, 5), error: str | None = None) -> dict:
-    labels = {"scenario": "scenario-1", "variant": variant, "net": variant, "net_file": NETS[variant],
-              "rules": "r", "coordination": variant != "baseline", "vary": dict(vary)}
+def _row(
+    variant: str,
+    vary: dict,
+    complete: bool,
+    grasped: bool,
+    moved: float,
+    *,
+    alarm: bool = False,
+    phases=(1, 3, 5),
+    error: str | None = None,
+) -> dict:
+    labels = {
+        "scenario": "scenario-1",
+        "variant": variant,
+        "net": variant,
+        "net_file": NETS[variant],
+        "rules": "r",
+        "coordination": variant != "baseline",
+        "vary": dict(vary),
+    }
     if error:
         return {**labels, "error": error, "complete": False}
-    return {**labels, "phases": list(phases), "complete": complete, "phase3_not_reached": not complete,
-            "false_alarm": alarm, "grasped": grasped, "held_s": 1.0, "released": True, "moved_cm": moved,
-            "n_uP": 1, "n_uV": 1, "dx_cm": 0.0, "dy_cm": 0.0, "Q_e": 1.0, "error": None}
+    return {
+        **labels,
+        "phases": list(phases),
+        "complete": complete,
+        "phase3_not_reached": not complete,
+        "false_alarm": alarm,
+        "grasped": grasped,
+        "held_s": 1.0,
+        "released": True,
+        "moved_cm": moved,
+        "n_uP": 1,
+        "n_uV": 1,
+        "dx_cm": 0.0,
+        "dy_cm": 0.0,
+        "Q_e": 1.0,
+        "error": None,
+    }
 
 
 def _grid_rows(zs=(None,)) -> list[dict]:
@@ -301,10 +353,20 @@ def _grid_rows(zs=(None,)) -> list[dict]:
             for x in (0.0, 0.5, 1.0):
                 vary = {"object.x_cm": x, "object.radius_cm": y} | ({} if z is None else {"object.y_cm": z})
                 i = int(2 * x) + 3 * int(y - 1)  # 0..5
-                rows.append(_row("grasp", vary, i not in (2, 3), i % 2 == 0, 0.1 * i, alarm=i == 2,
-                                 phases=(1, 2, 3, 4, 5) if i == 1 else (1, 3, 5)))
-                rows.append(_row("baseline", vary, i in (0, 2, 4), i < 4, 0.25,
-                                 error="boom" if i == 5 else None))
+                rows.append(
+                    _row(
+                        "grasp",
+                        vary,
+                        i not in (2, 3),
+                        i % 2 == 0,
+                        0.1 * i,
+                        alarm=i == 2,
+                        phases=(1, 2, 3, 4, 5) if i == 1 else (1, 3, 5),
+                    )
+                )
+                rows.append(
+                    _row("baseline", vary, i in (0, 2, 4), i < 4, 0.25, error="boom" if i == 5 else None)
+                )
                 rows.append(_row("majority_timeout", vary, True, True, 0.2))
     return rows
 
@@ -318,18 +380,29 @@ def test_sweep_two_keys_a_map_per_variant_and_a_diff(tmp_path: Path) -> None:
 
     rows = _grid_rows()
     keys = ["object.x_cm", "object.radius_cm"]
-    fig = figure_sweep(rows, keys, title="scenario-1: object.x_cm x object.radius_cm",
-                       diff=("grasp", "baseline"))
+    fig = figure_sweep(
+        rows, keys, title="scenario-1: object.x_cm x object.radius_cm", diff=("grasp", "baseline")
+    )
     try:
         axes = _meshes(fig)
         assert [ax.get_title() for ax in axes] == [
-            "grasp\nnets/grasp.pn", "baseline\nnets/uncoordinated.pn",
-            "majority_timeout\nnets/variants/majority_timeout.pn", "grasp vs baseline"]
+            "grasp\nnets/grasp.pn",
+            "baseline\nnets/uncoordinated.pn",
+            "majority_timeout\nnets/variants/majority_timeout.pn",
+            "grasp vs baseline",
+        ]
         assert fig._suptitle.get_text() == "scenario-1: object.x_cm x object.radius_cm"
+
         # the baseline's map, class by class from the rows: (complete, grasped) or failed
         def cls(r):
-            return 4 if r.get("error") else {(True, True): 0, (True, False): 1, (False, True): 2,
-                                             (False, False): 3}[(r["complete"], r["grasped"])]
+            return (
+                4
+                if r.get("error")
+                else {(True, True): 0, (True, False): 1, (False, True): 2, (False, False): 3}[
+                    (r["complete"], r["grasped"])
+                ]
+            )
+
         base = [r for r in rows if r["variant"] == "baseline"]
         expected = np.array([[cls(r) for r in base[:3]], [cls(r) for r in base[3:]]])
         assert np.array_equal(np.asarray(axes[1].collections[0].get_array()).reshape(2, 3), expected)
@@ -345,8 +418,11 @@ def test_sweep_two_keys_a_map_per_variant_and_a_diff(tmp_path: Path) -> None:
             if a.get("error") or b.get("error"):
                 counts[4] += 1
                 continue
-            counts[{(True, True): 0, (True, False): 1, (False, True): 2, (False, False): 3}[
-                (a["complete"], b["complete"])]] += 1
+            counts[
+                {(True, True): 0, (True, False): 1, (False, True): 2, (False, False): 3}[
+                    (a["complete"], b["complete"])
+                ]
+            ] += 1
             if a["moved_cm"] < b["moved_cm"]:
                 less.add((x, y))
         got = np.asarray(axes[3].collections[0].get_array()).ravel()
@@ -388,7 +464,10 @@ def test_sweep_one_key_plots_the_shares_per_variant(tmp_path: Path) -> None:
                 want = [sum(1 for r in runs if not r.get("error") and r[key]) / len(runs) for runs in at]
                 assert list(line.get_ydata()) == pytest.approx(want), (variant, key)
         assert list(next(ln for ln in panels[0].lines if ln.get_gid() == "rate:grasped").get_ydata()) == [
-            pytest.approx(0.5), pytest.approx(0.5), pytest.approx(0.5)]
+            pytest.approx(0.5),
+            pytest.approx(0.5),
+            pytest.approx(0.5),
+        ]
         failed = [ln for ln in panels[1].lines if ln.get_gid() == "rate:error"]
         assert list(failed[0].get_ydata()) == [0.0, 0.0, 0.5]  # the baseline's failed run at x = 1
         # the diff strip: one cell per value, worst pair last
@@ -418,8 +497,11 @@ def test_sweep_three_keys_a_facet_per_third_value_and_a_limit() -> None:
     finally:
         plt.close(fig)
     assert MAX_FACETS == 48
-    many = [r | {"vary": r["vary"] | {"object.mass_kg": m}} for m in range(7) for r in _grid_rows(
-        tuple(4.0 + 0.1 * i for i in range(7)))]
+    many = [
+        r | {"vary": r["vary"] | {"object.mass_kg": m}}
+        for m in range(7)
+        for r in _grid_rows(tuple(4.0 + 0.1 * i for i in range(7)))
+    ]
     with pytest.raises(InputError, match=r"49 combinations of object\.y_cm, object\.mass_kg"):
         figure_sweep(many, [*keys, "object.mass_kg"], title="t")
 

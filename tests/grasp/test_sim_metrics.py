@@ -77,14 +77,42 @@ class _S:  # the plant sample attributes the metrics read
 
 def _trace(phases: list[int], events: tuple = ()) -> RunTrace:
     # one joint, k = 1, 2; plant y[1] (reset), y[2]; the final sample holds u[2]
-    ys = [_S((0.0,), (0.0,), (0.0,), (False,), (False,), (0.0,), 0.0, (0.0, 0.05)),
-          _S((0.1,), (0.02,), (0.02,), (True,), (True,), (1.0,), 0.5, (0.0, 0.051), (1.0,))]
+    ys = [
+        _S((0.0,), (0.0,), (0.0,), (False,), (False,), (0.0,), 0.0, (0.0, 0.05)),
+        _S((0.1,), (0.02,), (0.02,), (True,), (True,), (1.0,), 0.5, (0.0, 0.051), (1.0,)),
+    ]
     final = _S((0.15,), (0.03,), (0.03,), (True,), (True,), (1.0,), -0.4, (0.001, 0.052), (1.0,))
-    recs = tuple(SampleRecord(k=k, t_s=0.01 * (k - 1), contact=(ys[k - 1].contact[0],), signals=(),
-                              phases=(phases[k - 1],), phase_places=("x",), fired=(), marking=(),
-                              phi_s=(0.2 * k,), M_s=(0.01 * k,), defined=(), plant=ys[k - 1]) for k in (1, 2))
-    return RunTrace(("j",), ("j",), ("j",), (), (), recs, events, {}, np.array([[0.2], [0.3]]),
-                 np.array([[0.0], [0.05]]), 0.01, final)
+    recs = tuple(
+        SampleRecord(
+            k=k,
+            t_s=0.01 * (k - 1),
+            contact=(ys[k - 1].contact[0],),
+            signals=(),
+            phases=(phases[k - 1],),
+            phase_places=("x",),
+            fired=(),
+            marking=(),
+            phi_s=(0.2 * k,),
+            M_s=(0.01 * k,),
+            defined=(),
+            plant=ys[k - 1],
+        )
+        for k in (1, 2)
+    )
+    return RunTrace(
+        ("j",),
+        ("j",),
+        ("j",),
+        (),
+        (),
+        recs,
+        events,
+        {},
+        np.array([[0.2], [0.3]]),
+        np.array([[0.0], [0.05]]),
+        0.01,
+        final,
+    )
 
 
 def test_evaluate_aligns_references_measurements_and_commands() -> None:
@@ -108,30 +136,65 @@ def test_evaluate_aligns_references_measurements_and_commands() -> None:
     assert not lc.grasped
 
 
-def _forces_trace(forces: list[tuple[float, float, float]], final_touch: bool, xy: list[tuple[float, float]],
-                  failed: bool) -> RunTrace:
+def _forces_trace(
+    forces: list[tuple[float, float, float]], final_touch: bool, xy: list[tuple[float, float]], failed: bool
+) -> RunTrace:
     """Three joints (thumb; a two-link finger f1, f2), one sample per force row, t_a = 0.1 s."""
     from petrigrasp.grasp.trace import PHASE3_NOT_REACHED, Event
 
     z = (0.0, 0.0, 0.0)
-    ys = [_S(z, z, z, (True,) * 3, tuple(f > 0 for f in fs), z, 0.0, p, fs)
-          for fs, p in zip(forces, xy, strict=True)]
+    ys = [
+        _S(z, z, z, (True,) * 3, tuple(f > 0 for f in fs), z, 0.0, p, fs)
+        for fs, p in zip(forces, xy, strict=True)
+    ]
     final = _S(z, z, z, (final_touch,) * 3, (final_touch,) * 3, z, 0.0, xy[-1], z)
-    recs = tuple(SampleRecord(k=k, t_s=0.1 * (k - 1), contact=(True,) * 3, signals=(), phases=(3, 3, 3),
-                              phase_places=("g",) * 3, fired=(), marking=(), phi_s=z, M_s=z, defined=(),
-                              plant=ys[k - 1]) for k in range(1, len(ys) + 1))
+    recs = tuple(
+        SampleRecord(
+            k=k,
+            t_s=0.1 * (k - 1),
+            contact=(True,) * 3,
+            signals=(),
+            phases=(3, 3, 3),
+            phase_places=("g",) * 3,
+            fired=(),
+            marking=(),
+            phi_s=z,
+            M_s=z,
+            defined=(),
+            plant=ys[k - 1],
+        )
+        for k in range(1, len(ys) + 1)
+    )
     events = (Event(2, PHASE3_NOT_REACHED, "dropped"),) if failed else ()
     joints = ("thumb", "f1", "f2")
-    return RunTrace(joints, joints, joints, (), (), recs, events, {}, np.zeros((len(ys), 3)),
-                 np.zeros((len(ys), 3)), 0.1, final)
+    return RunTrace(
+        joints,
+        joints,
+        joints,
+        (),
+        (),
+        recs,
+        events,
+        {},
+        np.zeros((len(ys), 3)),
+        np.zeros((len(ys), 3)),
+        0.1,
+        final,
+    )
 
 
 def test_the_physical_verdict_of_hand_made_forces() -> None:
     fingers = {"thumb": ("thumb",), "finger": ("f1", "f2")}
     still = [(0.0, 0.05)] * 6
     # summed forces per sample: 0, 0.9, 0.9 (f2 alone carries the finger), 0.5 (below 0.8), 1.0, 1.0
-    forces = [(0.0, 0.0, 0.0), (0.45, 0.45, 0.0), (0.45, 0.0, 0.45), (0.25, 0.25, 0.0), (0.5, 0.2, 0.3),
-              (0.5, 0.5, 0.0)]
+    forces = [
+        (0.0, 0.0, 0.0),
+        (0.45, 0.45, 0.0),
+        (0.45, 0.0, 0.45),
+        (0.25, 0.25, 0.0),
+        (0.5, 0.2, 0.3),
+        (0.5, 0.5, 0.0),
+    ]
     m = evaluate(_forces_trace(forces, False, still, False), True, 10.0, Outcome(0.8, 0.2, 1.0), fingers)
     assert m.held_s == pytest.approx(0.2)
     assert m.grasped
@@ -143,8 +206,9 @@ def test_the_physical_verdict_of_hand_made_forces() -> None:
     assert not m.grasped  # sample 5 only
     m = evaluate(_forces_trace(forces, False, still, False), True, 10.0, Outcome(0.8, 0.3, 1.0), fingers)
     assert not m.grasped  # 0.2 s < 0.3 s
-    assert not evaluate(_forces_trace(forces, True, still, False), True, 10.0, Outcome(0.8, 0.2, 1.0),
-                        fingers).grasped  # not released
+    assert not evaluate(
+        _forces_trace(forces, True, still, False), True, 10.0, Outcome(0.8, 0.2, 1.0), fingers
+    ).grasped  # not released
     moved = [(0.0, 0.05)] * 5 + [(0.006, 0.058)]  # 1.0 cm from the start
     m = evaluate(_forces_trace(forces, False, moved, False), True, 10.0, Outcome(0.8, 0.2, 0.99), fingers)
     assert m.moved_cm == pytest.approx(1.0)
@@ -154,14 +218,16 @@ def test_the_physical_verdict_of_hand_made_forces() -> None:
 def test_false_alarm_is_a_failure_reported_for_a_grasped_object() -> None:
     fingers = {"thumb": ("thumb",), "finger": ("f1", "f2")}
     held = [(0.5, 0.5, 0.0)] * 4
-    m = evaluate(_forces_trace(held, False, [(0.0, 0.05)] * 4, True), True, 10.0, Outcome(0.8, 0.2, 1.0),
-                 fingers)
+    m = evaluate(
+        _forces_trace(held, False, [(0.0, 0.05)] * 4, True), True, 10.0, Outcome(0.8, 0.2, 1.0), fingers
+    )
     assert m.phase3_not_reached
     assert m.grasped
     assert m.false_alarm
     lost = [(0.5, 0.5, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)]
-    m = evaluate(_forces_trace(lost, False, [(0.0, 0.05)] * 4, True), True, 10.0, Outcome(0.8, 0.2, 1.0),
-                 fingers)
+    m = evaluate(
+        _forces_trace(lost, False, [(0.0, 0.05)] * 4, True), True, 10.0, Outcome(0.8, 0.2, 1.0), fingers
+    )
     assert m.phase3_not_reached
     assert not m.grasped
     assert not m.false_alarm  # the feedback is true

@@ -40,8 +40,18 @@ def test_short_horizon_end_to_end() -> None:
     assert thumb is not None
     assert fore < thumb == r.trace.markers["k_SP3"]
     d = r.to_dict()
-    for key in ("scenario", "coordination", "phases", "complete", "n_uP", "n_uV", "dx_cm", "dy_cm", "Q_e",
-                "duration_s"):
+    for key in (
+        "scenario",
+        "coordination",
+        "phases",
+        "complete",
+        "n_uP",
+        "n_uV",
+        "dx_cm",
+        "dy_cm",
+        "Q_e",
+        "duration_s",
+    ):
         assert key in d
     json.dumps(d)
 
@@ -76,18 +86,24 @@ def test_acceptance_coordination_lowers_q_e_everywhere(six: dict[int, tuple]) ->
         assert lc.metrics.Q_e < no.metrics.Q_e, n
 
 
-@pytest.mark.xfail(strict=True, reason="Table I restarts the torque plan at M_r[k_PC] at k_SP3: a finger "
-                   "that arrives pressing is unloaded, then the whole ramp runs with the valves open; ours "
-                   "costs more valve time with LC in scenarios 1, 4, 5 (docs/scenarios.md)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="Table I restarts the torque plan at M_r[k_PC] at k_SP3: a finger "
+    "that arrives pressing is unloaded, then the whole ramp runs with the valves open; ours "
+    "costs more valve time with LC in scenarios 1, 4, 5 (docs/scenarios.md)",
+)
 def test_acceptance_coordination_lowers_effort_everywhere(six: dict[int, tuple]) -> None:
     for n, (lc, no) in six.items():
         if n != 2:
             assert lc.metrics.n_uV < no.metrics.n_uV, n
 
 
-@pytest.mark.xfail(strict=True, reason="ours reaches [1 2 3 4 5] in scenarios 5 and 6: the fingers lose "
-                   "contact 20 ms apart at the release, the one at the larger angle empties faster "
-                   "(docs/scenarios.md)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="ours reaches [1 2 3 4 5] in scenarios 5 and 6: the fingers lose "
+    "contact 20 ms apart at the release, the one at the larger angle empties faster "
+    "(docs/scenarios.md)",
+)
 def test_acceptance_exact_phases_5_and_6(six: dict[int, tuple]) -> None:
     for n in (5, 6):
         assert six[n][0].metrics.phases == (1, 2, 3, 5)
@@ -107,11 +123,22 @@ def test_compare_marks_differences(six: dict[int, tuple]) -> None:
     assert len(json.loads(render_compare(rows, "json"))["rows"]) == 12
 
 
-def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                          capsys: pytest.CaptureFixture) -> None:
+def test_simulate_command(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
     trace, plot = tmp_path / "t.csv", tmp_path / "p.png"
-    code = _cli(["simulate", str(SCEN / "scenario-2.yaml"), "--format", "json", "--trace", str(trace),
-                 "--plot", str(plot)])
+    code = _cli(
+        [
+            "simulate",
+            str(SCEN / "scenario-2.yaml"),
+            "--format",
+            "json",
+            "--trace",
+            str(trace),
+            "--plot",
+            str(plot),
+        ]
+    )
     assert code == 0
     d = json.loads(capsys.readouterr().out)
     assert d["phases"] == [1]
@@ -122,8 +149,19 @@ def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     with trace.open(encoding="utf-8") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == d["samples"]
-    for col in ("t_s", "thumb.phi_r_deg", "thumb.M_s_Nm", "forefinger.phi_deg", "forefinger.M_est_Nm",
-                "thumb.contact", "thumb.contact_true", "thumb.phase", "thumb.valve", "pump", "object_x_cm"):
+    for col in (
+        "t_s",
+        "thumb.phi_r_deg",
+        "thumb.M_s_Nm",
+        "forefinger.phi_deg",
+        "forefinger.M_est_Nm",
+        "thumb.contact",
+        "thumb.contact_true",
+        "thumb.phase",
+        "thumb.valve",
+        "pump",
+        "object_x_cm",
+    ):
         assert col in rows[0]
     assert plot.stat().st_size > 10_000
     code = _cli(["simulate", str(SCEN / "scenario-2.yaml"), "--coordination", "off"])
@@ -133,8 +171,9 @@ def test_simulate_command(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert "phase 3 not reached" in out
 
 
-def test_command_errors_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                               capsys: pytest.CaptureFixture) -> None:
+def test_command_errors_exit_2(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
     assert _cli(["simulate", str(tmp_path / "none.yaml")]) == 2
     assert "no such scenario file" in capsys.readouterr().err
     assert _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "x_cm=0:1:2"]) == 2
@@ -143,11 +182,16 @@ def test_command_errors_exit_2(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
         _cli(["simulate", str(SCEN / "scenario-1.yaml"), "--coordination", "maybe"])
 
 
-@pytest.mark.parametrize(("spec", "message"), [("object.x_cm", "expected KEY=START:STOP:N"),
-                                           ("object.x_cm=0:1", "expected START:STOP:N"),
-                                           ("object.x_cm=a:1:3", "must be numbers"),
-                                           ("object.x_cm=0:1:0", "positive integer"),
-                                           ("object.z_cm=0:1:3", "not a numeric key")])
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [
+        ("object.x_cm", "expected KEY=START:STOP:N"),
+        ("object.x_cm=0:1", "expected START:STOP:N"),
+        ("object.x_cm=a:1:3", "must be numbers"),
+        ("object.x_cm=0:1:0", "positive integer"),
+        ("object.z_cm=0:1:3", "not a numeric key"),
+    ],
+)
 def test_bad_vary(spec: str, message: str) -> None:
     with pytest.raises(SweepSpecError, match=message):
         parse_vary(spec, known=("object.x_cm", "object.y_cm"))
@@ -158,24 +202,45 @@ def test_vary_grid() -> None:
     assert parse_vary("object.radius_cm=1.5:9:1").values == (1.5,)
 
 
-def test_sweep_in_parallel(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                           capsys: pytest.CaptureFixture) -> None:
-    rows = sweep(SCEN / "scenario-1.yaml", [parse_vary("object.x_cm=0:0.3:2")], [True, False], jobs=2,
-                 progress=None)
+def test_sweep_in_parallel(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
+    rows = sweep(
+        SCEN / "scenario-1.yaml", [parse_vary("object.x_cm=0:0.3:2")], [True, False], jobs=2, progress=None
+    )
     assert [(r["vary"]["object.x_cm"], r["coordination"]) for r in rows] == [
-        (0.0, True), (0.0, False), (0.3, True), (0.3, False)]
+        (0.0, True),
+        (0.0, False),
+        (0.3, True),
+        (0.3, False),
+    ]
     assert all(r["error"] is None for r in rows)
     assert rows[0]["complete"]
     assert rows[1]["complete"]  # the planned object, both ways
     out_csv, out_png = tmp_path / "s.csv", tmp_path / "s.png"
-    code = _cli(["sweep", str(SCEN / "scenario-1.yaml"), "--vary", "object.x_cm=0:0.3:2", "--vary",
-                 "object.radius_cm=1.5:1.5:1", "--jobs", "2", "--csv", str(out_csv), "--plot", str(out_png)])
+    code = _cli(
+        [
+            "sweep",
+            str(SCEN / "scenario-1.yaml"),
+            "--vary",
+            "object.x_cm=0:0.3:2",
+            "--vary",
+            "object.radius_cm=1.5:1.5:1",
+            "--jobs",
+            "2",
+            "--csv",
+            str(out_csv),
+            "--plot",
+            str(out_png),
+        ]
+    )
     captured = capsys.readouterr()
     assert code == 0
     assert captured.out.startswith("variant ")  # the summary per variant
     assert [v.split()[:5] for v in captured.out.splitlines()[2:4]] == [
         ["grasp", "grasp", "(grasp.pn:table_I)", "pass", "2"],
-        ["baseline", "uncoordinated", "(uncoordinated.pn:pass_through)", "observer", "2"]]
+        ["baseline", "uncoordinated", "(uncoordinated.pn:pass_through)", "observer", "2"],
+    ]
     assert captured.err.startswith("wrote ")
     assert captured.err.count("\n") == 1  # progress: on a terminal only
     with out_csv.open(encoding="utf-8") as f:

@@ -14,8 +14,9 @@ TIMING = {"duration_s"}  # wall-clock times differ from run to run, nothing else
 
 @pytest.fixture(scope="module")
 def cluster():
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as c:
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as c:
         yield c
 
 
@@ -26,12 +27,21 @@ def _rows(rows: list[dict]) -> list[dict]:
 def test_the_cluster_gives_the_local_rows_in_grid_order(cluster) -> None:
     varies = [parse_vary("object.x_cm=-0.1:0.1:2")]
     seen: list[tuple[int, int]] = []
-    remote = sweep(SCENARIOS / "scenario-1.yaml", varies, [True, False], scheduler=cluster.scheduler_address,
-                   progress=lambda done, total: seen.append((done, total)))
+    remote = sweep(
+        SCENARIOS / "scenario-1.yaml",
+        varies,
+        [True, False],
+        scheduler=cluster.scheduler_address,
+        progress=lambda done, total: seen.append((done, total)),
+    )
     local = sweep(SCENARIOS / "scenario-1.yaml", varies, [True, False], jobs=1)
     assert _rows(remote) == _rows(local)
     assert [(r["vary"]["object.x_cm"], r["coordination"]) for r in remote] == [
-        (-0.1, True), (-0.1, False), (0.1, True), (0.1, False)]
+        (-0.1, True),
+        (-0.1, False),
+        (0.1, True),
+        (0.1, False),
+    ]
     assert seen == [(1, 4), (2, 4), (3, 4), (4, 4)]
     assert all(r["error"] is None for r in remote)
 

@@ -116,8 +116,9 @@ def test_a_scheduler_that_does_not_answer_is_said_at_once_and_given_up_on(
     assert code == 2
     assert time.perf_counter() - started < 30
     first = err.splitlines()[0]
-    assert first == ("petrigrasp: connecting to the scheduler at tcp://127.0.0.1:9 (waiting up to 1 s: "
-                     "--connect-timeout)")
+    assert first == (
+        "petrigrasp: connecting to the scheduler at tcp://127.0.0.1:9 (waiting up to 1 s: --connect-timeout)"
+    )
     assert "cannot reach the scheduler within 1 s" in err
     assert not (tmp_path / "s.csv").exists()
 
@@ -130,14 +131,22 @@ def test_a_plan_of_a_million_seconds_is_refused_before_it_is_allocated(tmp_path:
     import sys
 
     f = tmp_path / "long.yaml"
-    f.write_text(f"include: {SCENARIOS / 'scenario-1.yaml'}\nplan:\n  duration_s: null\n  timing:\n"
-                 "    start_s: 1.0e+6\n", encoding="utf-8")
+    f.write_text(
+        f"include: {SCENARIOS / 'scenario-1.yaml'}\nplan:\n  duration_s: null\n  timing:\n"
+        "    start_s: 1.0e+6\n",
+        encoding="utf-8",
+    )
 
     def cap() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (3 << 29, 3 << 29))
 
-    done = subprocess.run([sys.executable, "-m", "petrigrasp", "simulate", str(f)], capture_output=True,
-                          text=True, preexec_fn=cap, timeout=120)
+    done = subprocess.run(
+        [sys.executable, "-m", "petrigrasp", "simulate", str(f)],
+        capture_output=True,
+        text=True,
+        preexec_fn=cap,
+        timeout=120,
+    )
     assert done.returncode == 2, done.stderr
     assert "plan.timing: the plan lasts 1,000,003.5 s" in done.stderr
     assert "Traceback" not in done.stderr
@@ -147,13 +156,17 @@ def _odd(tmp_path: Path) -> Path:
     # M_hold of 10 Nm: 33 times what an actuator gives at 6 bar (6e5 Pa x 5e-7 m^3/rad = 0.3 Nm);
     # a radius of 0.13 mm: no cylinder the fingers close on
     f = tmp_path / "odd.yaml"
-    f.write_text(f"include: {SCENARIOS / 'scenario-1.yaml'}\ncoordination:\n  params:\n    M_hold: 10\n"
-                 "object:\n  radius_cm: 0.01275\n  x_cm: 0\n  y_cm: 4.75\n", encoding="utf-8")
+    f.write_text(
+        f"include: {SCENARIOS / 'scenario-1.yaml'}\ncoordination:\n  params:\n    M_hold: 10\n"
+        "object:\n  radius_cm: 0.01275\n  x_cm: 0\n  y_cm: 4.75\n",
+        encoding="utf-8",
+    )
     return f
 
 
-def test_implausible_values_are_warned_and_refused_with_strict(tmp_path: Path,
-                                                               capsys: pytest.CaptureFixture) -> None:
+def test_implausible_values_are_warned_and_refused_with_strict(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     f = _odd(tmp_path)
     code, err = _run(["simulate", str(f), "--strict"], capsys)
     assert code == 2
@@ -166,17 +179,31 @@ def test_implausible_values_are_warned_and_refused_with_strict(tmp_path: Path,
     assert len(warnings) == 2
     assert "coordination.params.M_hold = 10 lies outside its plausible range -0.3 to 0.3" in warnings[1]
     for shipped in ("scenario-1", "scenario-5", "five-finger-3"):  # the shipped scenarios are plausible
-        code, err = _run(["simulate", str(SCENARIOS / f"{shipped}.yaml"), "--strict", "--trace",
-                          str(tmp_path / "t.csv")], capsys)
+        code, err = _run(
+            ["simulate", str(SCENARIOS / f"{shipped}.yaml"), "--strict", "--trace", str(tmp_path / "t.csv")],
+            capsys,
+        )
         assert code == 0
         assert "warning" not in err
 
 
 def test_a_sweep_warns_once_per_implausible_value_and_strict_refuses_before_any_run(
-        tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     out = tmp_path / "s.csv"
-    argv = ["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "coordination.params.M_hold=0.01,0.5",
-            "--vary", "object.x_cm=0,0.1", "--csv", str(out), "--quiet", "--jobs", "1"]
+    argv = [
+        "sweep",
+        str(SCENARIOS / "scenario-1.yaml"),
+        "--vary",
+        "coordination.params.M_hold=0.01,0.5",
+        "--vary",
+        "object.x_cm=0,0.1",
+        "--csv",
+        str(out),
+        "--quiet",
+        "--jobs",
+        "1",
+    ]
     code, err = _run([*argv, "--strict"], capsys)
     assert code == 2
     assert "coordination.params.M_hold = 0.5" in err

@@ -63,9 +63,17 @@ def test_softened_object_is_invalid(tmp_path: Path, capsys: pytest.CaptureFixtur
     assert d["valid"] is False
     assert "penetrates the object" in d["invalid_reason"]
     r = run(load_scenario(soft), True)
-    deepest = max(_penetration(f, float(rec.plant.phi_rad[f]), float(rec.plant.object_xy_m[0]),
-                               float(rec.plant.object_xy_m[1]), 0.015)
-                  for rec in r.trace.records for f in (0, 1))
+    deepest = max(
+        _penetration(
+            f,
+            float(rec.plant.phi_rad[f]),
+            float(rec.plant.object_xy_m[0]),
+            float(rec.plant.object_xy_m[1]),
+            0.015,
+        )
+        for rec in r.trace.records
+        for f in (0, 1)
+    )
     assert deepest / 0.015 > 0.3  # by hand: a finger goes more than 0.3 radii into the object
     assert r.validity is not None
     assert r.validity.max_penetration_fraction == pytest.approx(deepest / 0.015, rel=1e-9)

@@ -20,13 +20,16 @@ def test_references_compare_by_value() -> None:
         hash(a)
 
 
-@pytest.mark.parametrize(("a", "b", "equal"), [
-    ({"x": np.zeros(2)}, {"x": np.zeros(2)}, True),
-    ({"x": np.zeros(2)}, {"y": np.zeros(2)}, False),
-    ((np.ones(1), "s"), (np.ones(1), "s"), True),
-    ((np.ones(1),), [np.ones(1)], False),
-    (np.array(["a", "b"]), np.array(["a", "b"]), True),
-])
+@pytest.mark.parametrize(
+    ("a", "b", "equal"),
+    [
+        ({"x": np.zeros(2)}, {"x": np.zeros(2)}, True),
+        ({"x": np.zeros(2)}, {"y": np.zeros(2)}, False),
+        ((np.ones(1), "s"), (np.ones(1), "s"), True),
+        ((np.ones(1),), [np.ones(1)], False),
+        (np.array(["a", "b"]), np.array(["a", "b"]), True),
+    ],
+)
 def test_same(a, b, equal: bool) -> None:
     assert same(a, b) is equal
 

@@ -22,8 +22,11 @@ NESTED = DATA / "pnml" / "nested-pages.pnml"
 
 
 def sample() -> Net:
-    return Net.build("sample", [("a", 2), "b"], [{"name": "go", "inputs": {"a": 2}, "outputs": {"b": 1},
-                                                 "inhibitors": {"b": 1}, "reads": {"a": 1}}])
+    return Net.build(
+        "sample",
+        [("a", 2), "b"],
+        [{"name": "go", "inputs": {"a": 2}, "outputs": {"b": 1}, "inhibitors": {"b": 1}, "reads": {"a": 1}}],
+    )
 
 
 @pytest.mark.parametrize("ext", [".pnml", ".net", ".pn", ".PNML"])
@@ -48,8 +51,9 @@ def test_convert_pnml_to_tina(tmp_path: Path) -> None:
 
 
 def test_lossy_flag_is_passed_on(tmp_path: Path) -> None:
-    net = Net.build("g", ["p"], [{"name": "t", "inputs": {"p": 1}, "guard": SignalRef("c")}],
-                    signals=(Signal("c"),))
+    net = Net.build(
+        "g", ["p"], [{"name": "t", "inputs": {"p": 1}, "guard": SignalRef("c")}], signals=(Signal("c"),)
+    )
     with pytest.raises(InterchangeError, match="guards"):
         save_net(net, tmp_path / "g.pnml")
     save_net(net, tmp_path / "g.pnml", allow_lossy=True)
@@ -76,8 +80,9 @@ def test_stdin_needs_a_format_and_is_named_in_errors(monkeypatch: pytest.MonkeyP
 
 
 @pytest.mark.parametrize("fmt", ["pn", "pnml", "net"])
-def test_stdin_and_stdout(fmt: str, monkeypatch: pytest.MonkeyPatch,
-                          capsysbinary: pytest.CaptureFixture) -> None:
+def test_stdin_and_stdout(
+    fmt: str, monkeypatch: pytest.MonkeyPatch, capsysbinary: pytest.CaptureFixture
+) -> None:
     save_net(sample(), "-", format=fmt)
     written = capsysbinary.readouterr().out
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(written)))
@@ -118,9 +123,11 @@ def test_missing_input(tmp_path: Path) -> None:
 
 
 def test_reading_and_writing_pnml_imports_no_heavy_module(tmp_path: Path) -> None:
-    code = ("import sys; from petrigrasp.io.convert import convert; "
-            f"convert({str(MCC / 'ERK-PT-000001.pnml')!r}, {str(tmp_path / 'n.pnml')!r}); "
-            "heavy = {'pm4py', 'networkx', 'snakes', 'lark', 'petrigrasp.dsl'} & set(sys.modules); "
-            "assert not heavy, heavy")
+    code = (
+        "import sys; from petrigrasp.io.convert import convert; "
+        f"convert({str(MCC / 'ERK-PT-000001.pnml')!r}, {str(tmp_path / 'n.pnml')!r}); "
+        "heavy = {'pm4py', 'networkx', 'snakes', 'lark', 'petrigrasp.dsl'} & set(sys.modules); "
+        "assert not heavy, heavy"
+    )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
     assert (tmp_path / "n.pnml").exists()

@@ -23,10 +23,20 @@ def net() -> Net:
         'odd "names" \\ here',
         [Place("p", 3), Place("q", 5, capacity=9), Place('r "x"'), Place("s\\n")],
         [
-            {"name": "t", "inputs": {"p": 2}, "outputs": {"q": 1}, "reads": {'r "x"': 1},
-             "guard": BoolOp("and", (SignalRef("C[thumb]"), Not(SignalRef("C[fore]"))))},
-            {"name": "p", "inhibitors": {"q": 2, "p": 1}, "resets": ["s\\n"], "priority": 1,
-             "outputs": {"s\\n": 4}},
+            {
+                "name": "t",
+                "inputs": {"p": 2},
+                "outputs": {"q": 1},
+                "reads": {'r "x"': 1},
+                "guard": BoolOp("and", (SignalRef("C[thumb]"), Not(SignalRef("C[fore]")))),
+            },
+            {
+                "name": "p",
+                "inhibitors": {"q": 2, "p": 1},
+                "resets": ["s\\n"],
+                "priority": 1,
+                "outputs": {"s\\n": 4},
+            },
         ],
         signals=(Signal("C[thumb]"), Signal("C[fore]")),
     )
@@ -86,8 +96,9 @@ def test_marking_argument() -> None:
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")
 def test_graphviz_parses_it() -> None:
-    run = subprocess.run(["dot", "-Tcanon"], input=net_to_dot(net()), capture_output=True, text=True,
-                         timeout=20, check=False)
+    run = subprocess.run(
+        ["dot", "-Tcanon"], input=net_to_dot(net()), capture_output=True, text=True, timeout=20, check=False
+    )
     assert run.returncode == 0, run.stderr
     assert "odot" in run.stdout
     assert "normalnormal" in run.stdout

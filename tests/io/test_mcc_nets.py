@@ -46,7 +46,8 @@ def test_counts_match_the_oracle(row: dict[str, str], nets: dict[str, Net]) -> N
     assert elements == int(row["arcs"]), "oracle counts <arc> elements"
     duplicates = {k: v for k, v in pairs.items() if v > 1}
     assert net.arc_count == elements - sum(v - 1 for v in duplicates.values()), (
-        f"duplicate arcs {duplicates} are summed into one model arc each")
+        f"duplicate arcs {duplicates} are summed into one model arc each"
+    )
     assert not duplicates, "none of the contest files has duplicate arcs, so arcs == model arcs"
     weights = [w for t in net.transitions for arcs in (t.inputs, t.outputs) for _, w in arcs]
     assert max(weights) == int(row["max_arc_weight"])

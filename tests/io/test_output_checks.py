@@ -74,8 +74,9 @@ def test_write_errors_name_the_file(tmp_path: Path) -> None:
 
 
 # -- all outputs or none -------------------------------------------------------------------------------
-def test_a_directory_that_refuses_files_is_found_before_the_work(tmp_path: Path,
-                                                                 capsys: pytest.CaptureFixture) -> None:
+def test_a_directory_that_refuses_files_is_found_before_the_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     """/proc grants write permission to root and still refuses new files: a probe file finds it."""
     from petrigrasp import cli
     from tests.paths import SCENARIOS
@@ -83,21 +84,34 @@ def test_a_directory_that_refuses_files_is_found_before_the_work(tmp_path: Path,
     if not Path("/proc/self").exists():
         pytest.skip("no /proc here")
     trace = tmp_path / "t.csv"
-    code = cli.main(["simulate", str(SCENARIOS / "scenario-1.yaml"), "--trace", str(trace), "--plot",
-                     "/proc/x.png"])
+    code = cli.main(
+        ["simulate", str(SCENARIOS / "scenario-1.yaml"), "--trace", str(trace), "--plot", "/proc/x.png"]
+    )
     assert code == 2
     assert "/proc/x.png: cannot write in '/proc'" in capsys.readouterr().err
     assert not trace.exists()
     csv_path = tmp_path / "s.csv"
-    code = cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "object.x_cm=0", "--csv",
-                     str(csv_path), "--plot", "/proc/x.png", "--quiet"])
+    code = cli.main(
+        [
+            "sweep",
+            str(SCENARIOS / "scenario-1.yaml"),
+            "--vary",
+            "object.x_cm=0",
+            "--csv",
+            str(csv_path),
+            "--plot",
+            "/proc/x.png",
+            "--quiet",
+        ]
+    )
     assert code == 2
     assert not csv_path.exists()
     assert list(tmp_path.iterdir()) == []
 
 
-def test_a_disk_that_fills_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
-                                          capsys: pytest.CaptureFixture) -> None:
+def test_a_disk_that_fills_leaves_no_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture
+) -> None:
     """A short write (ENOSPC on the second of three files) is exit 2 naming that file, and none of the
     three is written, nor any temporary file left."""
     import errno
@@ -119,8 +133,23 @@ def test_a_disk_that_fills_leaves_no_file(tmp_path: Path, monkeypatch: pytest.Mo
 
     monkeypatch.setattr(output, "_write_fd", write_fd)
     csv_path, png, summary = tmp_path / "s.csv", tmp_path / "s.png", tmp_path / "s.md"
-    code = cli.main(["sweep", str(SCENARIOS / "scenario-1.yaml"), "--vary", "object.x_cm=0", "--csv",
-                     str(csv_path), "--plot", str(png), "--summary", str(summary), "--quiet", "--jobs", "1"])
+    code = cli.main(
+        [
+            "sweep",
+            str(SCENARIOS / "scenario-1.yaml"),
+            "--vary",
+            "object.x_cm=0",
+            "--csv",
+            str(csv_path),
+            "--plot",
+            str(png),
+            "--summary",
+            str(summary),
+            "--quiet",
+            "--jobs",
+            "1",
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2
     assert f"{png}: cannot write: No space left on device" in err

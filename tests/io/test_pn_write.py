@@ -53,8 +53,11 @@ def test_contest_nets_through_pn_equal_the_pnml_model(path: Path) -> None:
 
 def test_names_that_are_not_identifiers_are_quoted() -> None:
     odd = ["end", "place", "all", "cId-87", "a b", 'say "hi"', "back\\slash", "caf\xe9", "", "2x", "p[1]"]
-    net = Net.build("net", [Place(n, i) for i, n in enumerate(odd)],
-                    [{"name": "trans", "inputs": {n: 1 for n in odd[:4]}, "outputs": {"p[1]": 2}}])
+    net = Net.build(
+        "net",
+        [Place(n, i) for i, n in enumerate(odd)],
+        [{"name": "trans", "inputs": {n: 1 for n in odd[:4]}, "outputs": {"p[1]": 2}}],
+    )
     text = to_pn(net)
     assert loads(text) == net
     assert '"end"' in text
@@ -101,32 +104,63 @@ def test_template_arcs_own_fixed_and_every_member() -> None:
 
 def test_instances_that_differ_are_written_one_by_one() -> None:
     # p[a] and p[b] hold different markings, t[b] has an arc t[a] has not: no template can say that
-    net = Net.build("uneven", [Place("p[a]", 1), Place("p[b]", 2), "q"],
-                    [{"name": "t[a]", "inputs": {"p[a]": 1}},
-                     {"name": "t[b]", "inputs": {"p[b]": 1, "q": 1}}], joints=("a", "b"))
+    net = Net.build(
+        "uneven",
+        [Place("p[a]", 1), Place("p[b]", 2), "q"],
+        [{"name": "t[a]", "inputs": {"p[a]": 1}}, {"name": "t[b]", "inputs": {"p[b]": 1, "q": 1}}],
+        joints=("a", "b"),
+    )
     text = to_pn(net)
     assert loads(text) == net
     assert 'place "p[a]" = 1' in text
     assert 'trans "t[b]": "p[b]", q ->' in text
 
 
-@pytest.mark.parametrize(("net", "reason"), [
-    (Net.build("clash", ["x"], [{"name": "x", "inputs": {"x": 1}}]), "'x' is already declared"),
-    (Net.build("cap0", [Place("p", 0, capacity=0)], []), "capacity must be positive"),
-    (Net.build("empty", [], []), "declares no places"),
-    (Net.build("nl", ["a\nb"], []), "line break"),
-    (Net.build("nested", ["p"], [{"name": "t", "guard": BoolOp("and", (BoolOp("and", (SignalRef("a"),
-                                                                                   SignalRef("a"))),
-                                                                        SignalRef("a")))}],
-               signals=(Signal("a"),)), "nested ones of one kind flattened"),
-    (Net.build("minus", ["p"], [{"name": "t", "guard": Arith("-", Const(-1), Const(2))}]), "without a sign"),
-    (Net.build("float_init", ["p"], [], signals=(Signal("f", "real", initial=0.5),)), "initial values"),
-    (Net.build("family", ["p"], [], signals=(Signal("C[a]", family="C"),), joints=("a", "b")),
-     "not one signal per joint"),
-    (Net.build("aggregate", [Place("p[a]", 1), "p[b]"], [], joints=("a", "b"),
-               final=Aggregate("all", "p", (PlaceRef("p[a]"), PlaceRef("p[b]")))),
-     "an aggregate reads the places of 'p'"),
-], ids=lambda x: x if isinstance(x, str) else x.name)
+@pytest.mark.parametrize(
+    ("net", "reason"),
+    [
+        (Net.build("clash", ["x"], [{"name": "x", "inputs": {"x": 1}}]), "'x' is already declared"),
+        (Net.build("cap0", [Place("p", 0, capacity=0)], []), "capacity must be positive"),
+        (Net.build("empty", [], []), "declares no places"),
+        (Net.build("nl", ["a\nb"], []), "line break"),
+        (
+            Net.build(
+                "nested",
+                ["p"],
+                [
+                    {
+                        "name": "t",
+                        "guard": BoolOp(
+                            "and", (BoolOp("and", (SignalRef("a"), SignalRef("a"))), SignalRef("a"))
+                        ),
+                    }
+                ],
+                signals=(Signal("a"),),
+            ),
+            "nested ones of one kind flattened",
+        ),
+        (
+            Net.build("minus", ["p"], [{"name": "t", "guard": Arith("-", Const(-1), Const(2))}]),
+            "without a sign",
+        ),
+        (Net.build("float_init", ["p"], [], signals=(Signal("f", "real", initial=0.5),)), "initial values"),
+        (
+            Net.build("family", ["p"], [], signals=(Signal("C[a]", family="C"),), joints=("a", "b")),
+            "not one signal per joint",
+        ),
+        (
+            Net.build(
+                "aggregate",
+                [Place("p[a]", 1), "p[b]"],
+                [],
+                joints=("a", "b"),
+                final=Aggregate("all", "p", (PlaceRef("p[a]"), PlaceRef("p[b]"))),
+            ),
+            "an aggregate reads the places of 'p'",
+        ),
+    ],
+    ids=lambda x: x if isinstance(x, str) else x.name,
+)
 def test_what_the_language_cannot_say_is_refused(net: Net, reason: str) -> None:
     with pytest.raises(InterchangeError) as info:
         to_pn(net)
@@ -151,9 +185,23 @@ def test_write_names_the_file(tmp_path: Path) -> None:
 
 # Names of every sort but line breaks; places and transitions share the language's one namespace.
 _names = names(exclude_categories=("Cs", "Cc"), max_size=6)
-PN_NETS = nets(places=(1, 7), transitions=(1, 7), names=_names, one_namespace=True, max_nodes=8,
-               net_name=_names, tokens=st.integers(0, 4), max_capacity=6, weights=st.integers(1, 5),
-               inputs=(0, 3), outputs=3, reads=3, inhibitors=3, resets=2, priorities=st.integers(-2, 2))
+PN_NETS = nets(
+    places=(1, 7),
+    transitions=(1, 7),
+    names=_names,
+    one_namespace=True,
+    max_nodes=8,
+    net_name=_names,
+    tokens=st.integers(0, 4),
+    max_capacity=6,
+    weights=st.integers(1, 5),
+    inputs=(0, 3),
+    outputs=3,
+    reads=3,
+    inhibitors=3,
+    resets=2,
+    priorities=st.integers(-2, 2),
+)
 
 
 @settings(max_examples=60, deadline=None)

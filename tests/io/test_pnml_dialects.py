@@ -54,7 +54,7 @@ BARE = _NET.format(
 
 
 @pytest.mark.parametrize(
-    ('text', 'initial', 'weight'),
+    ("text", "initial", "weight"),
     [(PIPE_4, (2, 0), 1), (PIPE_5, (2, 0), 1), (BARE, (4, 0), 2)],
     ids=["pipe-4", "pipe-5", "bare-and-attributes"],
 )

@@ -19,8 +19,9 @@ def positions(el: ET.Element | None) -> tuple[tuple[str, str], ...]:
     """The (x, y) of every <position> and <offset> under ``el``."""
     if el is None:
         return ()
-    return tuple((p.get("x", ""), p.get("y", "")) for p in el.iter()
-                 if p.tag in (f"{NS}position", f"{NS}offset"))
+    return tuple(
+        (p.get("x", ""), p.get("y", "")) for p in el.iter() if p.tag in (f"{NS}position", f"{NS}offset")
+    )
 
 
 def drawing(path_or_text: Path | str) -> dict[str, object]:
@@ -35,8 +36,10 @@ def drawing(path_or_text: Path | str) -> dict[str, object]:
             text = (el.findtext(f"{NS}name/{NS}text") or "").strip() or el.get("id")
             label[el.get("id")] = text
             nodes[(el.tag, text)] = (positions(el.find(f"{NS}graphics")), positions(el.find(f"{NS}name")))
-    arcs = Counter((label[a.get("source")], label[a.get("target")], positions(a.find(f"{NS}graphics")))
-                   for a in net.iter(f"{NS}arc"))
+    arcs = Counter(
+        (label[a.get("source")], label[a.get("target")], positions(a.find(f"{NS}graphics")))
+        for a in net.iter(f"{NS}arc")
+    )
     return {"id": net.get("id"), "nodes": nodes, "arcs": arcs}
 
 
@@ -80,11 +83,15 @@ def test_without_a_layout_labels_are_the_model_names() -> None:
 
 
 def test_a_read_arc_keeps_its_bend_points_on_the_input_arc_it_becomes() -> None:
-    text = ('<pnml><net id="n"><page id="g"><place id="p"/><transition id="t"/>'
-            '<arc id="a" source="p" target="t"><type value="read"/>'
-            '<graphics><position x="7" y="9"/></graphics></arc></page></net></pnml>')
+    text = (
+        '<pnml><net id="n"><page id="g"><place id="p"/><transition id="t"/>'
+        '<arc id="a" source="p" target="t"><type value="read"/>'
+        '<graphics><position x="7" y="9"/></graphics></arc></page></net></pnml>'
+    )
     net, layout = parse_pnml_document(text)
     written = to_pnml(net, layout=layout)
-    arcs = {(a.get("source"), a.get("target")): positions(a.find(f"{NS}graphics"))
-            for a in ET.fromstring(written).iter(f"{NS}arc")}
+    arcs = {
+        (a.get("source"), a.get("target")): positions(a.find(f"{NS}graphics"))
+        for a in ET.fromstring(written).iter(f"{NS}arc")
+    }
     assert arcs == {("p", "t"): (("7", "9"),), ("t", "p"): ()}

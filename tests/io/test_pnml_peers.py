@@ -29,8 +29,10 @@ from pm4py.objects.petri_net.inhibitor_reset.semantics import InhibitorResetSema
 from pm4py.objects.petri_net.semantics import ClassicSemantics  # noqa: E402
 from pm4py.objects.petri_net.utils.reachability_graph import Parameters, marking_flow_petri  # noqa: E402
 
-pytestmark = [pytest.mark.filterwarnings("ignore:the Petri net has been imported without a specified final"),
-              pytest.mark.filterwarnings("ignore::DeprecationWarning")]  # pm4py's and SNAKES' own imports
+pytestmark = [
+    pytest.mark.filterwarnings("ignore:the Petri net has been imported without a specified final"),
+    pytest.mark.filterwarnings("ignore::DeprecationWarning"),
+]  # pm4py's and SNAKES' own imports
 
 
 def pm4py_markings(text: str) -> set[frozenset[tuple[str, int]]]:
@@ -46,8 +48,10 @@ def pm4py_markings(text: str) -> set[frozenset[tuple[str, int]]]:
 
 def our_markings(net: Net) -> set[frozenset[tuple[str, int]]]:
     space = explore(net)
-    return {frozenset((net.places[i].name, c) for i, c in enumerate(space.marking(s).counts) if c)
-            for s in range(space.n_states)}
+    return {
+        frozenset((net.places[i].name, c) for i, c in enumerate(space.marking(s).counts) if c)
+        for s in range(space.n_states)
+    }
 
 
 def snakes_states(text: str) -> int:
@@ -61,45 +65,73 @@ def snakes_states(text: str) -> int:
 
 # Two clients read one server token each in turn: 4 states. Read as two input arcs of a shared token
 # (what a P/T reader made of <type value="read"/>), the clients would exclude each other: 3.
-SHARED_READ = Net.build("shared", [("server", 1), ("a", 1), ("b", 1), "a_done", "b_done"], [
-    {"name": "ta", "reads": {"server": 1}, "inputs": {"a": 1}, "outputs": {"a_done": 1}},
-    {"name": "tb", "reads": {"server": 1}, "inputs": {"b": 1}, "outputs": {"b_done": 1}}])
+SHARED_READ = Net.build(
+    "shared",
+    [("server", 1), ("a", 1), ("b", 1), "a_done", "b_done"],
+    [
+        {"name": "ta", "reads": {"server": 1}, "inputs": {"a": 1}, "outputs": {"a_done": 1}},
+        {"name": "tb", "reads": {"server": 1}, "inputs": {"b": 1}, "outputs": {"b_done": 1}},
+    ],
+)
 # t consumes 1 of p but needs 2 there: from p = 3 it fires twice (3, 2 -> 1 left): 3 states. Summing the
 # read into the input (weight 3) would fire once: 2 states.
-READ_AND_CONSUME = Net.build("needs_two", [("p", 3), "q"],
-                             [{"name": "t", "inputs": {"p": 1}, "reads": {"p": 2}, "outputs": {"q": 1}}])
+READ_AND_CONSUME = Net.build(
+    "needs_two", [("p", 3), "q"], [{"name": "t", "inputs": {"p": 1}, "reads": {"p": 2}, "outputs": {"q": 1}}]
+)
 # A zero test: 'fill' moves a token from 'src' into 'tank' only while 'tank' is empty, 'drain' empties it:
 # (src, tank) = (2, 0), (1, 1), (1, 0), (0, 1), (0, 0): 5 states.
-ZERO_TEST = Net.build("zero_test", [("src", 2), "tank"], [
-    {"name": "fill", "inputs": {"src": 1}, "inhibitors": {"tank": 1}, "outputs": {"tank": 1}},
-    {"name": "drain", "inputs": {"tank": 1}}])
+ZERO_TEST = Net.build(
+    "zero_test",
+    [("src", 2), "tank"],
+    [
+        {"name": "fill", "inputs": {"src": 1}, "inhibitors": {"tank": 1}, "outputs": {"tank": 1}},
+        {"name": "drain", "inputs": {"tank": 1}},
+    ],
+)
 
 
-@pytest.mark.parametrize(("net", "states"), [(SHARED_READ, 4), (READ_AND_CONSUME, 3), (ZERO_TEST, 5)],
-                         ids=["shared-read", "read-and-consume", "zero-test"])
+@pytest.mark.parametrize(
+    ("net", "states"),
+    [(SHARED_READ, 4), (READ_AND_CONSUME, 3), (ZERO_TEST, 5)],
+    ids=["shared-read", "read-and-consume", "zero-test"],
+)
 def test_pm4py_finds_our_states(net: Net, states: int) -> None:
     ours = our_markings(net)
     assert len(ours) == states  # counted by hand above
     assert pm4py_markings(to_pnml(net)) == ours
 
 
-@pytest.mark.parametrize(("net", "states"), [(SHARED_READ, 4), (READ_AND_CONSUME, 3)],
-                         ids=["shared-read", "read-and-consume"])
+@pytest.mark.parametrize(
+    ("net", "states"), [(SHARED_READ, 4), (READ_AND_CONSUME, 3)], ids=["shared-read", "read-and-consume"]
+)
 def test_snakes_finds_our_states(net: Net, states: int) -> None:
     assert snakes_states(to_pnml(net)) == states
 
 
-@pytest.mark.parametrize("net", [
-    # enabled with one token in p (1 < 2); pm4py's zero test blocks it
-    Net.build("heavy", [("p", 1), "q"], [{"name": "t", "inputs": {"p": 1}, "inhibitors": {"p": 2},
-                                          "outputs": {"q": 1}}]),
-    # firing empties p; without the reset arc p keeps its 2 tokens
-    Net.build("reset", [("go", 1), ("p", 2), "q"], [{"name": "t", "inputs": {"go": 1}, "resets": ["p"],
-                                                     "outputs": {"q": 1}}]),
-    # p holds at most 1 of the 2 tokens of q; without the capacity both go over
-    Net.build("cap", [("q", 2), Place("p", 0, capacity=1)], [{"name": "t", "inputs": {"q": 1},
-                                                              "outputs": {"p": 1}}]),
-], ids=["inhibitor-weight-2", "reset", "capacity"])
+@pytest.mark.parametrize(
+    "net",
+    [
+        # enabled with one token in p (1 < 2); pm4py's zero test blocks it
+        Net.build(
+            "heavy",
+            [("p", 1), "q"],
+            [{"name": "t", "inputs": {"p": 1}, "inhibitors": {"p": 2}, "outputs": {"q": 1}}],
+        ),
+        # firing empties p; without the reset arc p keeps its 2 tokens
+        Net.build(
+            "reset",
+            [("go", 1), ("p", 2), "q"],
+            [{"name": "t", "inputs": {"go": 1}, "resets": ["p"], "outputs": {"q": 1}}],
+        ),
+        # p holds at most 1 of the 2 tokens of q; without the capacity both go over
+        Net.build(
+            "cap",
+            [("q", 2), Place("p", 0, capacity=1)],
+            [{"name": "t", "inputs": {"q": 1}, "outputs": {"p": 1}}],
+        ),
+    ],
+    ids=["inhibitor-weight-2", "reset", "capacity"],
+)
 def test_what_pm4py_would_misread_is_refused(net: Net) -> None:
     with pytest.raises(InterchangeError, match="--allow-lossy"):
         to_pnml(net)
@@ -120,9 +152,18 @@ def test_pm4py_reads_our_contest_nets_with_the_oracle_counts(model: str) -> None
 
 
 # Weighted, read and weight-1 inhibitor arcs; no transition adds tokens, so every net is bounded.
-NONINCREASING_NETS = nets(places=(1, 4), transitions=(1, 4), tokens=st.integers(0, 3),
-                          weights=st.integers(1, 3), inputs=(0, 2), outputs=2, nonincreasing=True,
-                          reads=2, inhibitors=1, inhibitor_weights=st.just(1))
+NONINCREASING_NETS = nets(
+    places=(1, 4),
+    transitions=(1, 4),
+    tokens=st.integers(0, 3),
+    weights=st.integers(1, 3),
+    inputs=(0, 2),
+    outputs=2,
+    nonincreasing=True,
+    reads=2,
+    inhibitors=1,
+    inhibitor_weights=st.just(1),
+)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -22,8 +22,12 @@ PT = "http://www.pnml.org/version-2009/grammar/ptnet"
 
 def doc(*body: str, net_type: str = PT) -> str:
     """A one-page document; ``body[i]`` stands on line ``5 + i``."""
-    head = ['<?xml version="1.0"?>', '<pnml xmlns="http://www.pnml.org/version-2009/grammar/pnml">',
-            f'<net id="n" type="{net_type}">', '<page id="pg">']
+    head = [
+        '<?xml version="1.0"?>',
+        '<pnml xmlns="http://www.pnml.org/version-2009/grammar/pnml">',
+        f'<net id="n" type="{net_type}">',
+        '<page id="pg">',
+    ]
     return "\n".join([*head, *body, "</page>", "</net>", "</pnml>", ""])
 
 
@@ -41,8 +45,13 @@ def test_nested_pages_and_references() -> None:
         [Place("p1", 2), Place("p2"), Place("p3", 0, 4)],
         [
             {"name": "t1", "inputs": {"p1": 2}, "reads": {"p2": 1}, "outputs": {"p2": 3, "p3": 1}},
-            {"name": "t2", "inputs": {"p2": 2}, "inhibitors": {"p1": 5}, "resets": ["p3"],
-             "outputs": {"p1": 1}},
+            {
+                "name": "t2",
+                "inputs": {"p2": 2},
+                "inhibitors": {"p1": 5},
+                "resets": ["p3"],
+                "outputs": {"p1": 1},
+            },
         ],
     )
     assert net == expected
@@ -50,33 +59,45 @@ def test_nested_pages_and_references() -> None:
     assert names == {"p1": "start", "p2": "start", "p3": "p3", "t1": "go", "t2": "back"}
 
 
-@pytest.mark.parametrize("spelling", [
-    '<arc id="a" source="p" target="t" type="inhibitor"/>',
-    '<arc id="a" source="p" target="t"><type value="inhibitor"/></arc>',
-    '<arc id="a" source="p" target="t"><type><text>inhibitor</text></type></arc>',
-    '<arc id="a" source="p" target="t"><arctype><text>inhibitor</text></arctype></arc>',
-    '<arc id="a" source="p" target="t" type="Inhibitor"><arctype><text>inhibitor</text></arctype></arc>',
-    '<arc id="a" source="p" target="t"><arctype>inhibitor</arctype></arc>',  # pnml.org's specialarcs.rng
-])
+@pytest.mark.parametrize(
+    "spelling",
+    [
+        '<arc id="a" source="p" target="t" type="inhibitor"/>',
+        '<arc id="a" source="p" target="t"><type value="inhibitor"/></arc>',
+        '<arc id="a" source="p" target="t"><type><text>inhibitor</text></type></arc>',
+        '<arc id="a" source="p" target="t"><arctype><text>inhibitor</text></arctype></arc>',
+        '<arc id="a" source="p" target="t" type="Inhibitor"><arctype><text>inhibitor</text></arctype></arc>',
+        '<arc id="a" source="p" target="t"><arctype>inhibitor</arctype></arc>',  # pnml.org's specialarcs.rng
+    ],
+)
 def test_inhibitor_spellings(spelling: str) -> None:
     net = parse_pnml(doc(P, T, spelling))
     assert net.transitions[0].inhibitors == ((0, 1),)
     assert not net.transitions[0].inputs
 
 
-@pytest.mark.parametrize(("value", "field"), [
-    ("reset", "resets"), ("read", "reads"), ("test", "reads"), ("normal", "inputs"), ("", "inputs"),
-])
+@pytest.mark.parametrize(
+    ("value", "field"),
+    [
+        ("reset", "resets"),
+        ("read", "reads"),
+        ("test", "reads"),
+        ("normal", "inputs"),
+        ("", "inputs"),
+    ],
+)
 def test_other_arc_kinds(value: str, field: str) -> None:
     net = parse_pnml(doc(P, T, f'<arc id="a" source="p" target="t"><type value="{value}"/></arc>'))
     assert getattr(net.transitions[0], field) == (((0, 1),) if field != "resets" else (0,))
 
 
 def test_no_namespace_and_whitespace_and_defaults() -> None:
-    text = ('<pnml><net id="plain"><page id="g"><place id="p"><initialMarking><text>\n 7\n</text>'
-            '</initialMarking></place><transition id="t"/><arc id="a" source="t" target="p"/>'
-            '<arc id="b" source="t" target="p"><inscription><text> 2 </text></inscription></arc>'
-            "</page></net></pnml>")
+    text = (
+        '<pnml><net id="plain"><page id="g"><place id="p"><initialMarking><text>\n 7\n</text>'
+        '</initialMarking></place><transition id="t"/><arc id="a" source="t" target="p"/>'
+        '<arc id="b" source="t" target="p"><inscription><text> 2 </text></inscription></arc>'
+        "</page></net></pnml>"
+    )
     net = parse_pnml(text)
     assert net.name == "plain"
     assert net.places[0].initial == 7
@@ -86,13 +107,15 @@ def test_no_namespace_and_whitespace_and_defaults() -> None:
 
 def test_bytes_with_declared_encoding() -> None:
     text = doc('<place id="p"><name><text>caf\xe9</text></name></place>').replace(
-        '<?xml version="1.0"?>', '<?xml version="1.0" encoding="iso-8859-1"?>')
+        '<?xml version="1.0"?>', '<?xml version="1.0" encoding="iso-8859-1"?>'
+    )
     assert parse_pnml_names(text.encode("iso-8859-1")) == {"p": "caf\xe9"}
 
 
 def test_nupn_toolspecific_structure_is_not_high_level() -> None:
-    body = ('<toolspecific tool="nupn" version="1.1"><structure units="1" root="u0" safe="true"/>'
-            "</toolspecific>")
+    body = (
+        '<toolspecific tool="nupn" version="1.1"><structure units="1" root="u0" safe="true"/></toolspecific>'
+    )
     assert len(parse_pnml(doc(P, body)).places) == 1
 
 
@@ -110,59 +133,162 @@ BAD = [
     ("unknown arc node", doc(P, T, '<arc id="a1" source="p" target="ghost"/>'), "'ghost'", 7),
     ("arc without target", doc(P, T, '<arc id="a1" source="p"/>'), "no target", 7),
     ("place-to-place arc", doc(P, Q, T, '<arc id="a1" source="p" target="q"/>'), "two places", 8),
-    ("transition-to-transition arc", doc(T, '<transition id="u"/>', '<arc id="a1" source="t" target="u"/>'),
-     "two transitions", 7),
+    (
+        "transition-to-transition arc",
+        doc(T, '<transition id="u"/>', '<arc id="a1" source="t" target="u"/>'),
+        "two transitions",
+        7,
+    ),
     ("arc to a page", doc(P, '<arc id="a1" source="p" target="pg"/>'), "is a <page>", 6),
-    ("inscription x", doc(P, T, '<arc id="a1" source="p" target="t">',
-                          "<inscription><text>x</text></inscription></arc>"), "'x' is not an integer", 8),
-    ("inscription 0", doc(P, T, '<arc id="a1" source="p" target="t">',
-                          "<inscription><text>0</text></inscription></arc>"), "positive", 8),
-    ("inscription -1", doc(P, T, '<arc id="a1" source="p" target="t">',
-                           "<inscription><text>-1</text></inscription></arc>"), "got -1", 8),
-    ("inscription 1_0", doc(P, T, '<arc id="a1" source="p" target="t">',
-                            "<inscription><text>1_0</text></inscription></arc>"), "not an integer", 8),
-    ("marking -2", doc('<place id="p">', "<initialMarking><text>-2</text></initialMarking></place>"),
-     "negative initial marking -2", 6),
-    ("marking 1.5", doc('<place id="p">', "<initialMarking><text>1.5</text></initialMarking></place>"),
-     "'1.5' is not an integer", 6),
-    ("marking over capacity", doc('<place id="p"><initialMarking><text>3</text></initialMarking>',
-                                  "<capacity><text>2</text></capacity></place>"), "exceeds its capacity", 5),
+    (
+        "inscription x",
+        doc(P, T, '<arc id="a1" source="p" target="t">', "<inscription><text>x</text></inscription></arc>"),
+        "'x' is not an integer",
+        8,
+    ),
+    (
+        "inscription 0",
+        doc(P, T, '<arc id="a1" source="p" target="t">', "<inscription><text>0</text></inscription></arc>"),
+        "positive",
+        8,
+    ),
+    (
+        "inscription -1",
+        doc(P, T, '<arc id="a1" source="p" target="t">', "<inscription><text>-1</text></inscription></arc>"),
+        "got -1",
+        8,
+    ),
+    (
+        "inscription 1_0",
+        doc(P, T, '<arc id="a1" source="p" target="t">', "<inscription><text>1_0</text></inscription></arc>"),
+        "not an integer",
+        8,
+    ),
+    (
+        "marking -2",
+        doc('<place id="p">', "<initialMarking><text>-2</text></initialMarking></place>"),
+        "negative initial marking -2",
+        6,
+    ),
+    (
+        "marking 1.5",
+        doc('<place id="p">', "<initialMarking><text>1.5</text></initialMarking></place>"),
+        "'1.5' is not an integer",
+        6,
+    ),
+    (
+        "marking over capacity",
+        doc(
+            '<place id="p"><initialMarking><text>3</text></initialMarking>',
+            "<capacity><text>2</text></capacity></place>",
+        ),
+        "exceeds its capacity",
+        5,
+    ),
     ("duplicate id", doc(P, T, '<transition id="p"/>'), "duplicate id 'p'", 7),
     ("duplicate arc id", doc(P, T, '<arc id="t" source="p" target="t"/>'), "duplicate id 't'", 7),
     ("place without id", doc("<place/>"), "without an id", 5),
-    ("reference cycle", doc('<referencePlace id="r1" ref="r2"/>', '<referencePlace id="r2" ref="r1"/>', T,
-                            '<arc id="a1" source="r1" target="t"/>'), "reference cycle: r1 -> r2 -> r1", 5),
+    (
+        "reference cycle",
+        doc(
+            '<referencePlace id="r1" ref="r2"/>',
+            '<referencePlace id="r2" ref="r1"/>',
+            T,
+            '<arc id="a1" source="r1" target="t"/>',
+        ),
+        "reference cycle: r1 -> r2 -> r1",
+        5,
+    ),
     ("self reference", doc('<referencePlace id="r" ref="r"/>'), "reference cycle: r -> r", 5),
     ("reference to nothing", doc('<referencePlace id="r" ref="nowhere"/>'), "unknown node 'nowhere'", 5),
     ("reference of the wrong kind", doc(T, '<referencePlace id="r" ref="t"/>'), "'r' refers to 't'", 6),
-    ("inhibitor out of a transition", doc(P, T, '<arc id="a1" source="t" target="p" type="inhibitor"/>'),
-     "from a place to a transition", 7),
-    ("unknown arc type", doc(P, T, '<arc id="a1" source="p" target="t"><type value="flow"/></arc>'),
-     "unknown arc type 'flow'", 7),
-    ("conflicting arc types", doc(P, T, '<arc id="a1" source="p" target="t" type="reset">',
-                                  '<type value="inhibitor"/></arc>'), "conflicting", 7),
-    ("coloured net (type)", doc(P, net_type="http://www.pnml.org/version-2009/grammar/symmetricnet"),
-     HIGH_LEVEL_MESSAGE, 3),
-    ("coloured net (hlpn)", doc(P, net_type="http://www.pnml.org/version-2009/grammar/highlevelnet"),
-     HIGH_LEVEL_MESSAGE, 3),
-    ("coloured net (sort)", doc('<place id="p">', "<type><text>Dot</text><structure>"
-                                "<usersort declaration='d'/></structure></type></place>"), "<type> label", 6),
-    ("coloured net (hlinitialMarking)", doc('<place id="p">', "<hlinitialMarking><text>1'a</text>"
-                                            "</hlinitialMarking></place>"), HIGH_LEVEL_MESSAGE, 6),
+    (
+        "inhibitor out of a transition",
+        doc(P, T, '<arc id="a1" source="t" target="p" type="inhibitor"/>'),
+        "from a place to a transition",
+        7,
+    ),
+    (
+        "unknown arc type",
+        doc(P, T, '<arc id="a1" source="p" target="t"><type value="flow"/></arc>'),
+        "unknown arc type 'flow'",
+        7,
+    ),
+    (
+        "conflicting arc types",
+        doc(P, T, '<arc id="a1" source="p" target="t" type="reset">', '<type value="inhibitor"/></arc>'),
+        "conflicting",
+        7,
+    ),
+    (
+        "coloured net (type)",
+        doc(P, net_type="http://www.pnml.org/version-2009/grammar/symmetricnet"),
+        HIGH_LEVEL_MESSAGE,
+        3,
+    ),
+    (
+        "coloured net (hlpn)",
+        doc(P, net_type="http://www.pnml.org/version-2009/grammar/highlevelnet"),
+        HIGH_LEVEL_MESSAGE,
+        3,
+    ),
+    (
+        "coloured net (sort)",
+        doc(
+            '<place id="p">',
+            "<type><text>Dot</text><structure><usersort declaration='d'/></structure></type></place>",
+        ),
+        "<type> label",
+        6,
+    ),
+    (
+        "coloured net (hlinitialMarking)",
+        doc('<place id="p">', "<hlinitialMarking><text>1'a</text></hlinitialMarking></place>"),
+        HIGH_LEVEL_MESSAGE,
+        6,
+    ),
     ("coloured net (declarations)", doc("<declaration><structure/></declaration>"), HIGH_LEVEL_MESSAGE, 5),
-    ("two places, one model name", doc('<place id="a"/>', '<place id="b"><toolspecific tool="petrigrasp" '
-                                       'version="1"><modelName>a</modelName></toolspecific></place>'),
-     "has the model name 'a' of the place at line 5", 6),
-    ("read note on no place", doc(P, '<transition id="t"><toolspecific tool="petrigrasp" version="1">',
-                                  '<read place="t" weight="1"/></toolspecific></transition>'),
-     "names 't', which is not a place", 7),
-    ("read note weight 0", doc(P, '<transition id="t"><toolspecific tool="petrigrasp" version="1">',
-                               '<read place="p" weight="0"/></toolspecific></transition>'),
-     "read weight must be a positive integer, got 0", 7),
-    ("coloured net (structure)", doc(P, T, '<arc id="a1" source="p" target="t"><inscription><text>1</text>',
-                                     "<structure><numberconstant value='1'/></structure>"
-                                     "</inscription></arc>"),
-     "<structure>", 8),
+    (
+        "two places, one model name",
+        doc(
+            '<place id="a"/>',
+            '<place id="b"><toolspecific tool="petrigrasp" '
+            'version="1"><modelName>a</modelName></toolspecific></place>',
+        ),
+        "has the model name 'a' of the place at line 5",
+        6,
+    ),
+    (
+        "read note on no place",
+        doc(
+            P,
+            '<transition id="t"><toolspecific tool="petrigrasp" version="1">',
+            '<read place="t" weight="1"/></toolspecific></transition>',
+        ),
+        "names 't', which is not a place",
+        7,
+    ),
+    (
+        "read note weight 0",
+        doc(
+            P,
+            '<transition id="t"><toolspecific tool="petrigrasp" version="1">',
+            '<read place="p" weight="0"/></toolspecific></transition>',
+        ),
+        "read weight must be a positive integer, got 0",
+        7,
+    ),
+    (
+        "coloured net (structure)",
+        doc(
+            P,
+            T,
+            '<arc id="a1" source="p" target="t"><inscription><text>1</text>',
+            "<structure><numberconstant value='1'/></structure></inscription></arc>",
+        ),
+        "<structure>",
+        8,
+    ),
 ]
 
 
@@ -184,8 +310,10 @@ def test_bad_inputs(text: str, fragment: str, line: int) -> None:
 
 def test_error_names_the_offending_id() -> None:
     with pytest.raises(InterchangeError, match="arc 'a1'") as info:
-        parse_pnml(doc(P, T, '<arc id="a1" source="p" target="t"><inscription><text>0</text>'
-                             "</inscription></arc>"), "w.pnml")
+        parse_pnml(
+            doc(P, T, '<arc id="a1" source="p" target="t"><inscription><text>0</text></inscription></arc>'),
+            "w.pnml",
+        )
     assert info.value.span is not None
     assert info.value.span.column > 1
 

@@ -18,8 +18,13 @@ def sample() -> Net:
         [("p", 3), "q", ("r{1}", 1), "pl", "a\\b"],
         [
             {"name": "t1", "inputs": {"p": 2}, "outputs": {"q": 3}, "reads": {"r{1}": 1}},
-            {"name": "t 2", "inputs": {"q": 1}, "inhibitors": {"p": 4, "pl": 1}, "outputs": {"a\\b": 1},
-             "priority": 1},
+            {
+                "name": "t 2",
+                "inputs": {"q": 1},
+                "inhibitors": {"p": 4, "pl": 1},
+                "outputs": {"a\\b": 1},
+                "priority": 1,
+            },
             {"name": "idle", "priority": 2},
             {"name": "tr", "inputs": {"p": 1}, "outputs": {"p": 1}, "reads": {"p": 2}, "priority": 1},
         ],
@@ -78,8 +83,13 @@ pr t1 < t0
         [("p0", 1000), "p1", "p2", ("p3", 2)],
         [
             {"name": "t0", "inputs": {"p0": 1, "p1": 2000}, "outputs": {"p2": 1, "p3": 1}, "priority": 1},
-            {"name": "t1", "inputs": {"p3": 2}, "reads": {"p2": 3}, "inhibitors": {"p0": 1, "p3": 5},
-             "outputs": {"p0": 1}},
+            {
+                "name": "t1",
+                "inputs": {"p3": 2},
+                "reads": {"p2": 3},
+                "inhibitors": {"p0": 1, "p3": 5},
+                "outputs": {"p0": 1},
+            },
         ],
     )
     assert net == expected
@@ -98,23 +108,26 @@ def test_priority_chains_are_closed_transitively() -> None:
     assert [t.priority for t in net.transitions] == [2, 1, 0]
 
 
-@pytest.mark.parametrize(("text", "fragment", "line", "col"), [
-    ("tr t p -> q\ntr t q -> p\n", "declared twice", 2, 4),
-    ("pl p (1)\npl p (2)\n", "declared twice", 2, 4),
-    ("tr t [1,3] p -> q\n", "time intervals", 1, 6),
-    ("tr t p!2 -> q\n", "stopwatch", 1, 7),
-    ("tr t p -> q?2\n", "read arc must go from a place", 1, 12),
-    ("tr t p*0 -> q\n", "must be positive", 1, 8),
-    ("tr t p*x -> q\n", "expected an arc weight", 1, 8),
-    ("pl p (x)\n", "expected a marking", 1, 7),
-    ("pl p (1\n", "expected ')'", 2, 1),
-    ("tr t p q\n", "expected '->'", 2, 1),
-    ("place p\n", "expected one of net, pl, tr", 1, 1),
-    ("tr t p -> q %\n", "unexpected character", 1, 13),
-    ("tr {t p -> q\n", "unterminated", 1, 4),
-    ("tr a ->\ntr b ->\npr a > b\npr b > a\n", "priority cycle", 3, 4),
-    ("pr a -> b\n", "expected '>' or '<'", 1, 6),
-])
+@pytest.mark.parametrize(
+    ("text", "fragment", "line", "col"),
+    [
+        ("tr t p -> q\ntr t q -> p\n", "declared twice", 2, 4),
+        ("pl p (1)\npl p (2)\n", "declared twice", 2, 4),
+        ("tr t [1,3] p -> q\n", "time intervals", 1, 6),
+        ("tr t p!2 -> q\n", "stopwatch", 1, 7),
+        ("tr t p -> q?2\n", "read arc must go from a place", 1, 12),
+        ("tr t p*0 -> q\n", "must be positive", 1, 8),
+        ("tr t p*x -> q\n", "expected an arc weight", 1, 8),
+        ("pl p (x)\n", "expected a marking", 1, 7),
+        ("pl p (1\n", "expected ')'", 2, 1),
+        ("tr t p q\n", "expected '->'", 2, 1),
+        ("place p\n", "expected one of net, pl, tr", 1, 1),
+        ("tr t p -> q %\n", "unexpected character", 1, 13),
+        ("tr {t p -> q\n", "unterminated", 1, 4),
+        ("tr a ->\ntr b ->\npr a > b\npr b > a\n", "priority cycle", 3, 4),
+        ("pr a -> b\n", "expected '>' or '<'", 1, 6),
+    ],
+)
 def test_errors(text: str, fragment: str, line: int, col: int) -> None:
     with pytest.raises(InterchangeError) as info:
         parse_tina(text, "bad.net")
@@ -125,8 +138,9 @@ def test_errors(text: str, fragment: str, line: int, col: int) -> None:
 
 
 def test_resets_and_capacities_are_refused() -> None:
-    net = Net.build("n", [Place("p", 0, capacity=2), "q"],
-                    [{"name": "t", "resets": ["q"], "outputs": {"p": 1}}])
+    net = Net.build(
+        "n", [Place("p", 0, capacity=2), "q"], [{"name": "t", "resets": ["q"], "outputs": {"p": 1}}]
+    )
     with pytest.raises(InterchangeError) as info:
         to_tina(net)
     assert "reset arcs (on 't')" in info.value.message
@@ -143,9 +157,20 @@ def test_missing_file(tmp_path) -> None:
 # Names of any text but surrogates and line breaks. Only the order of priorities survives; they are
 # made dense 0..k so the round trip is exact.
 _names = names(exclude_categories=("Cs",), exclude_characters="\n\r", min_size=1, max_size=6)
-TINA_NETS = nets(places=(1, 5), transitions=(0, 5), names=_names, net_name=_names, tokens=st.integers(0, 3),
-                 weights=st.integers(1, 5), inputs=(0, 3), outputs=3, reads=3, inhibitors=3,
-                 priorities=st.integers(0, 2), dense_priorities=True)
+TINA_NETS = nets(
+    places=(1, 5),
+    transitions=(0, 5),
+    names=_names,
+    net_name=_names,
+    tokens=st.integers(0, 3),
+    weights=st.integers(1, 5),
+    inputs=(0, 3),
+    outputs=3,
+    reads=3,
+    inhibitors=3,
+    priorities=st.integers(0, 2),
+    dense_priorities=True,
+)
 
 
 @settings(max_examples=60, deadline=None)

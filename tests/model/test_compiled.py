@@ -33,23 +33,40 @@ def test_every_rule_of_the_shipped_nets_compiles_to_the_same_values(path) -> Non
     assert rules is not None
     rng = random.Random(path.name)
     params = rules.param_values()
-    plan = {"phi_r": np.array([[rng.uniform(0, 1.5) for _ in range(3)] for _ in range(K_MAX)]),
-            "M_r": np.array([[rng.uniform(-0.02, 0.05) for _ in range(3)] for _ in range(K_MAX)])}
-    compiler = Compiler(params=params, joints=net.joints, plan={n: a.tolist() for n, a in plan.items()},
-                        k_max=K_MAX, t_a_s=0.01)
+    plan = {
+        "phi_r": np.array([[rng.uniform(0, 1.5) for _ in range(3)] for _ in range(K_MAX)]),
+        "M_r": np.array([[rng.uniform(-0.02, 0.05) for _ in range(3)] for _ in range(K_MAX)]),
+    }
+    compiler = Compiler(
+        params=params,
+        joints=net.joints,
+        plan={n: a.tolist() for n, a in plan.items()},
+        k_max=K_MAX,
+        t_a_s=0.01,
+    )
     exprs: list[Expr] = [m.condition for m in rules.markers] + [s.value for s in rules.signals]
     exprs += [e for p in rules.phases for e in (p.phi, p.M)]
     compiled = [compiler.compile(e) for e in exprs]
     for _ in range(200):
+
         def marker() -> int | None:
             return rng.choice([None, rng.randint(-5, K_MAX + 5)])
-        ctx = Context(rng.randint(1, K_MAX), rng.randrange(3), net.joints, plan, K_MAX, 0.01, params,
-                      {m.name: [marker() for _ in range(3)] for m in rules.markers if m.scope == "joint"},
-                      {m.name: marker() for m in rules.markers if m.scope == "global"},
-                      {s.name: rng.random() < 0.5 for s in net.signals},
-                      {p.name: rng.randint(0, 1) for p in net.places},
-                      {"M_z": np.array([rng.uniform(-0.01, 0.03) for _ in range(3)])},
-                      {"k": rng.randint(1, K_MAX)})
+
+        ctx = Context(
+            rng.randint(1, K_MAX),
+            rng.randrange(3),
+            net.joints,
+            plan,
+            K_MAX,
+            0.01,
+            params,
+            {m.name: [marker() for _ in range(3)] for m in rules.markers if m.scope == "joint"},
+            {m.name: marker() for m in rules.markers if m.scope == "global"},
+            {s.name: rng.random() < 0.5 for s in net.signals},
+            {p.name: rng.randint(0, 1) for p in net.places},
+            {"M_z": np.array([rng.uniform(-0.01, 0.03) for _ in range(3)])},
+            {"k": rng.randint(1, K_MAX)},
+        )
         for e, f in zip(exprs, compiled, strict=True):
             assert _outcome(f, ctx) == _outcome(e.evaluate, ctx), str(e)
 

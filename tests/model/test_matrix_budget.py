@@ -12,9 +12,11 @@ from petrigrasp.model.net import Net, Place
 
 
 def _chain(places: int, transitions: int) -> Net:
-    return Net.build("big", [Place(f"p{i}", 1 if i == 0 else 0) for i in range(places)],
-                     [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}}
-                      for i in range(transitions)])
+    return Net.build(
+        "big",
+        [Place(f"p{i}", 1 if i == 0 else 0) for i in range(places)],
+        [{"name": f"t{i}", "inputs": {f"p{i}": 1}, "outputs": {f"p{i + 1}": 1}} for i in range(transitions)],
+    )
 
 
 def test_a_net_within_the_budget_has_its_matrices() -> None:

@@ -49,21 +49,27 @@ def test_inhibitor_arc_honours_its_weight() -> None:
 
 
 def test_reset_arc_empties_after_consumption_before_production() -> None:
-    n = net_of([("a", 4), ("b", 1)], [{"name": "t", "inputs": {"b": 1}, "resets": ["a", "b"],
-                                       "outputs": {"b": 1}}])
+    n = net_of(
+        [("a", 4), ("b", 1)], [{"name": "t", "inputs": {"b": 1}, "resets": ["a", "b"], "outputs": {"b": 1}}]
+    )
     assert fire(n, n.initial_marking, "t") == Marking((0, 1))
 
 
 def test_capacity_disables_overflowing_firing() -> None:
-    n = net_of([Place("a", 1), Place("b", 1, capacity=1)], [{"name": "t", "inputs": {"a": 1},
-                                                            "outputs": {"b": 1}}])
+    n = net_of(
+        [Place("a", 1), Place("b", 1, capacity=1)], [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 1}}]
+    )
     assert not enabled(n, n.initial_marking, "t")
 
 
 def test_priority_masks_lower_transitions() -> None:
-    n = net_of([("a", 1), "b", "c"], [{"name": "low", "inputs": {"a": 1}, "outputs": {"b": 1}},
-                                      {"name": "high", "inputs": {"a": 1}, "outputs": {"c": 1},
-                                       "priority": 1}])
+    n = net_of(
+        [("a", 1), "b", "c"],
+        [
+            {"name": "low", "inputs": {"a": 1}, "outputs": {"b": 1}},
+            {"name": "high", "inputs": {"a": 1}, "outputs": {"c": 1}, "priority": 1},
+        ],
+    )
     assert enabled_transitions(n, n.initial_marking) == [1]
 
 
@@ -81,25 +87,38 @@ def test_nets_are_value_equal() -> None:
 
 
 def test_incidence_matrix_is_post_minus_pre() -> None:
-    n = net_of([("a", 1), "b"], [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 2}},
-                                 {"name": "u", "inputs": {"b": 1}, "outputs": {"a": 1}}])
+    n = net_of(
+        [("a", 1), "b"],
+        [
+            {"name": "t", "inputs": {"a": 1}, "outputs": {"b": 2}},
+            {"name": "u", "inputs": {"b": 1}, "outputs": {"a": 1}},
+        ],
+    )
     assert n.incidence.tolist() == [[-1, 1], [2, -1]]
 
 
 def test_step_fires_until_stable_in_priority_then_declaration_order() -> None:
-    n = net_of([("a", 1), "b", "c", "d"], [
-        {"name": "t1", "inputs": {"a": 1}, "outputs": {"b": 1}},
-        {"name": "t2", "inputs": {"b": 1}, "outputs": {"c": 1}},
-        {"name": "t0", "inputs": {"a": 1}, "outputs": {"d": 1}},
-    ])
+    n = net_of(
+        [("a", 1), "b", "c", "d"],
+        [
+            {"name": "t1", "inputs": {"a": 1}, "outputs": {"b": 1}},
+            {"name": "t2", "inputs": {"b": 1}, "outputs": {"c": 1}},
+            {"name": "t0", "inputs": {"a": 1}, "outputs": {"d": 1}},
+        ],
+    )
     r = step(n, n.initial_marking)
     assert [n.transitions[i].name for i in r.fired] == ["t1", "t2"]
     assert r.marking == n.marking({"c": 1})
 
 
 def test_step_reports_a_cycle_as_livelock() -> None:
-    n = net_of([("a", 1), "b"], [{"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}},
-                                 {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}}])
+    n = net_of(
+        [("a", 1), "b"],
+        [
+            {"name": "go", "inputs": {"a": 1}, "outputs": {"b": 1}},
+            {"name": "back", "inputs": {"b": 1}, "outputs": {"a": 1}},
+        ],
+    )
     with pytest.raises(LivelockError, match="go -> back"):
         step(n, n.initial_marking)
 
@@ -111,8 +130,11 @@ def test_step_reports_unbounded_firing_as_livelock() -> None:
 
 
 def test_guard_needs_signal_values() -> None:
-    n = net_of([("a", 1), "b"], [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 1},
-                                  "guard": SignalRef("C")}], signals=(Signal("C"),))
+    n = net_of(
+        [("a", 1), "b"],
+        [{"name": "t", "inputs": {"a": 1}, "outputs": {"b": 1}, "guard": SignalRef("C")}],
+        signals=(Signal("C"),),
+    )
     assert enabled(n, n.initial_marking, "t", {"C": True})
     assert not enabled(n, n.initial_marking, "t", {"C": False})
     with pytest.raises(ModelError, match="signal values are needed"):
@@ -149,10 +171,13 @@ def test_a_transition_holds_one_arc_per_place_and_kind() -> None:
     assert [space.marking(s).counts for s in range(2)] == [(3, 0, 0), (1, 1, 0)]
 
 
-@pytest.mark.parametrize(("transition", "message"), [
-    (Transition("t", resets=(5,)), "reset arc to unknown place index 5"),
-    (Transition("t", inputs=((7, 1),)), "arc to unknown place index 7"),
-])
+@pytest.mark.parametrize(
+    ("transition", "message"),
+    [
+        (Transition("t", resets=(5,)), "reset arc to unknown place index 5"),
+        (Transition("t", inputs=((7, 1),)), "arc to unknown place index 7"),
+    ],
+)
 def test_the_net_checks_every_arc_index(transition: Transition, message: str) -> None:
     with pytest.raises(ModelError, match=message):
         Net("bad", (Place("a"),), (transition,))
@@ -172,18 +197,30 @@ C = SignalRef("C")
 def test_fast_step_matches_model_step(data) -> None:
     """The fast step of the explorer and the coordinator is ``step`` (same order, result and livelocks)."""
     n_p = data.draw(st.integers(1, 4))
-    places = tuple(Place(f"p{i}", data.draw(st.integers(0, 2)),
-                         data.draw(st.one_of(st.none(), st.integers(2, 3)))) for i in range(n_p))
+    places = tuple(
+        Place(f"p{i}", data.draw(st.integers(0, 2)), data.draw(st.one_of(st.none(), st.integers(2, 3))))
+        for i in range(n_p)
+    )
     places = tuple(Place(p.name, min(p.initial, p.capacity or 9), p.capacity) for p in places)
     arcs = st.dictionaries(st.integers(0, n_p - 1), st.integers(1, 2), max_size=2)
     trans = []
     for j in range(data.draw(st.integers(1, 4))):
-        trans.append(Transition(f"t{j}", tuple(sorted(data.draw(arcs).items())),
-                                tuple(sorted(data.draw(arcs).items())),
-                                inhibitors=tuple(sorted(data.draw(st.dictionaries(
-                                    st.integers(0, n_p - 1), st.integers(1, 3), max_size=1)).items())),
-                                guard=data.draw(st.sampled_from([None, C, Not(C)])),
-                                priority=data.draw(st.sampled_from([0, 0, 1]))))
+        trans.append(
+            Transition(
+                f"t{j}",
+                tuple(sorted(data.draw(arcs).items())),
+                tuple(sorted(data.draw(arcs).items())),
+                inhibitors=tuple(
+                    sorted(
+                        data.draw(
+                            st.dictionaries(st.integers(0, n_p - 1), st.integers(1, 3), max_size=1)
+                        ).items()
+                    )
+                ),
+                guard=data.draw(st.sampled_from([None, C, Not(C)])),
+                priority=data.draw(st.sampled_from([0, 0, 1])),
+            )
+        )
     net = Net("r", places, tuple(trans), signals=(Signal("C"),))
     ordered = fast_transitions(net)
     for c in (False, True):
@@ -194,5 +231,7 @@ def test_fast_step_matches_model_step(data) -> None:
             with pytest.raises(LivelockError):
                 step_ready(net, ready, net.initial_marking.counts, max_firings=50)
             continue
-        assert step_ready(net, ready, net.initial_marking.counts, max_firings=50) == (want.marking.counts,
-                                                                                 want.fired)
+        assert step_ready(net, ready, net.initial_marking.counts, max_firings=50) == (
+            want.marking.counts,
+            want.fired,
+        )

@@ -50,7 +50,7 @@ def _ramp(g, force: float, samples: int = 50):
 def _pads(g) -> np.ndarray:
     """Each pad's tangential deformation s, m (the friction spring's elongation)."""
     i = g.plant.i_sf
-    return g.state[i:i + 2].copy()
+    return g.state[i : i + 2].copy()
 
 
 def test_below_static_friction_the_object_moves_by_the_pads_deformation_only(params_dict) -> None:

@@ -97,15 +97,16 @@ def test_open_valve_equalises_block_and_actuator() -> None:
         s = g.step_open_loop(0.0, np.array([1.0, 0.0]))
     assert abs(s.pressure_Pa[0] - s.pressure_vb_Pa) < 1.0  # Pa
     j = p.joint
-    phi_eq = (s.pressure_Pa[0] * j.actuator_displacement_m3_per_rad[0] - j.return_preload_Nm[0]) \
-        / j.return_stiffness_Nm_per_rad[0]
+    phi_eq = (
+        s.pressure_Pa[0] * j.actuator_displacement_m3_per_rad[0] - j.return_preload_Nm[0]
+    ) / j.return_stiffness_Nm_per_rad[0]
     assert abs(s.phi_rad[0] - phi_eq) < 1e-4
     assert abs(sum(g.fluid_volumes()[:2]) - before) < 1e-18
 
 
 def test_valve_law_is_smooth_odd_and_dissipative() -> None:
     K = np.array([6e-9])
-    dpl2 = np.array([2e4 ** 2])
+    dpl2 = np.array([2e4**2])
     dp = np.linspace(-6e5, 6e5, 2001)
     q = np.array([valve_flow(K, np.array([d]), dpl2)[0] for d in dp])
     assert np.all(q * dp >= 0.0)  # flow goes down the pressure difference: only dissipates

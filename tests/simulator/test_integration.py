@@ -34,13 +34,18 @@ def _replay(plan, obj, variants):
 
 
 def _max_diff(a, b, name: str) -> float:
-    return max(float(np.abs(np.asarray(getattr(sa, name)) - np.asarray(getattr(sb, name))).max())
-               for sa, sb in zip(a, b, strict=True))
+    return max(
+        float(np.abs(np.asarray(getattr(sa, name)) - np.asarray(getattr(sb, name))).max())
+        for sa, sb in zip(a, b, strict=True)
+    )
 
 
 def test_rk4_matches_radau(plan, table_ii) -> None:
-    a, b = _replay(plan, ObjectSpec.from_cm(*table_ii[1]), [("two-finger", {}),
-                                                            ("two-finger", {"integration_method": "scipy"})])
+    a, b = _replay(
+        plan,
+        ObjectSpec.from_cm(*table_ii[1]),
+        [("two-finger", {}), ("two-finger", {"integration_method": "scipy"})],
+    )
     assert any(s.contact_true.all() for s in b)
     assert np.degrees(_max_diff(a, b, "phi_rad")) < 0.02  # degrees (the position dead band is 0.5)
     assert _max_diff(a, b, "pressure_Pa") < 300.0  # Pa, of ~1e5

@@ -29,8 +29,10 @@ def _rel(got: np.ndarray, ref: np.ndarray, n: int) -> float:
     volumes, block volume, pumped volume, object position, object velocity, springs and slip distances);
     rows are samples."""
     edges = [0, n, 2 * n, 3 * n, 3 * n + 1, 3 * n + 2, 3 * n + 4, 3 * n + 6, 4 * n + 8]
-    return max(float(np.max(np.abs(got[:, i:j] - ref[:, i:j])))
-               / max(float(np.max(np.abs(ref[:, i:j]))), 1e-300) for i, j in itertools.pairwise(edges))
+    return max(
+        float(np.max(np.abs(got[:, i:j] - ref[:, i:j]))) / max(float(np.max(np.abs(ref[:, i:j]))), 1e-300)
+        for i, j in itertools.pairwise(edges)
+    )
 
 
 def _friction(plant) -> tuple:
@@ -43,11 +45,14 @@ def _set_friction(plant, state: tuple) -> None:
 
 
 @needs_numba
-@pytest.mark.parametrize(("gripper", "obj", "k_end"), [
-    ("two-finger", (2.25, 0.25, 4.75), 200),  # scenario 6: the forefinger first, the object pushed
-    ("two-finger", (1.275, -0.25, 4.75), 200),  # scenario 5: slips on the support
-    ("five-finger", (1.5, 0.0, 4.75), 120),
-])
+@pytest.mark.parametrize(
+    ("gripper", "obj", "k_end"),
+    [
+        ("two-finger", (2.25, 0.25, 4.75), 200),  # scenario 6: the forefinger first, the object pushed
+        ("two-finger", (1.275, -0.25, 4.75), 200),  # scenario 5: slips on the support
+        ("five-finger", (1.5, 0.0, 4.75), 120),
+    ],
+)
 def test_one_sample_from_states_along_a_run(gripper, obj, k_end) -> None:
     """From the same state, inputs and friction state, one compiled sample equals one numpy sample to
     1e-12 of each state block's magnitude over the run, and leaves the same stick/slip state behind."""
@@ -79,7 +84,7 @@ def test_one_sample_from_states_along_a_run(gripper, obj, k_end) -> None:
         assert np.array_equal(after[1], after_ref[1]), k
         np.testing.assert_allclose(after[3], after_ref[3], rtol=1e-12, atol=1e-13)  # support friction
         i_ss = plant.i_ss  # the support's slip distance grows only while it slips (within the sample)
-        slips += bool(after[0].any() or after[2] or (got[i_ss:i_ss + 2] > x0[i_ss:i_ss + 2]).any())
+        slips += bool(after[0].any() or after[2] or (got[i_ss : i_ss + 2] > x0[i_ss : i_ss + 2]).any())
         _set_friction(plant, before)
         # the sample boundary too: springs relaxed in place, contact torque, contact, normal, friction force
         xa, xb = x0.copy(), x0.copy()
@@ -156,9 +161,23 @@ def test_detection_kernel_matches_the_detector(gripper) -> None:
         p_A = np.abs(p_A + rng.normal(0, 2e4, n)) * (k % 97 > 3)
         want_c, want_M = det.update(phi.copy(), p_A)
         M_est, got_c = np.zeros(n), np.zeros(n, dtype=bool)
-        detection.detect_kernel(phi, p_A, det.D, det.M0, det.k_el, det.b, det.J, det.hi, p.on_threshold_Nm,
-                                p.off_threshold_Nm, p.debounce_samples, p.limit_margin_rad, det.t_a, *state,
-                                M_est)
+        detection.detect_kernel(
+            phi,
+            p_A,
+            det.D,
+            det.M0,
+            det.k_el,
+            det.b,
+            det.J,
+            det.hi,
+            p.on_threshold_Nm,
+            p.off_threshold_Nm,
+            p.debounce_samples,
+            p.limit_margin_rad,
+            det.t_a,
+            *state,
+            M_est,
+        )
         np.testing.assert_allclose(M_est, want_M, rtol=1e-13, atol=1e-16)
         assert np.array_equal(state[0], det.contact)
         assert np.array_equal(state[1], det.count)
@@ -184,7 +203,8 @@ def test_every_module_with_a_kernel_is_in_the_digest() -> None:
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.FunctionDef) and any(
-                    isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list):
+                isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list
+            ):
                 with_kernels.add(path.name)
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "njit_law":
                 with_kernels.add(path.name)
@@ -272,35 +292,41 @@ def test_without_numba_auto_runs_numpy_and_compiled_is_refused(monkeypatch, caps
 def _python_without_kernel_choice(code: str, timeout: float) -> subprocess.CompletedProcess[str]:
     """``code`` in a fresh interpreter with the kernel left to auto (no $SIMULATOR_KERNEL)."""
     env = {k: v for k, v in os.environ.items() if k != jit.ENV}
-    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env,
-                          timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=env, timeout=timeout
+    )
 
 
 def test_without_numba_the_numpy_kernel_runs_with_a_one_line_notice() -> None:
-    code = ("import sys; sys.modules['numba'] = None\n"
-            "from simulator import load_gripper\n"
-            "import numpy as np\n"
-            "g = load_gripper('two-finger', runs=10); g.reset(); g.step(np.zeros(2), np.zeros(2))\n"
-            "load_gripper('five-finger')\n"
-            "print(g.plant.compiled is None)\n")
+    code = (
+        "import sys; sys.modules['numba'] = None\n"
+        "from simulator import load_gripper\n"
+        "import numpy as np\n"
+        "g = load_gripper('two-finger', runs=10); g.reset(); g.step(np.zeros(2), np.zeros(2))\n"
+        "load_gripper('five-finger')\n"
+        "print(g.plant.compiled is None)\n"
+    )
     done = _python_without_kernel_choice(code, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "True"
-    assert done.stderr.splitlines() == ["simulator: numpy kernel (numba does not import (import of numba "
-                                        "halted; None in sys.modules))"]
+    assert done.stderr.splitlines() == [
+        "simulator: numpy kernel (numba does not import (import of numba halted; None in sys.modules))"
+    ]
 
 
 @needs_numba
 def test_numba_is_imported_only_for_a_compiled_plant() -> None:
     """One two-finger grasp runs on numpy without importing numba (its import and load would cost more
     than the run); the first compiled plant loads it and binds the compiled kernels."""
-    code = ("import sys\n"
-            "import numpy as np\n"
-            "from simulator import kernel, load_gripper\n"
-            "g = load_gripper('two-finger'); g.reset(); g.step(np.zeros(2), np.zeros(2))\n"
-            "print(g.kernel, 'numba' in sys.modules, hasattr(kernel.sample, 'py_func'))\n"
-            "g = load_gripper('five-finger'); g.reset(); g.step(np.zeros(15), np.zeros(15))\n"
-            "print(g.kernel, 'numba' in sys.modules, hasattr(kernel.sample, 'py_func'))\n")
+    code = (
+        "import sys\n"
+        "import numpy as np\n"
+        "from simulator import kernel, load_gripper\n"
+        "g = load_gripper('two-finger'); g.reset(); g.step(np.zeros(2), np.zeros(2))\n"
+        "print(g.kernel, 'numba' in sys.modules, hasattr(kernel.sample, 'py_func'))\n"
+        "g = load_gripper('five-finger'); g.reset(); g.step(np.zeros(15), np.zeros(15))\n"
+        "print(g.kernel, 'numba' in sys.modules, hasattr(kernel.sample, 'py_func'))\n"
+    )
     done = _python_without_kernel_choice(code, timeout=600)
     assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == ["numpy False False", "compiled True True"]

@@ -55,6 +55,7 @@ def case(name: str) -> Callable[[Case], Case]:
     def add(fn: Case) -> Case:
         CASES[name] = fn
         return fn
+
     return add
 
 
@@ -76,12 +77,20 @@ def _finger_contacts(draw: Draw) -> list[tuple[Any, Any]]:
     inv_L2, r_eff = 1.0 / (L * L), _arr(draw, n, 0.005, 0.03)
     ox, oy = draw(_num(-0.1, 0.1)), draw(_num(-0.1, 0.1))
     r, nv, dist, delta = _reference("simulator.contact_object.finger_contacts_kernel")(
-        Px + 1j * Py, ex + 1j * ey, inv_L2, r_eff, complex(ox, oy))
+        Px + 1j * Py, ex + 1j * ey, inv_L2, r_eff, complex(ox, oy)
+    )
     rx, ry, nx, ny, d, de = (np.empty(n) for _ in range(6))
     kernel = _kernel("simulator.contact_object.finger_contacts_kernel")
     deepest = kernel(Px, Py, ex, ey, inv_L2, r_eff, ox, oy, rx, ry, nx, ny, d, de)
-    return [(rx, r.real), (ry, r.imag), (nx, nv.real), (ny, nv.imag), (d, dist), (de, delta),
-            (deepest, delta.max())]
+    return [
+        (rx, r.real),
+        (ry, r.imag),
+        (nx, nv.real),
+        (ny, nv.imag),
+        (d, dist),
+        (de, delta),
+        (deepest, delta.max()),
+    ]
 
 
 @case("simulator.contact_object.contact_force_kernel")
@@ -95,11 +104,24 @@ def _contact_forces(draw: Draw) -> list[tuple[Any, Any]]:
     k_F, d_F, k_t, c_t = draw(_num(10, 2000)), draw(_num(0, 10)), draw(_num(10, 2000)), draw(_num(0, 5))
     law = FrictionLaw(1.0, 0.5, 1e-3, k_t, c_t)
     F, Fn, f, vt, ds = _reference("simulator.contact_object.contact_force_kernel")(
-        nx + 1j * ny, dist, delta, vrx + 1j * vry, s, mu, k_F, d_F, law)
-    got = np.array([_kernel("simulator.contact_object.contact_force_kernel")(
-        nx[i], ny[i], dist[i], delta[i], vrx[i], vry[i], s[i], mu[i], k_F, d_F, k_t, c_t) for i in range(n)])
-    return [(got[:, 0], F.real), (got[:, 1], F.imag), (got[:, 2], Fn), (got[:, 3], f), (got[:, 4], vt),
-            (got[:, 5], ds)]
+        nx + 1j * ny, dist, delta, vrx + 1j * vry, s, mu, k_F, d_F, law
+    )
+    got = np.array(
+        [
+            _kernel("simulator.contact_object.contact_force_kernel")(
+                nx[i], ny[i], dist[i], delta[i], vrx[i], vry[i], s[i], mu[i], k_F, d_F, k_t, c_t
+            )
+            for i in range(n)
+        ]
+    )
+    return [
+        (got[:, 0], F.real),
+        (got[:, 1], F.imag),
+        (got[:, 2], Fn),
+        (got[:, 3], f),
+        (got[:, 4], vt),
+        (got[:, 5], ds),
+    ]
 
 
 @case("simulator.contact_object.update_slip_kernel")
@@ -109,8 +131,12 @@ def _update_slip(draw: Draw) -> list[tuple[Any, Any]]:
     f, vt = _arr(draw, n, -5.0, 5.0), _arr(draw, n, -0.01, 0.01)
     law = FrictionLaw(draw(_num(0, 1.5)), 0.3, draw(_num(0, 0.01)), 500.0, 0.0)
     want = _reference("simulator.contact_object.update_slip_kernel")(slipping, Fn, f, vt, law)
-    got = [_kernel("simulator.contact_object.update_slip_kernel")(
-        bool(slipping[i]), Fn[i], f[i], vt[i], law.mu_static, law.stick_velocity_m_per_s) for i in range(n)]
+    got = [
+        _kernel("simulator.contact_object.update_slip_kernel")(
+            bool(slipping[i]), Fn[i], f[i], vt[i], law.mu_static, law.stick_velocity_m_per_s
+        )
+        for i in range(n)
+    ]
     return [(np.array(got), want)]
 
 
@@ -130,8 +156,10 @@ def _stop_reaction(draw: Draw) -> list[tuple[Any, Any]]:
     n = draw(st.integers(1, 2))
     alpha, at_lo, at_hi = _arr(draw, n, -1e4, 1e4), _bools(draw, n), _bools(draw, n)
     want = _reference("simulator.mechanics.stop_reaction_kernel")(alpha, at_lo, at_hi)
-    got = [_kernel("simulator.mechanics.stop_reaction_kernel")(alpha[i], bool(at_lo[i]), bool(at_hi[i]))
-           for i in range(n)]
+    got = [
+        _kernel("simulator.mechanics.stop_reaction_kernel")(alpha[i], bool(at_lo[i]), bool(at_hi[i]))
+        for i in range(n)
+    ]
     return [(np.array(got), want)]
 
 
@@ -172,8 +200,14 @@ def _kinematics(gripper: str) -> tuple[Kinematics, tuple[Any, ...]]:
     """The hand's Kinematics and the kernels' geometry (s, L, base x, base y, chain bounds, serial)."""
     p = load_params(read_file(BUNDLED[gripper]))
     kin, j = Kinematics(p), p.joint
-    return kin, (np.array(j.closing_direction, dtype=float), np.array(j.link_length_m), np.array(j.base_x_m),
-                 np.array(j.base_y_m), chain_bounds(np.asarray(p.chain)), kin.serial)
+    return kin, (
+        np.array(j.closing_direction, dtype=float),
+        np.array(j.link_length_m),
+        np.array(j.base_x_m),
+        np.array(j.base_y_m),
+        chain_bounds(np.asarray(p.chain)),
+        kin.serial,
+    )
 
 
 def _frames(draw: Draw) -> tuple[Kinematics, np.ndarray, tuple[Any, ...], np.ndarray, np.ndarray]:
@@ -210,8 +244,9 @@ def _generalized_torque(draw: Draw) -> list[tuple[Any, Any]]:
     F = _arr(draw, kin.n, -2.0, 2.0) + 1j * _arr(draw, kin.n, -2.0, 2.0)
     want = _reference("simulator.kinematics.generalized_torque_kernel")(kin, F, r, P)
     tau = np.empty(kin.n)
-    _kernel("simulator.kinematics.generalized_torque_kernel")(F.real, F.imag, r.real, r.imag, P.real, P.imag,
-                                                              geo[0], geo[4], geo[5], tau)
+    _kernel("simulator.kinematics.generalized_torque_kernel")(
+        F.real, F.imag, r.real, r.imag, P.real, P.imag, geo[0], geo[4], geo[5], tau
+    )
     return [(tau, want)]
 
 
@@ -219,8 +254,11 @@ def _generalized_torque(draw: Draw) -> list[tuple[Any, Any]]:
 @case("simulator.controller.command_kernel")
 def _command(draw: Draw) -> list[tuple[Any, Any]]:
     d = read_file(BUNDLED["two-finger"])
-    d["controller"] = {**d["controller"], "fuzzy_adaptation": draw(st.booleans()),
-                       "pull_away_opens_only": draw(st.booleans())}
+    d["controller"] = {
+        **d["controller"],
+        "fuzzy_adaptation": draw(st.booleans()),
+        "pull_away_opens_only": draw(st.booleans()),
+    }
     p = load_params(d)
     n = draw(st.integers(1, 2))
     lo, hi = np.zeros(n), np.full(n, np.pi / 2)
@@ -236,8 +274,13 @@ def _command(draw: Draw) -> list[tuple[Any, Any]]:
     u_V, mode, demand = np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n)
     kernel = _kernel("simulator.controller.command_kernel")
     u_P = kernel(phi, M_est, contact, phi_ref, M_ref, lo, hi, c, state, u_V, mode, demand)
-    return [(u_P, want.u_P), (u_V, want.u_V), (mode, want.torque_mode), (demand, want.demand),
-            (state, np.array([ctl.integral, float(ctl.direction)]))]
+    return [
+        (u_P, want.u_P),
+        (u_V, want.u_V),
+        (mode, want.torque_mode),
+        (demand, want.demand),
+        (state, np.array([ctl.integral, float(ctl.direction)])),
+    ]
 
 
 @functools.cache
@@ -256,9 +299,23 @@ def _detect(draw: Draw, gripper: str) -> tuple[Any, list[Any], Any, np.ndarray]:
     det.count = np.array([draw(st.integers(0, p.debounce_samples - 1)) for _ in range(n)])
     state = [det.contact.copy(), det.count.copy(), det.phi_prev.copy(), det.w_prev.copy(), det.G_prev.copy()]
     M_est = np.zeros(n)
-    _kernel("simulator.detection.detect_kernel")(phi, p_A, det.D, det.M0, det.k_el, det.b, det.J, det.hi,
-                                                 p.on_threshold_Nm, p.off_threshold_Nm, p.debounce_samples,
-                                                 p.limit_margin_rad, det.t_a, *state, M_est)
+    _kernel("simulator.detection.detect_kernel")(
+        phi,
+        p_A,
+        det.D,
+        det.M0,
+        det.k_el,
+        det.b,
+        det.J,
+        det.hi,
+        p.on_threshold_Nm,
+        p.off_threshold_Nm,
+        p.debounce_samples,
+        p.limit_margin_rad,
+        det.t_a,
+        *state,
+        M_est,
+    )
     want = _reference("simulator.detection.detect_kernel")(det, phi, p_A)
     return det, state, want, M_est
 
@@ -266,8 +323,15 @@ def _detect(draw: Draw, gripper: str) -> tuple[Any, list[Any], Any, np.ndarray]:
 @case("simulator.detection.detect_kernel")
 def _detect_case(draw: Draw) -> list[tuple[Any, Any]]:
     det, state, want, M_est = _detect(draw, "two-finger")
-    return [(M_est, want[1]), (state[0], det.contact), (state[1], det.count), (state[2], det.phi_prev),
-            (state[3], det.w_prev), (state[4], det.G_prev), (state[0], want[0])]
+    return [
+        (M_est, want[1]),
+        (state[0], det.contact),
+        (state[1], det.count),
+        (state[2], det.phi_prev),
+        (state[3], det.w_prev),
+        (state[4], det.G_prev),
+        (state[0], want[0]),
+    ]
 
 
 @case("simulator.detection.finger_contact_kernel")
@@ -319,7 +383,8 @@ def test_every_compiled_function_has_one_source() -> None:
     for path in (ROOT / "simulator").glob("*.py"):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.FunctionDef) and any(
-                    isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list):
+                isinstance(d, ast.Name) and d.id == "njit" for d in node.decorator_list
+            ):
                 in_source.add(f"{path.stem}.{node.name}")
             if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "njit_law":
                 in_source.add(f"{path.stem}.{ast.unparse(node.args[0])}")
@@ -343,8 +408,13 @@ def test_an_unregistered_kernel_is_reported(monkeypatch) -> None:
 
 
 @settings(max_examples=200, deadline=None)
-@given(V_A=_num(0.0, 1e-4), phi=_num(0.0, np.pi / 2), V0=_num(1e-7, 1e-5), D=_num(1e-7, 1e-5),
-       C_A=_num(1e-12, 1e-9))
+@given(
+    V_A=_num(0.0, 1e-4),
+    phi=_num(0.0, np.pi / 2),
+    V0=_num(1e-7, 1e-5),
+    D=_num(1e-7, 1e-5),
+    C_A=_num(1e-12, 1e-9),
+)
 def test_both_forms_of_eq_16_agree(V_A: float, phi: float, V0: float, D: float, C_A: float) -> None:
     """The measured p_A and the right-hand side's (1 / C_A precomputed) differ by rounding only."""
     laws: Any = actuator  # the laws take scalars on the compiled path and arrays on the numpy one
@@ -353,13 +423,15 @@ def test_both_forms_of_eq_16_agree(V_A: float, phi: float, V0: float, D: float, 
     scale = (abs(V_A) + abs(V0) + abs(D * phi)) / C_A
     assert abs(a - b) <= 1e-14 * scale
     assert actuator.valve_block_pressure(V_A, V0, C_A) == pytest.approx(
-        actuator.block_pressure(V_A, V0, 1.0 / C_A), rel=1e-14, abs=1e-14 * (V_A + V0) / C_A)
+        actuator.block_pressure(V_A, V0, 1.0 / C_A), rel=1e-14, abs=1e-14 * (V_A + V0) / C_A
+    )
 
 
 def test_the_kernels_are_the_modules_twins() -> None:
     """The numpy path calls the laws themselves, not their compiled twins."""
     assert simulator.gripper is not None
     from simulator import contact_object, dynamics, pump
+
     assert dynamics.palm_force is contact_object.palm_force
     assert jit.law_of(contact_object.palm_force_kernel) is contact_object.palm_force
     assert jit.law_of(pump.pump_flow_kernel) is pump.pump_delivery
@@ -371,9 +443,15 @@ def test_the_packed_parameters_are_named_fields() -> None:
     arrays have exactly those rows, each field read by name."""
     from simulator import controller, kernel
 
-    for fields, size in ((kernel.PJ, kernel.N_PJ), (kernel.PS, kernel.N_PS), (kernel.W, kernel.N_W),
-                         (kernel.FO, kernel.N_FO), (kernel.BO, kernel.N_BO), (kernel.CFG, kernel.N_CFG),
-                         (controller.CP, controller.N_C)):
+    for fields, size in (
+        (kernel.PJ, kernel.N_PJ),
+        (kernel.PS, kernel.N_PS),
+        (kernel.W, kernel.N_W),
+        (kernel.FO, kernel.N_FO),
+        (kernel.BO, kernel.N_BO),
+        (kernel.CFG, kernel.N_CFG),
+        (controller.CP, controller.N_C),
+    ):
         assert issubclass(fields, jit.Fields)
         assert sorted(int(f) for f in fields) == list(range(size))
         assert len({f.name for f in fields}) == size
@@ -398,8 +476,14 @@ def _both(module: types.ModuleType, law: str, twin: str) -> list[Callable[..., A
 
 
 @settings(max_examples=150, deadline=None)
-@given(oy=_num(-0.05, 0.05), voy=_num(-1.0, 1.0), radius=_num(0.005, 0.03), palm_y=_num(-0.05, 0.05),
-       k_F=_num(10, 2000), d_F=_num(0.0, 10.0))
+@given(
+    oy=_num(-0.05, 0.05),
+    voy=_num(-1.0, 1.0),
+    radius=_num(0.005, 0.03),
+    palm_y=_num(-0.05, 0.05),
+    k_F=_num(10, 2000),
+    d_F=_num(0.0, 10.0),
+)
 def test_the_palm_pushes_and_damps_the_approach(oy, voy, radius, palm_y, k_F, d_F) -> None:
     from simulator import contact_object as co
 
@@ -416,10 +500,18 @@ def test_the_palm_pushes_and_damps_the_approach(oy, voy, radius, palm_y, k_F, d_
 
 
 @settings(max_examples=150, deadline=None)
-@given(fx=_num(-2.0, 2.0), fy=_num(-2.0, 2.0), th=_num(-np.pi, np.pi), slipping=st.booleans(),
-       normal=_num(0.0, 1.0), mu_s=_num(0.0, 1.5), ratio=_num(0.0, 1.0))
-def test_the_support_holds_up_to_mu_s_and_slides_against_its_direction(fx, fy, th, slipping, normal, mu_s,
-                                                                        ratio) -> None:
+@given(
+    fx=_num(-2.0, 2.0),
+    fy=_num(-2.0, 2.0),
+    th=_num(-np.pi, np.pi),
+    slipping=st.booleans(),
+    normal=_num(0.0, 1.0),
+    mu_s=_num(0.0, 1.5),
+    ratio=_num(0.0, 1.0),
+)
+def test_the_support_holds_up_to_mu_s_and_slides_against_its_direction(
+    fx, fy, th, slipping, normal, mu_s, ratio
+) -> None:
     from simulator import contact_object as co
 
     ux, uy, mu_d = np.cos(th), np.sin(th), mu_s * ratio
@@ -438,8 +530,14 @@ def test_the_support_holds_up_to_mu_s_and_slides_against_its_direction(fx, fy, t
 
 
 @settings(max_examples=150, deadline=None)
-@given(u=_num(-1.0, 1.0), p_VB=_num(-2e5, 8e5), dp=_num(0.0, 1e5), q=_num(1e-7, 1e-4), p_max=_num(1e5, 1e6),
-       p_min=_num(-1e5, 0.0))
+@given(
+    u=_num(-1.0, 1.0),
+    p_VB=_num(-2e5, 8e5),
+    dp=_num(0.0, 1e5),
+    q=_num(1e-7, 1e-4),
+    p_max=_num(1e5, 1e6),
+    p_min=_num(-1e5, 0.0),
+)
 def test_the_pump_delivers_in_its_direction_and_stalls_at_its_limits(u, p_VB, dp, q, p_max, p_min) -> None:
     from simulator import pump
 
@@ -499,19 +597,27 @@ def test_the_fuzzy_gain_grows_from_half_to_one_and_a_half(e, de) -> None:
 
 
 @settings(max_examples=150, deadline=None)
-@given(V0=_num(1e-7, 1e-5), D=_num(1e-7, 1e-5), C_A=_num(1e-12, 1e-9), phi=_num(0.0, np.pi / 2),
-       dV=_num(1e-9, 1e-6))
+@given(
+    V0=_num(1e-7, 1e-5),
+    D=_num(1e-7, 1e-5),
+    C_A=_num(1e-12, 1e-9),
+    phi=_num(0.0, np.pi / 2),
+    dV=_num(1e-9, 1e-6),
+)
 def test_a_chamber_s_pressure_grows_with_its_fluid_and_falls_as_it_opens(V0, D, C_A, phi, dV) -> None:
     """eq. 16 in both forms, on both paths: zero at the geometric volume, (V_A - V_g) / C_A beyond it."""
     pairs: tuple[tuple[list[Callable[..., Any]], Any], ...] = (
         (_both(actuator, "actuator_pressure", "actuator_pressure_kernel"), (V0, D, C_A)),
-        (_both(actuator, "chamber_pressure", "chamber_pressure_kernel"), None))
+        (_both(actuator, "chamber_pressure", "chamber_pressure_kernel"), None),
+    )
     for laws, args in pairs:
         for g in laws:
+
             def p_A(V_A: float, angle: float, g: Callable[..., Any] = g, args: Any = args) -> float:
                 if args is not None:
                     return g(V_A, angle, V0, D, C_A)
                 return g(V_A, angle, D, 1.0 / C_A, V0 / C_A)
+
             V_g = V0 + D * phi
             scale = (V0 + D * phi) / C_A
             assert abs(p_A(V_g, phi)) <= 1e-14 * scale

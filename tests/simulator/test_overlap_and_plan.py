@@ -15,16 +15,20 @@ from simulator import ObjectSpec, load_gripper, load_params, plan_grasp, start_o
 
 # two-finger hand open: each finger a capsule of half width 0.5 cm around the segment from (-/+3.5, 0) to
 # (-/+3.5, 6.5) cm, so its inner surface is the line |x| = 3.0 cm for 0 <= y <= 6.5; the palm is y < 0
-@pytest.mark.parametrize(("obj_cm", "expected"), [
-    ((3.2, 0.0, 4.75), {"thumb": 0.2, "forefinger": 0.2}),  # wider than the 6 cm gap by 2 x 2 mm
-    ((1.0, 2.5, 3.0), {"forefinger": 0.5}),  # right edge at 3.5 cm
-    ((1.5, 0.0, 1.0), {"palm": 0.5}),  # lowest point at y = -0.5 cm
-    ((1.5, -2.0, 7.5), {"thumb": 1.5 + 0.5 - math.hypot(1.5, 1.0)}),  # over the thumb's tip (-3.5, 6.5)
-    ((1.5, 0.0, 4.75), {}),  # the planned object starts clear
-    ((2.4, 0.6, 4.75), {}),  # the sweep's largest, furthest object: touching, not overlapping
-])
-def test_start_overlaps_of_the_open_two_finger_hand(obj_cm: tuple[float, float, float],
-                                                    expected: dict[str, float]) -> None:
+@pytest.mark.parametrize(
+    ("obj_cm", "expected"),
+    [
+        ((3.2, 0.0, 4.75), {"thumb": 0.2, "forefinger": 0.2}),  # wider than the 6 cm gap by 2 x 2 mm
+        ((1.0, 2.5, 3.0), {"forefinger": 0.5}),  # right edge at 3.5 cm
+        ((1.5, 0.0, 1.0), {"palm": 0.5}),  # lowest point at y = -0.5 cm
+        ((1.5, -2.0, 7.5), {"thumb": 1.5 + 0.5 - math.hypot(1.5, 1.0)}),  # over the thumb's tip (-3.5, 6.5)
+        ((1.5, 0.0, 4.75), {}),  # the planned object starts clear
+        ((2.4, 0.6, 4.75), {}),  # the sweep's largest, furthest object: touching, not overlapping
+    ],
+)
+def test_start_overlaps_of_the_open_two_finger_hand(
+    obj_cm: tuple[float, float, float], expected: dict[str, float]
+) -> None:
     found = start_overlaps(load_params("two-finger"), ObjectSpec.from_cm(*obj_cm))
     assert {o.solid: round(o.depth_m * 100, 9) for o in found} == pytest.approx(expected)
 
@@ -129,8 +133,13 @@ def _first_touch_by_scan(params, obj, finger: int) -> float | None:
 
     def penetration(lam: float) -> float:
         P, e = kin.frames(np.clip(np.full(params.n_joints, lam), j.min_angle_rad, j.max_angle_rad))
-        *_, delta = finger_contacts(P, e, 1.0 / np.array(j.link_length_m) ** 2,
-                                    obj.radius_m + np.array(j.half_width_m), complex(obj.x_m, obj.y_m))
+        *_, delta = finger_contacts(
+            P,
+            e,
+            1.0 / np.array(j.link_length_m) ** 2,
+            obj.radius_m + np.array(j.half_width_m),
+            complex(obj.x_m, obj.y_m),
+        )
         return float(np.max(delta[idx]))
 
     if penetration(0.0) > 0.0:

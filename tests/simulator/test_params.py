@@ -42,18 +42,22 @@ def test_json_file(tmp_path, params_dict) -> None:
 
 def _set(*path):
     """A mutation setting d[path[0]]...[path[-2]] = path[-1]."""
+
     def mutate(d):
         for key in path[:-2]:
             d = d[key]
         d[path[-2]] = path[-1]
+
     return mutate
 
 
 @pytest.mark.parametrize(
     ("mutate", "message"),
     [
-        (_set("fingers", 0, "joints", 0, "link_length_m", "6.5cm"),
-         "fingers[0].joints[0].link_length_m: expected a positive number, got '6.5cm'"),
+        (
+            _set("fingers", 0, "joints", 0, "link_length_m", "6.5cm"),
+            "fingers[0].joints[0].link_length_m: expected a positive number, got '6.5cm'",
+        ),
         (lambda d: d["pump"].pop("max_flow_m3_per_s"), "pump.max_flow_m3_per_s: missing"),
         (_set("pump", "max_flow", 1.0), "pump.max_flow: unknown key (did you mean max_flow_m3_per_s?)"),
         (_set("valves", "mode", "analog"), "valves.mode: expected one of binary, pwm"),

@@ -14,8 +14,11 @@ pytestmark = pytest.mark.usefixtures("kernel")  # both plant implementations (co
 
 
 def _finite(s) -> bool:
-    return all(np.isfinite(np.asarray(getattr(s, f.name), dtype=float)).all()
-               for f in dataclasses.fields(s) if f.name != "mode")
+    return all(
+        np.isfinite(np.asarray(getattr(s, f.name), dtype=float)).all()
+        for f in dataclasses.fields(s)
+        if f.name != "mode"
+    )
 
 
 def test_extreme_open_loop_inputs_stay_finite() -> None:
@@ -90,8 +93,9 @@ def test_blow_up_during_integration_names_state_and_time() -> None:
 
 
 @pytest.mark.parametrize(("valve_mode", "fuzzy"), [("binary", True), ("pwm", False), ("pwm", True)])
-def test_controller_variants_complete_the_planned_grasp(plan, planned, params_dict, valve_mode,
-                                                        fuzzy) -> None:
+def test_controller_variants_complete_the_planned_grasp(
+    plan, planned, params_dict, valve_mode, fuzzy
+) -> None:
     params_dict["controller"]["fuzzy_adaptation"] = fuzzy
     g = load_gripper(params_dict, obj=planned, valve_mode=valve_mode)
     tr = g.run(plan.phi_r_rad, plan.M_r_Nm)

@@ -29,8 +29,13 @@ def test_plan_shape(plan, planned) -> None:
     assert plan.phi_contact_rad == pytest.approx([phi_c, phi_c], abs=1e-8)
     assert math.degrees(phi_c) == pytest.approx(16.57, abs=0.01)
     # over-closing beyond the largest late-finger travel of Table II (scenario 5 forefinger, scenario 4)
-    late = max(_tangent_angle(p, ObjectSpec.from_cm(1.275, -0.25, 4.75), 1),
-               _tangent_angle(p, ObjectSpec.from_cm(1.125, 0.0, 4.75), 0)) - phi_c
+    late = (
+        max(
+            _tangent_angle(p, ObjectSpec.from_cm(1.275, -0.25, 4.75), 1),
+            _tangent_angle(p, ObjectSpec.from_cm(1.125, 0.0, 4.75), 0),
+        )
+        - phi_c
+    )
     assert math.degrees(late) == pytest.approx(4.66, abs=0.01)
     top = plan.phi_r_rad.max(axis=0)
     assert np.all(top - phi_c > late + math.radians(2))

@@ -140,7 +140,7 @@ def test_friction_lets_a_heavy_object_slip(params_dict) -> None:
     for _ in range(8):
         s = g.step_open_loop(0.0, np.zeros(2))
     dy = s.object_xy_m[1] - obj.y_m
-    expect = 0.5 * a * s.t_s ** 2  # 2.1 cm after 80 ms
+    expect = 0.5 * a * s.t_s**2  # 2.1 cm after 80 ms
     assert abs(dy - expect) < 0.1 * expect
 
 
@@ -161,6 +161,6 @@ def test_support_friction_on_an_incline(params_dict, tilt_deg, slides) -> None:
     assert not s.contact_true.any()
     if slides:
         a = 9.81 * (math.sin(th) - p.support.mu_dynamic * math.cos(th))
-        assert abs(dy - 0.5 * a * s.t_s ** 2) < 0.05 * 0.5 * a * s.t_s ** 2
+        assert abs(dy - 0.5 * a * s.t_s**2) < 0.05 * 0.5 * a * s.t_s**2
     else:
         assert abs(dy) < 1e-9  # not even a micrometre

@@ -33,10 +33,10 @@ def test_a_launched_object_slides_the_coulomb_distance_and_stays() -> None:
         xs.append(float(s.object_xy_m[0]))
         assert not s.contact_true.any()
     slide = xs[-1] - xs[0]
-    assert slide == pytest.approx(0.010 ** 2 / (2 * MU_D * G), rel=1e-6)  # 14.56 um
+    assert slide == pytest.approx(0.010**2 / (2 * MU_D * G), rel=1e-6)  # 14.56 um
     rest = np.array(xs[1:])  # it stops within the first sample (t = v / (mu_d g) = 2.9 ms)
     assert np.ptp(rest) == 0.0  # stays put to the last bit: no springback, no ringing
-    assert float(np.hypot(*g.state[i + 2:i + 4])) == 0.0
+    assert float(np.hypot(*g.state[i + 2 : i + 4])) == 0.0
     assert s.support_slip_m[0] == pytest.approx(slide, rel=1e-12)
     assert s.support_slip_m[1] == 0.0
 
@@ -62,13 +62,13 @@ def test_pushed_then_released_it_stops_where_the_friction_brings_it() -> None:
     assert stopped <= 1  # v / (mu_d g) = 7 ms
     assert max(abs(x - xs[-1]) for x in xs[stopped:]) < 1e-6  # stays where it stopped ...
     assert not s.support_slipping
-    assert float(np.hypot(*g.state[i + 2:i + 4])) == 0.0  # ... at rest
+    assert float(np.hypot(*g.state[i + 2 : i + 4])) == 0.0  # ... at rest
 
 
 def test_a_load_below_static_friction_moves_nothing() -> None:
     g = _gripper()
     g.change_world(True, (0.99 * MU_S * G, 0.0))  # just below the break-away load
-    x0 = g.state[g.plant.i_obj:g.plant.i_obj + 2].copy()
+    x0 = g.state[g.plant.i_obj : g.plant.i_obj + 2].copy()
     for _ in range(50):
         s = g.step_open_loop(0.0, np.zeros(2))
     assert not s.support_slipping

@@ -26,5 +26,12 @@ from petrigrasp.analysis.statespace.explorer import DEFAULT_MAX_STATES, Unbounde
 from petrigrasp.analysis.statespace.memory import trim_heap, tune_allocator
 from petrigrasp.analysis.statespace.space import NETWORKX_LIMIT, StateSpace
 
-__all__ = ["DEFAULT_MAX_STATES", "NETWORKX_LIMIT", "StateSpace", "UnboundedNet", "explore", "trim_heap",
-           "tune_allocator"]
+__all__ = [
+    "DEFAULT_MAX_STATES",
+    "NETWORKX_LIMIT",
+    "StateSpace",
+    "UnboundedNet",
+    "explore",
+    "trim_heap",
+    "tune_allocator",
+]

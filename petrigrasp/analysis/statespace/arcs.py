@@ -112,22 +112,41 @@ def compile_net(net: Net) -> Compiled:
             if b <= need_p:  # m >= need and m < b cannot both hold
                 never[i] = True
         if t.guard is not None:
-            raise ModelError(f"transition '{t.name}' has a guard: explore the sampled semantics "
-                             "(petrigrasp.analysis.sampled) for nets with signals")
+            raise ModelError(
+                f"transition '{t.name}' has a guard: explore the sampled semantics "
+                "(petrigrasp.analysis.sampled) for nets with signals"
+            )
         for p in t.resets:
             change[i, p] = post[i, p]
-        growth += [(i, p, int(change[i, p]), bool(reset[i, p]))
-                   for p in np.flatnonzero((change[i] > 0) | (reset[i] & (post[i] > 0))).tolist()]
+        growth += [
+            (i, p, int(change[i, p]), bool(reset[i, p]))
+            for p in np.flatnonzero((change[i] > 0) | (reset[i] & (post[i] > 0))).tolist()
+        ]
         lower.append(lo)
         upper.append(tuple(sorted(bounds.items())))
         resets.append(tuple(int(p) for p in t.resets))
     prio = np.array([t.priority for t in net.transitions], dtype=np.int64)
-    g_t, g_p, g_inc, g_reset = (np.array([g[i] for g in growth], dtype=dt)
-                                for i, dt in enumerate((np.int64, np.int64, np.int64, bool)))
+    g_t, g_p, g_inc, g_reset = (
+        np.array([g[i] for g in growth], dtype=dt)
+        for i, dt in enumerate((np.int64, np.int64, np.int64, bool))
+    )
     max_growth = np.zeros(len(net.places), dtype=np.int64)
     np.maximum.at(max_growth, g_p, g_inc)
-    return Compiled(tuple(lower), tuple(upper), never, change, tuple(resets), prio, max_growth,
-                     Arcs.make(tuple(lower)), Arcs.make(tuple(upper)), g_t, g_p, g_inc, g_reset)
+    return Compiled(
+        tuple(lower),
+        tuple(upper),
+        never,
+        change,
+        tuple(resets),
+        prio,
+        max_growth,
+        Arcs.make(tuple(lower)),
+        Arcs.make(tuple(upper)),
+        g_t,
+        g_p,
+        g_inc,
+        g_reset,
+    )
 
 
 def pad_rows(n_t: int) -> int:
@@ -150,7 +169,7 @@ def enabled_matrix(comp: Compiled, cols: np.ndarray) -> np.ndarray:
         # keep the transitions x block temporaries small
         block = max(1, SMALL_LEVEL * 16 // max(1, n_t))
         for lo in range(0, f, block):
-            part, sub = cols[:, lo:lo + block], m[:n_t, lo:lo + block]
+            part, sub = cols[:, lo : lo + block], m[:n_t, lo : lo + block]
             sub[:] = True
             comp.lower_arcs.apply(sub, part, np.greater_equal)
             comp.upper_arcs.apply(sub, part, np.less)
@@ -194,8 +213,15 @@ def _apply_priorities(comp: Compiled, m: np.ndarray, f: int) -> np.ndarray:
     return m
 
 
-def digit_overflow(comp: Compiled, layout: KeyLayout, cols: np.ndarray, colmax: np.ndarray, en: np.ndarray,
-              e_src: np.ndarray, e_tr: np.ndarray) -> list[int] | None:
+def digit_overflow(
+    comp: Compiled,
+    layout: KeyLayout,
+    cols: np.ndarray,
+    colmax: np.ndarray,
+    en: np.ndarray,
+    e_src: np.ndarray,
+    e_tr: np.ndarray,
+) -> list[int] | None:
     """None if no enabled firing overflows a digit; else per place the largest value it must hold.
 
     First one comparison per place: the largest count in the frontier plus the largest increment any

@@ -63,18 +63,24 @@ class UnboundedNet(BudgetExceeded):
     stops. ``prefix`` (transition indices) leads from the initial marking to a marking that enables
     ``transition``; every firing of it from there adds tokens to the ``pumped`` places."""
 
-    def __init__(self, message: str, *, prefix: tuple[int, ...], transition: int,
-                 pumped: tuple[int, ...]) -> None:
+    def __init__(
+        self, message: str, *, prefix: tuple[int, ...], transition: int, pumped: tuple[int, ...]
+    ) -> None:
         super().__init__(message, hint="the net is unbounded; nothing else was explored")
         self.prefix = prefix
         self.transition = transition
         self.pumped = pumped
 
 
-def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: float | None = None,
-            progress: Callable[[int, int], None] | None = None,
-            bounds: Sequence[int | None] | None = None,
-            stop: Callable[[int, np.ndarray], bool] | None = None) -> StateSpace:
+def explore(
+    net: Net,
+    *,
+    max_states: int = DEFAULT_MAX_STATES,
+    time_budget_s: float | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    bounds: Sequence[int | None] | None = None,
+    stop: Callable[[int, np.ndarray], bool] | None = None,
+) -> StateSpace:
     """Breadth-first reachability graph of ``net`` (no guards) under the interleaving semantics.
 
     Raises ``BudgetExceeded`` when more than ``max_states`` states are found or ``time_budget_s``
@@ -100,7 +106,7 @@ def explore(net: Net, *, max_states: int = DEFAULT_MAX_STATES, time_budget_s: fl
 
 def _int_type(top: int, signed: bool) -> type:
     """The smallest integer dtype that holds 0..top (and -1 when ``signed``)."""
-    for dt in ((np.int8, np.int16, np.int32) if signed else (np.uint8, np.uint16, np.uint32)):
+    for dt in (np.int8, np.int16, np.int32) if signed else (np.uint8, np.uint16, np.uint32):
         if top <= np.iinfo(dt).max:
             return dt
     return np.int64
@@ -128,9 +134,15 @@ class _Explorer:
     ``_SCALAR_WORK``.
     """
 
-    def __init__(self, net: Net, max_states: int, time_budget_s: float | None,
-                 progress: Callable[[int, int], None] | None, bounds: Sequence[int | None] | None,
-                 stop: Callable[[int, np.ndarray], bool] | None = None) -> None:
+    def __init__(
+        self,
+        net: Net,
+        max_states: int,
+        time_budget_s: float | None,
+        progress: Callable[[int, int], None] | None,
+        bounds: Sequence[int | None] | None,
+        stop: Callable[[int, np.ndarray], bool] | None = None,
+    ) -> None:
         self.t_start = time.perf_counter()
         self.deadline = None if time_budget_s is None else self.t_start + time_budget_s
         self.time_budget_s = time_budget_s
@@ -145,8 +157,10 @@ class _Explorer:
         radix = [max(int(p.initial), 1) + 1 if p.capacity is None else p.capacity + 1 for p in net.places]
         layout = KeyLayout.make(radix)
         if bounds is not None:
-            hinted = [r if b is None or pl.capacity is not None or not 0 <= b < _MAX_HINT
-                      else max(r, int(b) + 1) for r, b, pl in zip(radix, bounds, net.places, strict=True)]
+            hinted = [
+                r if b is None or pl.capacity is not None or not 0 <= b < _MAX_HINT else max(r, int(b) + 1)
+                for r, b, pl in zip(radix, bounds, net.places, strict=True)
+            ]
             wide = KeyLayout.make(hinted)
             # as many words, and keys short enough that a level's sort still packs key and index
             if wide.n_words <= layout.n_words and wide.key_bits <= max(layout.key_bits, _PACKED_KEY_BITS):
@@ -182,8 +196,13 @@ class _Explorer:
         self.py_change = [tuple(row) for row in change.tolist()]
         self.py_resets = comp.reset_mask
         growth: list[list[tuple[int, int, bool]]] = [[] for _ in range(n_t)]
-        for t, p, inc, r in zip(comp.growth_t.tolist(), comp.growth_p.tolist(), comp.growth_inc.tolist(),
-                                comp.growth_reset.tolist(), strict=True):
+        for t, p, inc, r in zip(
+            comp.growth_t.tolist(),
+            comp.growth_p.tolist(),
+            comp.growth_inc.tolist(),
+            comp.growth_reset.tolist(),
+            strict=True,
+        ):
             growth[t].append((p, inc, r))
         self.py_growth = [tuple(g) for g in growth]
         levels = set(comp.priorities.tolist())
@@ -196,8 +215,9 @@ class _Explorer:
         w = layout.n_words
         self.shifts = [WORD_BITS * (w - 1 - i) for i in range(w)]  # word 0 most significant
         self.deltas, self.py_delta = key_deltas(self.comp.change, layout, self.shifts)
-        self.py_mult = [int(m) << self.shifts[int(wd)]
-                        for m, wd in zip(layout.mult, layout.word, strict=True)]
+        self.py_mult = [
+            int(m) << self.shifts[int(wd)] for m, wd in zip(layout.mult, layout.word, strict=True)
+        ]
         self.py_fmax = [r - 1 for r in layout.radix]
 
     # -- keys as Python integers ----------------------------------------------------------------------
@@ -222,8 +242,7 @@ class _Explorer:
             if self.ray is not None:
                 t, self.ray = self.ray, None
                 self._ray_levels(t)
-            elif (self.stop is None and (self.hi - self.lo) * cost <= _SCALAR_WORK
-                  and self._scalar_levels()):
+            elif self.stop is None and (self.hi - self.lo) * cost <= _SCALAR_WORK and self._scalar_levels():
                 continue
             else:
                 self._array_level()
@@ -237,13 +256,16 @@ class _Explorer:
         if self.deadline is not None and self.lo < self.hi and now > self.deadline:
             raise BudgetExceeded(
                 f"time budget of {self.time_budget_s:g} s exhausted after {self.hi} states at BFS depth "
-                f"{self.depth}", hint="raise the time budget or --max-states, or check a smaller instance")
+                f"{self.depth}",
+                hint="raise the time budget or --max-states, or check a smaller instance",
+            )
 
     def _too_many(self, found: int, depth: int, edges: int) -> BudgetExceeded:
         return BudgetExceeded(
             f"state-space budget exhausted: more than {self.max_states} states (found {found} by BFS depth "
             f"{depth}, {edges} edges so far)",
-            hint="raise --max-states, or check a smaller instance")
+            hint="raise --max-states, or check a smaller instance",
+        )
 
     def _unbounded(self, state: int, t: int) -> UnboundedNet:
         path = tree_path(self.parent.view().data, self.ptrans.view().data, state)
@@ -253,7 +275,10 @@ class _Explorer:
         return UnboundedNet(
             f"the net is unbounded: after {len(path)} firings '{names[t].name}' is enabled, and each firing "
             f"of it adds tokens to {places} and takes none, so it can fire forever",
-            prefix=tuple(path), transition=t, pumped=pumped)
+            prefix=tuple(path),
+            transition=t,
+            pumped=pumped,
+        )
 
     # -- the array path -------------------------------------------------------------------------------
     def _array_level(self) -> None:
@@ -319,9 +344,9 @@ class _Explorer:
             final = np.empty(pending, dtype=np.int32)
             final[order] = np.repeat(np.arange(hi, hi + n_new, dtype=np.int32), counts)
             del order
-            edges = self.dst.data[marks[0]:self.dst.n]
+            edges = self.dst.data[marks[0] : self.dst.n]
             for e0 in range(0, edges.size, _PATCH_EDGES):
-                part = edges[e0:e0 + _PATCH_EDGES]
+                part = edges[e0 : e0 + _PATCH_EDGES]
                 prov = np.flatnonzero(part < 0)
                 part[prov] = final[-1 - part[prov]]
                 del part
@@ -374,15 +399,16 @@ class _Explorer:
         self.carry = None
         self._after_level(time.perf_counter())
 
-    def _count_firings(self, en: np.ndarray, e_src: np.ndarray, e_tr: np.ndarray, f: int,
-                       fired: np.ndarray) -> None:
+    def _count_firings(
+        self, en: np.ndarray, e_src: np.ndarray, e_tr: np.ndarray, f: int, fired: np.ndarray
+    ) -> None:
         """The out-degree of each source into ``degree``, the firings per transition into ``fired``."""
         if self.n_t > MANY_TRANSITIONS:  # per firing, not per transition and state
             self.degree.extend(np.bincount(e_src, minlength=f))
             fired += np.bincount(e_tr.astype(np.intp), minlength=self.n_t)
         else:
             self.degree.extend(en.sum(axis=0))
-            fired += en[:self.n_t].sum(axis=1)
+            fired += en[: self.n_t].sum(axis=1)
 
     def _expand(self, b0: int, b1: int, check_only: bool) -> _Block | np.ndarray | None:
         """The successors of states ``b0..b1-1``: ``(en, e_src, e_tr, uniq, order, counts, first)``
@@ -440,13 +466,14 @@ class _Explorer:
     def _relayout(self, overflow: list[int]) -> None:
         """Widen the fields that would overflow and re-encode every stored key (the level is redone)."""
         # grow by half at least, so a place that keeps growing re-encodes O(log bound) times
-        radix = [max(r + r // 2, v + 1) if v >= r else r
-                 for r, v in zip(self.layout.radix, overflow, strict=True)]
+        radix = [
+            max(r + r // 2, v + 1) if v >= r else r for r, v in zip(self.layout.radix, overflow, strict=True)
+        ]
         layout = KeyLayout.make(radix)
         old, n = self.keys.view(), self.keys.n
         self.keys = Buffer(np.int64, layout.n_words, cap=max(4096, n))
         for lo in range(0, n, STAT_ROWS):  # a block at a time: all markings as int64 were 176 B a state
-            self.keys.extend(layout.encode(self.layout.decode(old[lo:lo + STAT_ROWS].T, dtype=np.int64)).T)
+            self.keys.extend(layout.encode(self.layout.decode(old[lo : lo + STAT_ROWS].T, dtype=np.int64)).T)
         del old
         self.table = visited_set(self.keys)
         self.carry = None
@@ -528,12 +555,12 @@ class _Explorer:
             if overflow or (gens and not gens.isdisjoint(o_tr[base:])):
                 if not overflow:
                     j = next(j for j in range(base, len(o_tr)) if o_tr[j] in gens)
-                    src = o_deg[len(o_deg) - len(fmarks):]  # which frontier state made edge j
+                    src = o_deg[len(o_deg) - len(fmarks) :]  # which frontier state made edge j
                     counted, i = base, 0
                     while counted + src[i] <= j:
                         counted, i = counted + src[i], i + 1
                     unbounded = (lo + i, o_tr[j])
-                del o_dst[base:], o_tr[base:], o_deg[len(o_deg) - len(fmarks):]
+                del o_dst[base:], o_tr[base:], o_deg[len(o_deg) - len(fmarks) :]
                 break
             n_fresh = len(origin)
             known: list[int] | None = None
@@ -612,7 +639,7 @@ class _Explorer:
             fits = ((cols >= 0) & (cols <= self.layout.field_max[:, None])).all(axis=0)
             en = enabled_matrix(self.comp, cols)
             only_t = en[t] & (en[:n_t].sum(axis=0) == 1)  # the step from j to j + 1 is the one edge
-            keys = key + self.deltas[:, t:t + 1] * steps[1:]  # words x batch: m + j C[t], j = 1..batch
+            keys = key + self.deltas[:, t : t + 1] * steps[1:]  # words x batch: m + j C[t], j = 1..batch
             good = only_t[:batch] & fits[1:]
             good &= self.table.find(keys) < 0
             n = batch if good.all() else int(np.argmin(good))
@@ -646,10 +673,19 @@ class _Explorer:
         if isinstance(table, SortedSet):
             k, i = table.items()
             return dict(zip(k.tolist(), i.tolist(), strict=True))
-        return dict(zip(self._pack(self.keys.view()[:table.count].T), range(table.count), strict=True))
+        return dict(zip(self._pack(self.keys.view()[: table.count].T), range(table.count), strict=True))
 
-    def _flush(self, o_keys: list[int], o_dst: list[int], o_tr: list[int], o_deg: list[int],
-               o_par: list[int], o_ptr: list[int], sizes: list[int], first_new: int) -> None:
+    def _flush(
+        self,
+        o_keys: list[int],
+        o_dst: list[int],
+        o_tr: list[int],
+        o_deg: list[int],
+        o_par: list[int],
+        o_ptr: list[int],
+        sizes: list[int],
+        first_new: int,
+    ) -> None:
         """What a run of scalar levels found, into the buffers and the visited set."""
         self.dst.extend(np.array(o_dst, dtype=np.int32))
         tr: np.ndarray = np.array(o_tr, dtype=self.t_dtype)
@@ -675,11 +711,23 @@ class _Explorer:
         indptr = np.zeros(n_states + 1, dtype=np.int32 if n_edges < 2**31 else np.int64)
         np.cumsum(self.degree.view(), out=indptr[1:])
         del self.degree
-        out = dict(keys=keys, dst=self.dst.final(), transition=self.trans.final(), indptr=indptr,
-                   parent=self.parent.final(), parent_transition=self.ptrans.final(),
-                   level_offsets=np.cumsum([0, *self.level_sizes]).astype(np.int64), firing_counts=self.fired)
+        out = dict(
+            keys=keys,
+            dst=self.dst.final(),
+            transition=self.trans.final(),
+            indptr=indptr,
+            parent=self.parent.final(),
+            parent_transition=self.ptrans.final(),
+            level_offsets=np.cumsum([0, *self.level_sizes]).astype(np.int64),
+            firing_counts=self.fired,
+        )
         for a in out.values():
             a.setflags(write=False)
         trim_heap()  # the levels' freed temporaries back to the system before the analysis
-        return StateSpace(net=self.net, key_layout=self.layout, elapsed_s=time.perf_counter() - self.t_start,
-                          complete=self.complete, **out)
+        return StateSpace(
+            net=self.net,
+            key_layout=self.layout,
+            elapsed_s=time.perf_counter() - self.t_start,
+            complete=self.complete,
+            **out,
+        )

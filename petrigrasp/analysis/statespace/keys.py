@@ -50,8 +50,10 @@ class KeyLayout:
         limit = 1 << WORD_BITS
         for r in radix:
             if r > limit:
-                raise BudgetExceeded(f"a place needs more than {WORD_BITS} bits of tokens: the net is "
-                                     "practically unbounded", hint="try the coverability analysis")
+                raise BudgetExceeded(
+                    f"a place needs more than {WORD_BITS} bits of tokens: the net is practically unbounded",
+                    hint="try the coverability analysis",
+                )
             if prod * r > limit:
                 w, prod = w + 1, 1
             word.append(w)
@@ -61,8 +63,13 @@ class KeyLayout:
         for r, wd in zip(radix, word, strict=True):
             if wd == 0:
                 first *= r
-        return KeyLayout(tuple(radix), np.array(word, dtype=np.int64), np.array(mult, dtype=np.int64),
-                       w + 1, (first - 1).bit_length())
+        return KeyLayout(
+            tuple(radix),
+            np.array(word, dtype=np.int64),
+            np.array(mult, dtype=np.int64),
+            w + 1,
+            (first - 1).bit_length(),
+        )
 
     @property
     def field_max(self) -> np.ndarray:

@@ -98,8 +98,6 @@ class Buffer:
         return out
 
 
-
-
 def tune_allocator() -> None:
     """Let glibc keep freed memory for reuse instead of unmapping it (once per process; no-op elsewhere).
 

@@ -76,7 +76,7 @@ class StateSpace:
         """States x places: the marking of each state (the smallest unsigned dtype that holds them)."""
         out: np.ndarray = np.empty((self.n_states, len(self.net.places)), dtype=self.key_layout.dtype)
         for lo, block in self._marking_blocks():
-            out[lo:lo + block.shape[0]] = block
+            out[lo : lo + block.shape[0]] = block
         out.setflags(write=False)
         return out
 
@@ -90,9 +90,9 @@ class StateSpace:
         cached = self.__dict__.get("markings")
         for lo in range(0, self.n_states, STAT_ROWS):
             if cached is not None:
-                yield lo, cached[lo:lo + STAT_ROWS]
+                yield lo, cached[lo : lo + STAT_ROWS]
             else:
-                yield lo, self.key_layout.decode(self.keys[lo:lo + STAT_ROWS].T).T
+                yield lo, self.key_layout.decode(self.keys[lo : lo + STAT_ROWS].T).T
 
     @cached_property
     def depth(self) -> np.ndarray:
@@ -141,7 +141,7 @@ class StateSpace:
             return None
         layout = self.key_layout
         for lo in range(0, self.n_states, STAT_ROWS):  # ids grow with the distance: hits come early
-            hit = np.flatnonzero(layout.field(self.keys[lo:lo + STAT_ROWS].T, place) > above)
+            hit = np.flatnonzero(layout.field(self.keys[lo : lo + STAT_ROWS].T, place) > above)
             if hit.size:
                 return lo + int(hit[0])
         return None  # pragma: no cover - place_bounds says there is one
@@ -172,8 +172,9 @@ class StateSpace:
         """The id of a reachable marking, or None."""
         counts = marking.counts if isinstance(marking, Marking) else tuple(marking)
         layout = self.key_layout
-        if len(counts) != len(layout.radix) or any(not 0 <= c < r for c, r in zip(counts, layout.radix,
-                                                                                   strict=True)):
+        if len(counts) != len(layout.radix) or any(
+            not 0 <= c < r for c, r in zip(counts, layout.radix, strict=True)
+        ):
             return None  # outside the digits: no reachable marking has these counts
         key = layout.encode(np.array(counts, dtype=np.int64).reshape(-1, 1))[:, 0]
         hits = np.flatnonzero((self.keys == key).all(axis=1))
@@ -191,8 +192,10 @@ class StateSpace:
     def to_networkx(self, limit: int = NETWORKX_LIMIT) -> networkx.MultiDiGraph:
         """A networkx multigraph (node = state id with ``marking``; edge key = transition name)."""
         if self.n_states > limit:
-            raise ModelError(f"the reachability graph has {self.n_states} states; networkx views are built "
-                             f"only up to {limit} (use the arrays, or pass limit=...)")
+            raise ModelError(
+                f"the reachability graph has {self.n_states} states; networkx views are built "
+                f"only up to {limit} (use the arrays, or pass limit=...)"
+            )
         import networkx as nx
 
         g = nx.MultiDiGraph()

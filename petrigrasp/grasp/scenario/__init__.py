@@ -31,7 +31,23 @@ from petrigrasp.grasp.scenario.source import ScenarioFile, load_scenario, read_s
 from petrigrasp.grasp.scenario.tree import set_leaf
 from petrigrasp.grasp.scenario.validate import parse_scenario
 
-__all__ = ["DURATION_RANGE_S", "GRIPPER_SECTIONS", "OBJECT_RANGES", "T_A_RANGE_S", "NetRef", "ObjectCm",
-           "Scenario", "ScenarioError", "ScenarioFile", "UnknownRules", "gripper_with", "load_net_ref",
-           "load_scenario", "parse_scenario", "read_scenario_file", "set_leaf", "start_overlap",
-           "sweepable_keys"]
+__all__ = [
+    "DURATION_RANGE_S",
+    "GRIPPER_SECTIONS",
+    "OBJECT_RANGES",
+    "T_A_RANGE_S",
+    "NetRef",
+    "ObjectCm",
+    "Scenario",
+    "ScenarioError",
+    "ScenarioFile",
+    "UnknownRules",
+    "gripper_with",
+    "load_net_ref",
+    "load_scenario",
+    "parse_scenario",
+    "read_scenario_file",
+    "set_leaf",
+    "start_overlap",
+    "sweepable_keys",
+]

@@ -23,18 +23,36 @@ def start_overlap(gripper: str, obj: ObjectCm, overrides: tuple[tuple[str, Any],
     if not found:
         return None
     multi = {f.name for f in params.fingers if len(f.joint_indices) > 1}
-    parts = [f"the palm by {o.depth_m * 100:.2f} cm" if o.part is None else
-             f"the open {o.solid}" + (f" (link {o.part})" if o.solid in multi else "") +
-             f" by {o.depth_m * 100:.2f} cm" for o in found]
-    return (f"the object (radius {obj.radius_cm:g} cm at ({obj.x_cm:g}, {obj.y_cm:g}) cm) overlaps "
-            f"{', '.join(parts[:-1]) + ' and ' + parts[-1] if len(parts) > 1 else parts[0]} at the start; "
-            "it must start clear of the open hand")
+    parts = [
+        f"the palm by {o.depth_m * 100:.2f} cm"
+        if o.part is None
+        else f"the open {o.solid}"
+        + (f" (link {o.part})" if o.solid in multi else "")
+        + f" by {o.depth_m * 100:.2f} cm"
+        for o in found
+    ]
+    return (
+        f"the object (radius {obj.radius_cm:g} cm at ({obj.x_cm:g}, {obj.y_cm:g}) cm) overlaps "
+        f"{', '.join(parts[:-1]) + ' and ' + parts[-1] if len(parts) > 1 else parts[0]} at the start; "
+        "it must start clear of the open hand"
+    )
 
 
 # Sections of a gripper parameter file a scenario may override key by key under ``gripper:``
 # (simulator/README.md lists their keys); ``plan`` is the scenario's own ``plan.timing``.
-GRIPPER_SECTIONS = ("pump", "valve_block", "valves", "joint_defaults", "contact", "support", "palm", "world",
-                    "controller", "detection", "integration")
+GRIPPER_SECTIONS = (
+    "pump",
+    "valve_block",
+    "valves",
+    "joint_defaults",
+    "contact",
+    "support",
+    "palm",
+    "world",
+    "controller",
+    "detection",
+    "integration",
+)
 
 
 @lru_cache(maxsize=64)

@@ -34,8 +34,9 @@ def _net_file(section: Mapping[str, Any], origin: Origin | None, fallback: Path)
     return ((origin.file if origin else fallback).parent / net).resolve()
 
 
-def _inherit_net_section(base: dict[str, Any], over: Mapping[str, Any], origins: dict[str, Origin],
-                         file: Path, path: str) -> None:
+def _inherit_net_section(
+    base: dict[str, Any], over: Mapping[str, Any], origins: dict[str, Origin], file: Path, path: str
+) -> None:
     """How an including file's net section combines with the included one's (docs/scenarios.md,
     "Includes"): another ``net`` file starts from that file's own rules and their defaults (the included
     ``rules``, ``net_name`` and ``params`` are dropped); other ``rules`` start from their own defaults
@@ -43,7 +44,8 @@ def _inherit_net_section(base: dict[str, Any], over: Mapping[str, Any], origins:
     Parameters belong to the rules that declare them: carried into other rules they would be refused or,
     worse, mean something else."""
     if "net" in over and _net_file(over, Origin(file, None), file) != _net_file(
-            base, origins.get(f"{path}.net"), file):
+        base, origins.get(f"{path}.net"), file
+    ):
         for key in ("rules", "net_name", "params"):
             base.pop(key, None)
     elif "rules" in over and over["rules"] != base.get("rules"):
@@ -52,15 +54,25 @@ def _inherit_net_section(base: dict[str, Any], over: Mapping[str, Any], origins:
         base.pop("params", None)
 
 
-def _merge(base: dict[str, Any], over: Mapping[str, Any], origins: dict[str, Origin], file: Path,
-           prefix: str = "", known: dict[str, Origin] | None = None) -> None:
+def _merge(
+    base: dict[str, Any],
+    over: Mapping[str, Any],
+    origins: dict[str, Origin],
+    file: Path,
+    prefix: str = "",
+    known: dict[str, Origin] | None = None,
+) -> None:
     """Merge ``over`` (read from ``file``) into ``base`` key by key, recording origins; ``known``: where
     the keys of ``base`` came from (default ``origins``)."""
     lines = getattr(over, "lines", {})
     for key, value in over.items():
         path = f"{prefix}{key}"
-        if (not prefix and key in NET_SECTIONS and isinstance(value, Mapping)
-                and isinstance(base.get(key), dict)):
+        if (
+            not prefix
+            and key in NET_SECTIONS
+            and isinstance(value, Mapping)
+            and isinstance(base.get(key), dict)
+        ):
             _inherit_net_section(base[key], value, origins if known is None else known, file, path)
         origins[path] = Origin(file, lines.get(key))
         if isinstance(value, Mapping) and isinstance(base.get(key), dict):
@@ -79,8 +91,9 @@ def _record(value: Mapping[str, Any], origins: dict[str, Origin], file: Path, pr
             _record(v, origins, file, f"{prefix}{key}.")
 
 
-def resolve_includes(path: Path, stack: tuple[Path, ...], origins: dict[str, Origin],
-                      files: list[Path]) -> dict[str, Any]:
+def resolve_includes(
+    path: Path, stack: tuple[Path, ...], origins: dict[str, Origin], files: list[Path]
+) -> dict[str, Any]:
     path = path.resolve() if path.exists() else path
     if path in stack:
         chain = " -> ".join(str(p) for p in (*stack, path))
@@ -91,8 +104,7 @@ def resolve_includes(path: Path, stack: tuple[Path, ...], origins: dict[str, Ori
         data = LineDict()
         data.lines = {}
     if not isinstance(data, Mapping):
-        raise ScenarioError(f"{path}: expected a mapping of keys at the top level, got "
-                            f"{describe(data)}")
+        raise ScenarioError(f"{path}: expected a mapping of keys at the top level, got {describe(data)}")
     merged: dict[str, Any] = {}
     inc = data.get("include")
     if inc is not None:
@@ -101,9 +113,10 @@ def resolve_includes(path: Path, stack: tuple[Path, ...], origins: dict[str, Ori
         items = inc if isinstance(inc, list) else [inc]
         for item in items:
             if not isinstance(item, str) or not item:
-                raise ScenarioError(f"{where}: include: expected a file name or a list of file names, got "
-                                    f"{describe(item)}")
-            target = (path.parent / item)
+                raise ScenarioError(
+                    f"{where}: include: expected a file name or a list of file names, got {describe(item)}"
+                )
+            target = path.parent / item
             if not target.exists():
                 raise ScenarioError(f"{where}: include: no such file '{item}' (looked for {target})")
             try:

@@ -28,9 +28,18 @@ OBJECT_KEYS = {"radius_cm", "x_cm", "y_cm", "mass_kg", "k_F_N_per_m", "mu_static
 # than an intent, and the run would exhaust memory or time.
 T_A_RANGE_S = (1e-4, 1.0)
 DURATION_RANGE_S = (0.0, 600.0)
-PLAN_TIMING_KEYS = {"start_s", "close_speed_deg_per_s", "over_close_deg", "torque_ramp_s", "grasp_torque_Nm",
-                    "hold_s", "release_torque_Nm", "release_ramp_s", "open_speed_deg_per_s",
-                    "contact_preload_Nm"}
+PLAN_TIMING_KEYS = {
+    "start_s",
+    "close_speed_deg_per_s",
+    "over_close_deg",
+    "torque_ramp_s",
+    "grasp_torque_Nm",
+    "hold_s",
+    "release_torque_Nm",
+    "release_ramp_s",
+    "open_speed_deg_per_s",
+    "contact_preload_Nm",
+}
 OUTCOME_KEYS = {f.name for f in fields(Outcome)}  # the thresholds of the physical verdict
 VALIDITY_KEYS = {f.name for f in fields(ValidityLimits)}  # the limits of a valid run
 
@@ -49,9 +58,16 @@ class ObjectCm:
     mu_dynamic: float | None = None
 
     def overrides(self) -> dict[str, float]:
-        return {k: v for k, v in (("mass_kg", self.mass_kg), ("k_F_N_per_m", self.k_F_N_per_m),
-                                  ("mu_static", self.mu_static), ("mu_dynamic", self.mu_dynamic))
-                if v is not None}
+        return {
+            k: v
+            for k, v in (
+                ("mass_kg", self.mass_kg),
+                ("k_F_N_per_m", self.k_F_N_per_m),
+                ("mu_static", self.mu_static),
+                ("mu_dynamic", self.mu_dynamic),
+            )
+            if v is not None
+        }
 
 
 @dataclass(frozen=True)
@@ -96,6 +112,7 @@ class Scenario:
         """What the simulator loads: the gripper's name or file, or its parameters with the scenario's
         overrides applied."""
         return gripper_with(self.gripper, self.gripper_overrides) if self.gripper_overrides else self.gripper
+
     validity: ValidityLimits = field(default_factory=ValidityLimits)
 
     @property
@@ -116,16 +133,25 @@ class Scenario:
 
         unknown = sorted(set(changes) - OBJECT_KEYS)
         if unknown:
-            raise ScenarioError(f"object.{unknown[0]}: unknown key",
-                                hint=did_you_mean(unknown[0], sorted(OBJECT_KEYS)))
+            raise ScenarioError(
+                f"object.{unknown[0]}: unknown key", hint=did_you_mean(unknown[0], sorted(OBJECT_KEYS))
+            )
         obj = replace(self.object, **changes)
         for key in sorted(changes):
             value = changes[key]
             # positions may be negative, friction coefficients zero, sizes and stiffness neither
-            kind = "finite" if key in ("x_cm", "y_cm") else "non-negative" if key.startswith("mu_") \
+            kind = (
+                "finite"
+                if key in ("x_cm", "y_cm")
+                else "non-negative"
+                if key.startswith("mu_")
                 else "positive"
-            if not math.isfinite(value) or (kind == "positive" and value <= 0) or (
-                    kind == "non-negative" and value < 0):
+            )
+            if (
+                not math.isfinite(value)
+                or (kind == "positive" and value <= 0)
+                or (kind == "non-negative" and value < 0)
+            ):
                 raise ScenarioError(f"object.{key}: expected a {kind} number, got {value:g}")
             lo, hi = OBJECT_RANGES[key]
             if not lo <= value <= hi:
@@ -133,11 +159,20 @@ class Scenario:
         problem = start_overlap(self.gripper, obj, self.gripper_overrides)
         if problem:
             raise ScenarioError(f"object: {problem}")
-        return replace(self, object=obj, name=f"{self.name}[" + ", ".join(
-            f"{k}={v:g}" for k, v in sorted(changes.items())) + "]")
+        return replace(
+            self,
+            object=obj,
+            name=f"{self.name}[" + ", ".join(f"{k}={v:g}" for k, v in sorted(changes.items())) + "]",
+        )
 
 
 # What a hand-sized object can be: beyond these a value is a typo, and the simulation would run away.
 OBJECT_RANGES: dict[str, tuple[float, float]] = {
-    "radius_cm": (0.0, 50.0), "x_cm": (-100.0, 100.0), "y_cm": (-100.0, 100.0), "mass_kg": (0.0, 100.0),
-    "k_F_N_per_m": (0.0, 1e7), "mu_static": (0.0, 10.0), "mu_dynamic": (0.0, 10.0)}
+    "radius_cm": (0.0, 50.0),
+    "x_cm": (-100.0, 100.0),
+    "y_cm": (-100.0, 100.0),
+    "mass_kg": (0.0, 100.0),
+    "k_F_N_per_m": (0.0, 1e7),
+    "mu_static": (0.0, 10.0),
+    "mu_dynamic": (0.0, 10.0),
+}

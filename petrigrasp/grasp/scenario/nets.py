@@ -11,8 +11,9 @@ from petrigrasp.grasp.scenario.model import NetRef, UnknownRules
 
 
 @lru_cache(maxsize=32)
-def _load_net(path: Path, mtime: float, net_name: str | None, joints: tuple[str, ...] | None
-              ) -> tuple[Any, Any]:
+def _load_net(
+    path: Path, mtime: float, net_name: str | None, joints: tuple[str, ...] | None
+) -> tuple[Any, Any]:
     from petrigrasp.dsl import load_grasp
 
     return load_grasp(path, joints=joints, net=net_name)
@@ -28,8 +29,9 @@ def load_net_ref(ref: NetRef) -> tuple[Any, Any]:
         match = [r for r in doc.rules if r.name == ref.rules]
         if not match:
             declared = [r.name for r in doc.rules]
-            raise UnknownRules(f"{ref.path}: no rules '{ref.rules}' (it declares: "
-                               f"{', '.join(declared) or 'none'})",
-                               hint=did_you_mean(ref.rules, declared))
+            raise UnknownRules(
+                f"{ref.path}: no rules '{ref.rules}' (it declares: {', '.join(declared) or 'none'})",
+                hint=did_you_mean(ref.rules, declared),
+            )
         rules = match[0]
     return net, rules

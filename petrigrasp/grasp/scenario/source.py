@@ -50,8 +50,9 @@ class ScenarioFile:
             try:
                 set_leaf(tree, key, value)
             except KeyError:
-                raise ScenarioError(f"--vary {key}: '{key.rpartition('.')[0]}' is not a mapping in "
-                                    f"{self.main}") from None
+                raise ScenarioError(
+                    f"--vary {key}: '{key.rpartition('.')[0]}' is not a mapping in {self.main}"
+                ) from None
             head = key
             while head:  # a problem of the mapping holding it (an overlap of the object) is the --vary's
                 origins[head] = Origin(Path("--vary"), None)
@@ -72,9 +73,12 @@ def read_scenario_file(path: str | Path) -> ScenarioFile:
     if not p.exists():
         raise ScenarioError(f"{p}: no such scenario file")
     if p.suffix.lower() in (".pn", ".pnml", ".net"):
-        raise ScenarioError(f"{p}: a net file, not a scenario (a .yaml file that names the gripper, the "
-                            "objects and the nets)", hint=f"check the net with 'petrigrasp check {p}'; a "
-                            "scenario runs it as its coordination.net (scenarios/scenario-1.yaml)")
+        raise ScenarioError(
+            f"{p}: a net file, not a scenario (a .yaml file that names the gripper, the "
+            "objects and the nets)",
+            hint=f"check the net with 'petrigrasp check {p}'; a "
+            "scenario runs it as its coordination.net (scenarios/scenario-1.yaml)",
+        )
     origins: dict[str, Origin] = {}
     files: list[Path] = []
     merged = resolve_includes(p, (), origins, files)

@@ -56,22 +56,33 @@ class _Validator:
             text += f" ({hint})"
         return ScenarioError(text)
 
-    def keys(self, data: Any, path: str, allowed: set[str], required: frozenset[str] | set[str] = frozenset()
-             ) -> dict:
+    def keys(
+        self, data: Any, path: str, allowed: set[str], required: frozenset[str] | set[str] = frozenset()
+    ) -> dict:
         if not isinstance(data, Mapping):
             raise self.fail(path, f"expected a mapping, got {describe(data)}")
         for key in data:
             if key not in allowed:
                 full = f"{path}.{key}" if path else key
-                raise self.fail(full, "unknown key", did_you_mean(key, sorted(allowed))
-                                or f"known keys: {', '.join(sorted(allowed))}")
+                raise self.fail(
+                    full,
+                    "unknown key",
+                    did_you_mean(key, sorted(allowed)) or f"known keys: {', '.join(sorted(allowed))}",
+                )
         for key in sorted(required):
             if key not in data:
                 raise self.fail(path, f"missing key '{key}'")
         return dict(data)
 
-    def number(self, value: Any, path: str, *, positive: bool = False, nonneg: bool = False,
-               within: tuple[float, float] | None = None) -> float:
+    def number(
+        self,
+        value: Any,
+        path: str,
+        *,
+        positive: bool = False,
+        nonneg: bool = False,
+        within: tuple[float, float] | None = None,
+    ) -> float:
         kind = "a positive number" if positive else "a non-negative number" if nonneg else "a number"
         if isinstance(value, bool) or not isinstance(value, int | float):
             hint = ""
@@ -115,17 +126,24 @@ class _Validator:
 def _object(v: _Validator, data: Any, path: str) -> ObjectCm:
     d = v.keys(data, path, OBJECT_KEYS, {"radius_cm", "x_cm", "y_cm"})
     opt = {}
-    for key, kw in (("mass_kg", {"positive": True}), ("k_F_N_per_m", {"positive": True}),
-                    ("mu_static", {"nonneg": True}), ("mu_dynamic", {"nonneg": True})):
+    for key, kw in (
+        ("mass_kg", {"positive": True}),
+        ("k_F_N_per_m", {"positive": True}),
+        ("mu_static", {"nonneg": True}),
+        ("mu_dynamic", {"nonneg": True}),
+    ):
         if key in d:
             opt[key] = v.number(d[key], f"{path}.{key}", within=OBJECT_RANGES[key], **kw)
     if "mu_static" in opt and "mu_dynamic" in opt and opt["mu_dynamic"] > opt["mu_static"]:
-        raise v.fail(f"{path}.mu_dynamic", f"expected at most mu_static ({opt['mu_static']}), got "
-                     f"{opt['mu_dynamic']}")
-    return ObjectCm(v.number(d["radius_cm"], f"{path}.radius_cm", positive=True,
-                             within=OBJECT_RANGES["radius_cm"]),
-                    v.number(d["x_cm"], f"{path}.x_cm", within=OBJECT_RANGES["x_cm"]),
-                    v.number(d["y_cm"], f"{path}.y_cm", within=OBJECT_RANGES["y_cm"]), **opt)
+        raise v.fail(
+            f"{path}.mu_dynamic", f"expected at most mu_static ({opt['mu_static']}), got {opt['mu_dynamic']}"
+        )
+    return ObjectCm(
+        v.number(d["radius_cm"], f"{path}.radius_cm", positive=True, within=OBJECT_RANGES["radius_cm"]),
+        v.number(d["x_cm"], f"{path}.x_cm", within=OBJECT_RANGES["x_cm"]),
+        v.number(d["y_cm"], f"{path}.y_cm", within=OBJECT_RANGES["y_cm"]),
+        **opt,
+    )
 
 
 def _over(v: _Validator, raw: Any, path: str, fingers: Mapping[str, tuple[str, ...]]) -> tuple[str, ...]:
@@ -142,9 +160,11 @@ def _over(v: _Validator, raw: Any, path: str, fingers: Mapping[str, tuple[str, .
         elif name in joints:
             chosen.add(name)
         else:
-            raise v.fail(path, f"'{name}' is neither a finger nor a joint of the gripper",
-                         did_you_mean(name, [*fingers, *joints])
-                         or f"fingers: {', '.join(fingers)}")
+            raise v.fail(
+                path,
+                f"'{name}' is neither a finger nor a joint of the gripper",
+                did_you_mean(name, [*fingers, *joints]) or f"fingers: {', '.join(fingers)}",
+            )
     if len(raw) != len(set(raw)):
         raise v.fail(path, "a name is given twice")
     return tuple(j for j in joints if j in chosen)
@@ -161,15 +181,20 @@ def _net_ref(v: _Validator, data: Any, path: str, fingers: Mapping[str, tuple[st
     params: dict[str, float] = {}
     if "params" in d and d["params"] is not None:
         if not isinstance(d["params"], Mapping):
-            raise v.fail(f"{path}.params", f"expected a mapping of parameter names to numbers, got "
-                         f"{describe(d['params'])}")
+            raise v.fail(
+                f"{path}.params",
+                f"expected a mapping of parameter names to numbers, got {describe(d['params'])}",
+            )
         for k, val in d["params"].items():
             params[k] = v.number(val, f"{path}.params.{k}")
     over = None
     if "over" in d:
         if "participating" in d:
-            raise v.fail(f"{path}.over", "give either 'over' (the net's joints are the gripper's) or "
-                         "'participating' (plan joints for the net's own joints), not both")
+            raise v.fail(
+                f"{path}.over",
+                "give either 'over' (the net's joints are the gripper's) or "
+                "'participating' (plan joints for the net's own joints), not both",
+            )
         if fingers is None:
             raise v.fail(f"{path}.over", "needs the gripper's joints")
         over = _over(v, d["over"], f"{path}.over", fingers)
@@ -181,8 +206,11 @@ def _net_ref(v: _Validator, data: Any, path: str, fingers: Mapping[str, tuple[st
         if joints is not None:
             for x in raw:
                 if x not in joints:
-                    raise v.fail(f"{path}.participating", f"unknown joint '{x}'",
-                                 did_you_mean(x, joints) or f"the gripper's joints: {', '.join(joints)}")
+                    raise v.fail(
+                        f"{path}.participating",
+                        f"unknown joint '{x}'",
+                        did_you_mean(x, joints) or f"the gripper's joints: {', '.join(joints)}",
+                    )
         if len(set(raw)) != len(raw):
             twice = next(x for x in raw if raw.count(x) > 1)
             raise v.fail(f"{path}.participating", f"joint '{twice}' is listed twice")
@@ -198,35 +226,47 @@ def _net_ref(v: _Validator, data: Any, path: str, fingers: Mapping[str, tuple[st
     except PetrigraspError as exc:
         raise v.fail(f"{path}.net", f"the net does not load:\n{exc.format()}") from None
     if over is not None and tuple(net.joints) != over:
-        raise v.fail(f"{path}.over", f"net '{net.name}' is not a template over joints J, so 'over' cannot "
-                     "instantiate it")
+        raise v.fail(
+            f"{path}.over",
+            f"net '{net.name}' is not a template over joints J, so 'over' cannot instantiate it",
+        )
     if rules is None:
         raise v.fail(f"{path}.net", f"'{file.name}' has no rules block for net '{net.name}'")
     known = [p.name for p in rules.params]
     for k in params:
         if k not in known:
-            raise v.fail(f"{path}.params.{k}", f"unknown parameter of rules '{rules.name}'",
-                         did_you_mean(k, known) or f"declared: {', '.join(known) or 'none'}")
+            raise v.fail(
+                f"{path}.params.{k}",
+                f"unknown parameter of rules '{rules.name}'",
+                did_you_mean(k, known) or f"declared: {', '.join(known) or 'none'}",
+            )
     try:
         rules.param_values(params)
     except PetrigraspError as exc:
         raise v.fail(f"{path}.params", exc.message) from None
     if part is not None and len(part) != len(net.joints):
-        raise v.fail(f"{path}.participating", f"expected {len(net.joints)} joints (the net's "
-                     f"{', '.join(net.joints)}), got {len(part)}")
+        raise v.fail(
+            f"{path}.participating",
+            f"expected {len(net.joints)} joints (the net's {', '.join(net.joints)}), got {len(part)}",
+        )
     if part is None and joints is not None:
         missing = [j for j in net.joints if j not in joints]
         if missing:
-            raise v.fail(path, f"the net's joints {', '.join(missing)} are not joints of the gripper "
-                         f"({', '.join(joints)}); instantiate the net over the gripper's with 'over: "
-                         "gripper' (or name fingers), or map them with 'participating'")
+            raise v.fail(
+                path,
+                f"the net's joints {', '.join(missing)} are not joints of the gripper "
+                f"({', '.join(joints)}); instantiate the net over the gripper's with 'over: "
+                "gripper' (or name fingers), or map them with 'participating'",
+            )
     return ref
 
 
-def _gripper(v: _Validator, data: Any) -> tuple[str, str, float | None, dict[str, tuple[str, ...]],
-                                        tuple[tuple[str, Any], ...]]:
-    d = v.keys(data, "gripper", {"parameters", "contact_sensing", "sample_time_s", *GRIPPER_SECTIONS},
-               {"parameters"})
+def _gripper(
+    v: _Validator, data: Any
+) -> tuple[str, str, float | None, dict[str, tuple[str, ...]], tuple[tuple[str, Any], ...]]:
+    d = v.keys(
+        data, "gripper", {"parameters", "contact_sensing", "sample_time_s", *GRIPPER_SECTIONS}, {"parameters"}
+    )
     from simulator import BUNDLED, ParameterError
 
     raw = v.text(d["parameters"], "gripper.parameters")
@@ -244,8 +284,10 @@ def _gripper(v: _Validator, data: Any) -> tuple[str, str, float | None, dict[str
     for section in GRIPPER_SECTIONS:
         if section in d:
             if not isinstance(d[section], Mapping):
-                raise v.fail(f"gripper.{section}", f"expected a mapping of the gripper file's "
-                             f"'{section}' keys, got {describe(d[section])}")
+                raise v.fail(
+                    f"gripper.{section}",
+                    f"expected a mapping of the gripper file's '{section}' keys, got {describe(d[section])}",
+                )
             overrides += flatten(d[section], f"{section}.")
     if overrides:
         try:
@@ -256,10 +298,16 @@ def _gripper(v: _Validator, data: Any) -> tuple[str, str, float | None, dict[str
             raise v.fail(f"gripper.{path}" if sep else "gripper", rest if sep else text) from None
     sensing = d.get("contact_sensing", "model")
     if sensing not in ("model", "ideal"):
-        raise v.fail("gripper.contact_sensing", f"expected 'model' or 'ideal', got {describe(sensing)}",
-                     did_you_mean(str(sensing), ["model", "ideal"]))
-    t_a = v.number(d["sample_time_s"], "gripper.sample_time_s", positive=True, within=T_A_RANGE_S) \
-        if "sample_time_s" in d else None
+        raise v.fail(
+            "gripper.contact_sensing",
+            f"expected 'model' or 'ideal', got {describe(sensing)}",
+            did_you_mean(str(sensing), ["model", "ideal"]),
+        )
+    t_a = (
+        v.number(d["sample_time_s"], "gripper.sample_time_s", positive=True, within=T_A_RANGE_S)
+        if "sample_time_s" in d
+        else None
+    )
     fingers = {f.name: tuple(params.joints[i] for i in f.joint_indices) for f in params.fingers}
     return gripper, sensing, t_a, fingers, tuple(sorted(overrides))
 
@@ -278,11 +326,23 @@ def _timing(v: _Validator, data: Any) -> tuple[tuple[str, float], ...]:
     return tuple(sorted(out))
 
 
-def parse_scenario(data: Mapping[str, Any], origins: dict[str, Origin], main: Path,
-                   files: tuple[Path, ...] = ()) -> Scenario:
+def parse_scenario(
+    data: Mapping[str, Any], origins: dict[str, Origin], main: Path, files: tuple[Path, ...] = ()
+) -> Scenario:
     v = _Validator(origins, main)
-    top = {"name", "description", "paper_scenario", "gripper", "plan", "object", "coordination", "baseline",
-           "metrics", "outcome", "validity"}
+    top = {
+        "name",
+        "description",
+        "paper_scenario",
+        "gripper",
+        "plan",
+        "object",
+        "coordination",
+        "baseline",
+        "metrics",
+        "outcome",
+        "validity",
+    }
     d = v.keys(data, "", top, {"gripper", "plan", "object", "baseline", "metrics"})
     name = v.text(d["name"], "name") if "name" in d else main.stem
     description = d.get("description")
@@ -298,8 +358,11 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, Origin], main: Pa
     gripper, sensing, t_a, fingers, gripper_overrides = _gripper(v, d["gripper"])
     plan = v.keys(d["plan"], "plan", {"object", "duration_s", "timing"}, {"object"})
     planned = _object(v, plan["object"], "plan.object")
-    duration = v.number(plan["duration_s"], "plan.duration_s", positive=True, within=DURATION_RANGE_S) \
-        if plan.get("duration_s") is not None else None
+    duration = (
+        v.number(plan["duration_s"], "plan.duration_s", positive=True, within=DURATION_RANGE_S)
+        if plan.get("duration_s") is not None
+        else None
+    )
     timing = _timing(v, plan.get("timing"))
     obj = _object(v, d["object"], "object")
     for key, o in (("plan.object", planned), ("object", obj)):
@@ -313,9 +376,26 @@ def parse_scenario(data: Mapping[str, Any], origins: dict[str, Origin], main: Pa
     baseline = _net_ref(v, d["baseline"], "baseline", fingers)
     metrics = v.keys(d["metrics"], "metrics", {"K_R_rad_per_Nm"}, {"K_R_rad_per_Nm"})
     k_r = v.number(metrics["K_R_rad_per_Nm"], "metrics.K_R_rad_per_Nm", positive=True)
-    return Scenario(name, main, description, paper, gripper, sensing, t_a, planned, obj, duration, timing,
-                    coordination, baseline, k_r, files, _outcome(v, d.get("outcome")),
-                    gripper_overrides=gripper_overrides, validity=_validity(v, d.get("validity")))
+    return Scenario(
+        name,
+        main,
+        description,
+        paper,
+        gripper,
+        sensing,
+        t_a,
+        planned,
+        obj,
+        duration,
+        timing,
+        coordination,
+        baseline,
+        k_r,
+        files,
+        _outcome(v, d.get("outcome")),
+        gripper_overrides=gripper_overrides,
+        validity=_validity(v, d.get("validity")),
+    )
 
 
 def _outcome(v: _Validator, data: Any) -> Outcome:
