@@ -9,7 +9,9 @@ STAMP := $(VENV)/.installed
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	# setuptools boxes a UserWarning around every editable install (a flat layout: "folders named like the
+	# package may take precedence"); the repository is that folder, so the box tells a user nothing
+	PYTHONWARNINGS=ignore::UserWarning $(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
 # An editable install leaves the package as source, and with PYTHONDONTWRITEBYTECODE set nothing caches
