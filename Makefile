@@ -6,11 +6,11 @@ STAMP := $(VENV)/.installed
 
 .PHONY: run test test-slow bench lint clean bytecode figures variants
 
+# setuptools boxes a UserWarning around every editable install of a flat layout ("folders named like the
+# package may take precedence"); the repository is that folder, so the box tells a user nothing.
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	# setuptools boxes a UserWarning around every editable install (a flat layout: "folders named like the
-	# package may take precedence"); the repository is that folder, so the box tells a user nothing
 	PYTHONWARNINGS=ignore::UserWarning $(BIN)/python -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
