@@ -101,9 +101,15 @@ def load(args: argparse.Namespace) -> tuple[Any, Any]:
         raise InputError(f"{source_name(args.net)}: --joints applies to .pn files only")
     if args.net_name is not None and fmt != "pnml":
         raise InputError(f"{source_name(args.net)}: --net-name applies to .pn and .pnml files only")
+    import sys
+
     from petrigrasp.io.convert import load_net
 
-    return load_net(args.net, format=fmt, net=args.net_name), None
+    def warn(message: str) -> None:
+        if not args.quiet:
+            print(f"petrigrasp: warning: {message}", file=sys.stderr)
+
+    return load_net(args.net, format=fmt, net=args.net_name, warn=warn), None
 
 
 def run(args: argparse.Namespace) -> int:

@@ -9,6 +9,7 @@ quick.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from petrigrasp.errors import InterchangeError
@@ -40,15 +41,25 @@ def _dsl_only(path: str | Path, fmt: str, joints: Joints, net: str | None) -> No
 
 
 def load_net(
-    path: str | Path, *, format: str | None = None, joints: Joints = None, net: str | None = None
+    path: str | Path,
+    *,
+    format: str | None = None,
+    joints: Joints = None,
+    net: str | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> Net:
-    """Read a net (``-``: standard input); ``joints`` and ``net`` (which of several) are for ``.pn``."""
+    """Read a net (``-``: standard input); ``joints`` are for ``.pn``, ``net`` (which of several) for
+    ``.pn`` and ``.pnml``; ``warn`` is told what a PNML file holds that is not read."""
     fmt = format_of(path, format)
     _dsl_only(path, fmt, joints, net)
     if fmt == "pnml":
-        from petrigrasp.io.pnml import read_pnml
+        from petrigrasp.io.pnml import read_pnml_document
 
-        return read_pnml(path, net)
+        model, layout = read_pnml_document(path, net)
+        if warn is not None:
+            for w in layout.warnings:
+                warn(w)
+        return model
     if fmt == "net":
         from petrigrasp.io.tina import read_tina
 
@@ -106,10 +117,19 @@ def convert(
     dst = format_of(target, target_format, writing=True)
     _dsl_only(source, src, joints, net)
     layout = None
-    if src == "pnml" and dst == "pnml":
+    if src == "pnml":
         from petrigrasp.io.pnml import read_pnml_document
 
         model, layout = read_pnml_document(source, net)
+        if layout.warnings and dst != "dot" and not allow_lossy:
+            raise InterchangeError(
+                f"{source_name(source)}: what the file holds and this reader does not read would be lost: "
+                f"{'; '.join(layout.warnings[:3])}"
+                + (f" (and {len(layout.warnings) - 3} more)" if len(layout.warnings) > 3 else "")
+                + ". Pass --allow-lossy to convert without it"
+            )
+        if dst != "pnml":
+            layout = None
     elif src == "pn":
         model, rules = _pn_source(source, joints, net)
         if rules and dst != "dot" and not allow_lossy:

@@ -68,6 +68,16 @@ _HL_LABELS = {
     "arc": {"hlinscription"},
     "transition": {"condition"},
 }
+# The children of each element this reader reads (or knows to carry nothing for a P/T net: PIPE's
+# orientation and rate, TAPAAL's arc paths); any other is a warning, so nothing is dropped unsaid.
+KNOWN_CHILDREN = {
+    "place": {"name", "initialMarking", "capacity"},
+    "transition": {"name", "orientation", "rate", "timed", "infiniteServer", "priority"},
+    "arc": {"inscription", "type", "arctype", "arcpath", "tagged"},
+}
+# what a net or page holds besides its nodes and arcs that this reader reads or knows to be no part of a
+# P/T net's behaviour (names, graphics, tools' notes, PIPE's free-text <labels>)
+_NET_CHILDREN = {"name", "graphics", "toolspecific", "finalmarkings", "token", "labels"}
 _ARC_TYPES = {
     "": "normal",
     "normal": "normal",
@@ -104,6 +114,7 @@ class PnmlLayout:
     places: Mapping[str, NodeLayout] = field(default_factory=dict)
     transitions: Mapping[str, NodeLayout] = field(default_factory=dict)
     arcs: Mapping[tuple[str, str, str, str], str] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()  # what the reader met and did not read, file:line first
 
     def names(self) -> dict[str, str]:
         """Display names by model name: the ``<name>`` label, else the model name (places first, so a
@@ -141,6 +152,7 @@ class _Reader:
             data = decode_xml(data, filename)
         self.data = data
         self.filename = filename
+        self.warnings: list[str] = []
         self.source = data.decode("utf-8", "replace") if isinstance(data, bytes) else data
         self._order: dict[ET.Element, int] | None = None
         self._starts: list[tuple[int, int]] | None = None
@@ -277,15 +289,33 @@ class _Reader:
     def high_level(self, why: str, el: ET.Element | None) -> InterchangeError:
         return self.error(f"{HIGH_LEVEL_MESSAGE} ({why})", el)
 
+    def warn(self, message: str, el: ET.Element) -> None:
+        span = self.span(el)
+        self.warnings.append(f"{span.file}:{span.line}: {message}" if span.file else message)
+
     def check_labels(self, el: ET.Element, kind: str, ident: str) -> None:
-        """Reject the labels and ``<structure>`` terms that only high-level nets have."""
+        """Reject the labels and ``<structure>`` terms that only high-level nets have; warn of every other
+        child this reader does not read (``KNOWN_CHILDREN``) and of a data Petri net's guard."""
         hl = _HL_LABELS.get(kind, set())
+        known = KNOWN_CHILDREN.get(kind, set())
+        if kind == "transition" and el.get("guard") is not None:
+            self.warn(
+                f"transition '{ident}': its guard {el.get('guard')!r} (a data Petri net) is not read: the "
+                "net is read without it, with the behaviours the guard would forbid",
+                el,
+            )
         for c in el:
             tag = _local(c.tag)
             if tag in ("toolspecific", "graphics"):
                 continue
             if tag in hl:
                 raise self.high_level(f"{kind} '{ident}' has a <{tag}> label", c)
+            if tag not in known:
+                self.warn(
+                    f"{kind} '{ident}': <{tag}> is not read (petrigrasp reads P/T nets: "
+                    f"{', '.join(sorted(known))})",
+                    c,
+                )
             for d in c.iter():
                 if _local(d.tag) == "structure":
                     raise self.high_level(f"{kind} '{ident}' has a <structure> term", d)
@@ -401,6 +431,8 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
                     for js in _children(child, "joints")
                     for j in _children(js, "joint")
                 )
+            elif tag not in _NET_CHILDREN:
+                r.warn(f"<{tag}> in the net is not read (petrigrasp reads P/T nets)", child)
         else:
             stack.pop()
 
@@ -560,7 +592,34 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         )
     except ModelError as exc:  # everything is checked above; this is a safety net with the file named
         raise InterchangeError(exc.message, Span(filename, 1, 1), source=r.source) from None
-    return net, PnmlLayout(net_id or None, place_layout, transition_layout, arc_layout)
+    _pipe_timing(r, transitions)
+    return net, PnmlLayout(net_id or None, place_layout, transition_layout, arc_layout, tuple(r.warnings))
+
+
+def _pipe_timing(r: _Reader, transitions: list[ET.Element]) -> None:
+    """PIPE's ``<timed>`` and ``<priority>``: immediate transitions fire before timed ones, and higher
+    priorities before lower, so a net that mixes them has fewer behaviours than its P/T net; refused.
+    All timed, or all immediate at one priority, is the P/T net's reachability."""
+    timed: set[str] = set()
+    priority: set[str] = set()
+    for el in transitions:
+        for label, seen in (("timed", timed), ("priority", priority)):
+            lab = _child(el, label)
+            value = _child(lab, "value") if lab is not None else None
+            if value is not None:
+                seen.add((value.text or "").strip().lower())
+    if len(timed) > 1:
+        raise r.error(
+            "the net mixes PIPE's timed and immediate transitions: immediate ones fire first, a "
+            "behaviour the P/T net does not have",
+            transitions[0],
+        )
+    if len(priority) > 1 and timed != {"true"}:
+        raise r.error(
+            f"PIPE priorities {sorted(priority)} differ: higher ones fire first, a behaviour the "
+            "P/T net does not have",
+            transitions[0],
+        )
 
 
 def _final_markings(

@@ -212,3 +212,67 @@ def test_untimed_tapaal_1_nets_are_read_and_timed_ones_refused() -> None:
             ),
             "t.pnml",
         )
+
+
+# -- nothing silently dropped ---------------------------------------------------------------------------
+def _with(
+    extra_place: str = "", extra_transition: str = "", transition_attrs: str = "", net_extra: str = ""
+) -> str:
+    return (
+        '<pnml><net id="n" type="http://www.pnml.org/version-2009/grammar/ptnet"><page id="g">'
+        f'<place id="p"><initialMarking><text>1</text></initialMarking>{extra_place}</place><place id="q"/>'
+        f'<transition id="t"{transition_attrs}>{extra_transition}</transition>'
+        '<arc id="a1" source="p" target="t"/><arc id="a2" source="t" target="q"/>'
+        f"{net_extra}</page></net></pnml>"
+    )
+
+
+def test_what_is_not_read_is_said_with_its_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    from petrigrasp.io.pnml import parse_pnml_document
+
+    _, layout = parse_pnml_document(_with(extra_place="<colour>red</colour>"), "x.pnml")
+    assert len(layout.warnings) == 1
+    assert layout.warnings[0].startswith("x.pnml:1: place 'p': <colour> is not read")
+    _, layout = parse_pnml_document(_with(transition_attrs=' guard="(x &gt; 5)"'), "x.pnml")
+    assert "transition 't': its guard '(x > 5)' (a data Petri net) is not read" in layout.warnings[0]
+    _, layout = parse_pnml_document(_with(net_extra="<variable name='x'/>"), "x.pnml")
+    assert "<variable> in the net is not read" in layout.warnings[0]
+    _, clean = parse_pnml_document(_with(), "x.pnml")
+    assert clean.warnings == ()
+    f = tmp_path / "x.pnml"
+    f.write_text(_with(extra_place="<colour>red</colour>"), encoding="utf-8")
+    assert cli.main(["check", str(f)]) == 1  # p -> q once, then dead: the check still runs ...
+    assert "petrigrasp: warning: " in capsys.readouterr().err  # ... and says what it did not read
+    assert cli.main(["convert", str(f), str(tmp_path / "y.pnml")]) == 2  # convert would lose it
+    assert "would be lost" in capsys.readouterr().err
+    assert cli.main(["convert", str(f), str(tmp_path / "y.pnml"), "--allow-lossy"]) == 0
+
+
+def test_the_contest_nets_read_without_a_warning() -> None:
+    from petrigrasp.io.pnml import read_pnml_document
+    from tests.paths import MCC
+
+    files = sorted(MCC.glob("*.pnml"))
+    assert files
+    for f in files:
+        assert read_pnml_document(f)[1].warnings == (), f.name
+
+
+def test_pipe_timing_that_changes_the_behaviour_is_refused() -> None:
+    def pipe(timed: str, priority: str) -> str:
+        labels = f"<timed><value>{timed}</value></timed><priority><value>{priority}</value></priority>"
+        return (
+            _with(extra_transition=labels)
+            .replace('<transition id="t">', '<transition id="t">')
+            .replace(
+                "</page>",
+                f'<transition id="u">{labels.replace(priority, "1").replace(timed, "false")}'
+                "</transition></page>",
+            )
+        )
+
+    parse_pnml(pipe("false", "1"), "ok.pnml")  # every transition immediate at one priority: the P/T net
+    with pytest.raises(InterchangeError, match="mixes PIPE's timed and immediate"):
+        parse_pnml(pipe("true", "1"), "mix.pnml")
+    with pytest.raises(InterchangeError, match="PIPE priorities"):
+        parse_pnml(pipe("false", "2"), "prio.pnml")
