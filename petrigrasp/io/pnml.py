@@ -3,11 +3,13 @@
 Import reads every ``<page>`` (nested too), resolves ``referencePlace``/``referenceTransition`` chains to
 their targets, and understands the usual non-standard extensions for inhibitor, reset and read arcs
 (``<arc type="...">`` as TAPAAL writes it, a ``<type value="..."/>`` child, pm4py's ``<arctype>``) and
-``<capacity>``. Markings and weights are read as their writers write them (``_Reader.integer``): ISO
-``<text>``, PIPE's and JARP's ``<value>`` (PIPE 5's ``Default,N``; PIPE's capacity 0 is "no limit"), a
-bare label, an attribute; PIPE's coloured token classes are refused as high-level. TAPAAL 1.x's arc
-elements are read where the net is untimed; time constraints and transport arcs are refused. Tags are
-matched by local name, so the 2009 grammar namespace or none at all both work.
+``<capacity>``. An inhibitor arc of weight w is enabled below w tokens, except one spelt only as pm4py's
+``<arctype>``, which is read as pm4py reads it ("the place is empty"), with a warning. Markings and
+weights are read as their writers write them (``_Reader.integer``): ISO ``<text>``, PIPE's and JARP's
+``<value>`` (PIPE 5's ``Default,N``; PIPE's capacity 0 is "no limit"), a bare label, an attribute;
+PIPE's coloured token classes are refused as high-level. TAPAAL 1.x's arc elements are read where the
+net is untimed; time constraints and transport arcs are refused. Tags are matched by local name, so the
+2009 grammar namespace or none at all both work.
 A node's model name is its **id** (the contest's formulas name ids); the ``<name>`` labels, which need not
 be unique, are kept beside the net in a :class:`PnmlLayout` with the graphics and the net id.
 
@@ -543,6 +545,15 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
             w = r.number(el.get("weight", "1"), el, "weight", who, least=1)
         else:
             w = r.integer(el, "inscription", "inscription", who, least=1, attribute="weight") or 1
+        if kind == "inhibitor" and w > 1 and _pm4py_inhibitor(el):
+            # pm4py writes and reads every <arctype> inhibitor arc as "the place is empty", whatever its
+            # inscription; TAPAAL's type="inhibitor" (also written by petrigrasp) means "fewer than w"
+            r.warn(
+                f"{who}: an inhibitor arc spelt as pm4py's <arctype> is read as pm4py reads it, enabled "
+                f"only when the place is empty; its inscription {w} is not read",
+                el,
+            )
+            w = 1
         if kinds[s] == "place":
             key = {"normal": "inputs", "read": "reads", "inhibitor": "inhibitors", "reset": "resets"}[kind]
             arc_key = ("in", model[s], model[t], kind)
@@ -711,6 +722,11 @@ def _untimed(r: _Reader, el: ET.Element, attribute: str, untimed: str, what: str
             f"P/T nets, where only {untimed!r} means nothing",
             el,
         )
+
+
+def _pm4py_inhibitor(el: ET.Element) -> bool:
+    """An inhibitor arc spelt only as pm4py spells it (``<arctype>``, no TAPAAL ``type`` attribute)."""
+    return el.get("type") is None and any(_local(c.tag) == "arctype" for c in el)
 
 
 def _arc_kind(r: _Reader, el: ET.Element, who: str) -> str:

@@ -170,3 +170,30 @@ NONINCREASING_NETS = nets(
 @given(NONINCREASING_NETS)
 def test_pm4py_agrees_on_random_nets(net: Net) -> None:
     assert pm4py_markings(to_pnml(net)) == our_markings(net)
+
+
+def test_a_weighted_inhibitor_arc_pm4py_wrote_is_read_as_pm4py_reads_it() -> None:
+    from pm4py.objects.petri_net.exporter.variants.pnml import export_petri_as_string
+    from pm4py.objects.petri_net.obj import InhibitorNet, Marking, PetriNet
+    from pm4py.objects.petri_net.utils.petri_utils import add_arc_from_to
+
+    from petrigrasp.io.pnml import parse_pnml_document
+
+    pn = InhibitorNet("heavy")
+    p, q, r = (PetriNet.Place(x) for x in "pqr")
+    t = PetriNet.Transition("t", "t")
+    for place in (p, q, r):
+        pn.places.add(place)
+    pn.transitions.add(t)
+    add_arc_from_to(r, t, pn)
+    add_arc_from_to(p, t, pn, weight=2, type="inhibitor")  # one token in p: "fewer than 2" would enable t
+    add_arc_from_to(t, q, pn)
+    text = export_petri_as_string(pn, Marking({p: 1, r: 1}), Marking())
+    text = text.decode() if isinstance(text, bytes) else text
+    net, layout = parse_pnml_document(text, "pm4py.pnml")
+    assert our_markings(net) == pm4py_markings(text) == {frozenset({("p", 1), ("r", 1)})}
+    assert any("as pm4py reads it" in w and "inscription 2" in w for w in layout.warnings)
+    # the same arc with TAPAAL's spelling (and ours) keeps its threshold
+    tapaal, layout = parse_pnml_document(text.replace('target="t">', 'target="t" type="inhibitor">', 1))
+    assert len(our_markings(tapaal)) == 2
+    assert not layout.warnings
