@@ -32,11 +32,16 @@ def _direction(writing: bool) -> tuple[str, tuple[str, ...]]:
     return ("write", WRITE_FORMATS) if writing else ("read", READ_FORMATS)
 
 
+# Extensions of files in one of the formats: TAPAAL's .tapn is PNML (of its timed-arc nets)
+ALIASES = {"tapn": "pnml"}
+
+
 def named_format(path: str | Path, *, writing: bool = False) -> str | None:
     """The format ``path``'s extension names, if it is one that can be read (or written)."""
     if is_stdio(path):
         return None
     fmt = os.path.splitext(path)[1].lower().lstrip(".")
+    fmt = fmt if writing else ALIASES.get(fmt, fmt)
     return fmt if fmt in _direction(writing)[1] else None
 
 
@@ -58,5 +63,5 @@ def format_of(path: str | Path, given: str | None = None, *, writing: bool = Fal
     ext = os.path.splitext(path)[1]
     raise InterchangeError(
         f"{path}: cannot {verb} files with extension {ext or '(none)'!r}; supported: "
-        f"{', '.join(f'.{f}' for f in formats)}, or name the format"
+        f"{', '.join(f'.{f}' for f in (formats if writing else (*formats, *ALIASES)))}, or name the format"
     )

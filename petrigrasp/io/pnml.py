@@ -345,6 +345,7 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
         ]
     if not nets:
         raise r.error("no <net> element in the PNML document", root)
+    _tapn_document(r, root)
     ids = [n.get("id") or "" for n in nets]
     if choose is not None:
         if choose not in ids:
@@ -539,7 +540,7 @@ def _read(data: bytes | str, filename: str | None, choose: str | None = None) ->
             raise r.error(
                 f"{who} connects two {kinds[s]}s ('{s}' -> '{t}'); arcs join a place and a transition", el
             )
-        tapaal = TAPAAL_ARCS.get(_local(el.tag))
+        tapaal = TAPAAL_ARCS.get(_local(el.tag)) or _tapn_arc(r, el, who)
         kind = tapaal or _arc_kind(r, el, who)
         if tapaal is not None:  # their inscription is the (untimed) interval; the weight an attribute
             w = r.number(el.get("weight", "1"), el, "weight", who, least=1)
@@ -711,6 +712,44 @@ def _stem(filename: str | None) -> str:
 
 # TAPAAL 1.x (and its verification engine's) arc elements and the arc kind each is
 TAPAAL_ARCS = {"inputArc": "normal", "outputArc": "normal", "inhibitorArc": "inhibitor"}
+
+
+# TAPAAL 3's .tapn arc types (an attribute of <arc>): an input arc with its age interval, an inhibitor arc
+TAPN_ARCS = {"timed": "normal", "tapnInhibitor": "inhibitor"}
+
+
+def _tapn_arc(r: _Reader, el: ET.Element, who: str) -> str | None:
+    """The kind of a .tapn arc, its interval checked to constrain nothing; None for other arcs."""
+    kind = el.get("type", "")
+    if kind == "transport":
+        raise r.error(
+            f"{who}: a transport arc moves tokens with their ages, a timed-arc net; petrigrasp reads "
+            "P/T nets",
+            el,
+        )
+    if kind not in TAPN_ARCS:
+        return None
+    _untimed(r, el, "inscription", "[0,inf)", who)
+    return TAPN_ARCS[kind]
+
+
+def _tapn_document(r: _Reader, root: ET.Element) -> None:
+    """What a TAPAAL document holds beside its nets: components joined by shared nodes are refused (their
+    meaning is the composition), a query is said not to be checked."""
+    for child in root:
+        tag = _local(child.tag)
+        if tag in ("shared-place", "shared-transition"):
+            raise r.error(
+                f"<{tag}> '{child.get('name')}': TAPAAL composes the components through it; petrigrasp "
+                "reads one net (export the composed net from TAPAAL as PNML)",
+                child,
+            )
+        if tag == "query":
+            r.warn(
+                f"TAPAAL query '{child.get('name')}' ({child.get('query')}) is not checked; give it to "
+                "check as --require or a formula file",
+                child,
+            )
 
 
 def _untimed(r: _Reader, el: ET.Element, attribute: str, untimed: str, what: str) -> None:

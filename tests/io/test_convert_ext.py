@@ -62,7 +62,7 @@ def test_lossy_flag_is_passed_on(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("name", ["x.txt", "x"])
 def test_unknown_extension(tmp_path: Path, name: str) -> None:
-    with pytest.raises(InterchangeError, match=r"supported: \.pn, \.pnml, \.net, or name the format"):
+    with pytest.raises(InterchangeError, match=r"supported: \.pn, \.pnml, \.net, \.tapn, or name the format"):
         load_net(tmp_path / name)
     with pytest.raises(InterchangeError, match=r"supported: \.pn, \.pnml, \.net, \.dot, or name"):
         save_net(sample(), tmp_path / name)

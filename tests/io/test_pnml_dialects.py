@@ -214,6 +214,44 @@ def test_untimed_tapaal_1_nets_are_read_and_timed_ones_refused() -> None:
         )
 
 
+# TAPAAL 3's .tapn: the same net with <arc type="timed|normal|tapnInhibitor">, and a query beside the net.
+TAPN = (
+    '<pnml xmlns="http://www.informatik.hu-berlin.de/top/pnml/ptNetb"><net active="true" id="tapn" '
+    'type="P/T net">'
+    '<place id="P0" name="P0" initialMarking="3" invariant="&lt; inf" positionX="10" positionY="10"/>'
+    '<place id="P1" name="P1" initialMarking="0" invariant="&lt; inf"/>'
+    '<place id="P2" name="P2" initialMarking="0" invariant="&lt; inf"/>'
+    '<transition id="T0" name="T0" infiniteServer="false" player="0" priority="0" urgent="false"/>'
+    '<arc id="A0" inscription="[0,inf)" source="P0" target="T0" type="timed" weight="2">'
+    '<arcpath arcPointType="false" id="0" xCoord="1" yCoord="1"/></arc>'
+    '<arc id="A1" inscription="1" source="T0" target="P1" type="normal" weight="1"/>'
+    '<arc id="A2" inscription="[0,inf)" source="P2" target="T0" type="tapnInhibitor" weight="1"/>'
+    '</net><query active="true" name="Q" query="EF tapn.P1 = 1"/><k-bound bound="3"/>'
+    '<feature isGame="false" isTimed="true"/></pnml>'
+)
+
+
+def test_untimed_tapn_files_are_read_and_timed_ones_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    from petrigrasp.io.pnml import parse_pnml_document
+
+    net, layout = parse_pnml_document(TAPN, "t.tapn")
+    assert net == parse_pnml(TAPAAL_1, "t.pnml")  # the TAPAAL 1.x file above: 2 states by hand
+    assert [w.split(": ", 1)[1][:20] for w in layout.warnings] == ["TAPAAL query 'Q' (EF"]
+    path = tmp_path / "t.tapn"
+    path.write_text(TAPN)
+    assert cli.main(["check", str(path), "--quiet", "--format", "json"]) == 1  # deadlocks after one firing
+    assert '"states": 2' in capsys.readouterr().out
+    for old, new, refusal in [
+        ('inscription="[0,inf)" source="P0"', 'inscription="[1,4]" source="P0"', "is a time constraint"),
+        ('type="tapnInhibitor"', 'type="transport"', "transport arc"),
+        ("<k-bound", '<shared-place initialMarking="0" invariant="&lt; inf" name="S"/><k-bound', "composes"),
+    ]:
+        with pytest.raises(InterchangeError, match=refusal):
+            parse_pnml(TAPN.replace(old, new), "t.tapn")
+
+
 # -- nothing silently dropped ---------------------------------------------------------------------------
 def _with(
     extra_place: str = "", extra_transition: str = "", transition_attrs: str = "", net_extra: str = ""
