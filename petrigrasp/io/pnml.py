@@ -79,6 +79,14 @@ KNOWN_CHILDREN = {
 }
 # what a net or page holds besides its nodes and arcs that this reader reads or knows to be no part of a
 # P/T net's behaviour (names, graphics, tools' notes, PIPE's free-text <labels>)
+# Attributes read, or that only place a node on the canvas or name a player of a TAPAAL game (which does
+# not change what can fire); any other attribute of a place, transition or arc is said not to be read.
+_LAYOUT_ATTRIBUTES = {"displayName", "nameOffsetX", "nameOffsetY", "positionX", "positionY", "angle"}
+KNOWN_ATTRIBUTES = {
+    "place": {"id", "name", "initialMarking", "capacity", "invariant"},
+    "transition": {"id", "name", "infiniteServer", "urgent", "player", "priority", "guard"},
+    "arc": {"id", "source", "target", "type", "inscription", "weight", "transition"},
+}
 _NET_CHILDREN = {"name", "graphics", "toolspecific", "finalmarkings", "token", "labels"}
 _ARC_TYPES = {
     "": "normal",
@@ -306,6 +314,12 @@ class _Reader:
                 "net is read without it, with the behaviours the guard would forbid",
                 el,
             )
+        known_attributes = KNOWN_ATTRIBUTES.get(kind, set()) | _LAYOUT_ATTRIBUTES
+        for attribute, value in el.attrib.items():
+            if _local(attribute) not in known_attributes:
+                self.warn(f"{kind} '{ident}': the attribute {_local(attribute)}={value!r} is not read", el)
+        if kind == "transition" and el.get("priority", "0") != "0":
+            self.warn(f"transition '{ident}': its priority {el.get('priority')!r} is not read", el)
         for c in el:
             tag = _local(c.tag)
             if tag in ("toolspecific", "graphics"):
@@ -727,6 +741,8 @@ def _tapn_arc(r: _Reader, el: ET.Element, who: str) -> str | None:
             "P/T nets",
             el,
         )
+    if kind == "normal" and el.get("weight") is not None and _child(el, "inscription") is None:
+        return "normal"  # a .tapn output arc: its inscription attribute is "1", its weight the attribute
     if kind not in TAPN_ARCS:
         return None
     _untimed(r, el, "inscription", "[0,inf)", who)

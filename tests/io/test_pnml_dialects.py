@@ -224,7 +224,7 @@ TAPN = (
     '<transition id="T0" name="T0" infiniteServer="false" player="0" priority="0" urgent="false"/>'
     '<arc id="A0" inscription="[0,inf)" source="P0" target="T0" type="timed" weight="2">'
     '<arcpath arcPointType="false" id="0" xCoord="1" yCoord="1"/></arc>'
-    '<arc id="A1" inscription="1" source="T0" target="P1" type="normal" weight="1"/>'
+    '<arc id="A1" inscription="1" source="T0" target="P1" type="normal" weight="2"/>'
     '<arc id="A2" inscription="[0,inf)" source="P2" target="T0" type="tapnInhibitor" weight="1"/>'
     '</net><query active="true" name="Q" query="EF tapn.P1 = 1"/><k-bound bound="3"/>'
     '<feature isGame="false" isTimed="true"/></pnml>'
@@ -237,7 +237,8 @@ def test_untimed_tapn_files_are_read_and_timed_ones_refused(
     from petrigrasp.io.pnml import parse_pnml_document
 
     net, layout = parse_pnml_document(TAPN, "t.tapn")
-    assert net == parse_pnml(TAPAAL_1, "t.pnml")  # the TAPAAL 1.x file above: 2 states by hand
+    # the TAPAAL 1.x file above, but for T0 giving 2 tokens to P1: its inscription="1" is no weight
+    assert net == parse_pnml(TAPAAL_1.replace('weight="1" source="T0"', 'weight="2" source="T0"'), "t.pnml")
     assert [w.split(": ", 1)[1][:20] for w in layout.warnings] == ["TAPAAL query 'Q' (EF"]
     path = tmp_path / "t.tapn"
     path.write_text(TAPN)
@@ -275,6 +276,11 @@ def test_what_is_not_read_is_said_with_its_line(tmp_path: Path, capsys: pytest.C
     assert "transition 't': its guard '(x > 5)' (a data Petri net) is not read" in layout.warnings[0]
     _, layout = parse_pnml_document(_with(net_extra="<variable name='x'/>"), "x.pnml")
     assert "<variable> in the net is not read" in layout.warnings[0]
+    _, layout = parse_pnml_document(_with(transition_attrs=' positionX="3" delay="5" priority="2"'), "x.pnml")
+    assert [w.split(": ", 2)[2] for w in layout.warnings] == [
+        "the attribute delay='5' is not read",  # a canvas position is no loss; a delay or priority is
+        "its priority '2' is not read",
+    ]
     _, clean = parse_pnml_document(_with(), "x.pnml")
     assert clean.warnings == ()
     f = tmp_path / "x.pnml"
