@@ -28,6 +28,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING, Protocol
 
 from petrigrasp.analysis.result import (
+    OUT_OF_TIME,
     REQUIREMENTS,
     CheckOptions,
     CheckResult,
@@ -229,7 +230,7 @@ def _queries(net: Net, options: CheckOptions) -> tuple[Query, ...]:
     return (*net.properties, *options.formulas)
 
 
-def _answer_queries(r: CheckResult) -> CheckResult:
+def _answer_queries(r: CheckResult, time_left_s: float | None) -> CheckResult:
     """The answers to the net's properties and the options' formulas, over the explored space. When the
     P/T exploration ran out of budget, the reachability queries get a second exploration that decides
     them on the fly where their witness lies within the budget; the rest stay undecided."""
@@ -241,23 +242,34 @@ def _answer_queries(r: CheckResult) -> CheckResult:
     if r.space is not None:
         tell = r.options.formula_progress
         n = len(queries)
-        answers = list(Q.evaluate(r.space, queries, None if tell is None else lambda done: tell(done, n)))
+        deadline = None if time_left_s is None else time.perf_counter() + time_left_s
+        answers = list(
+            Q.evaluate(r.space, queries, None if tell is None else lambda done: tell(done, n), deadline)
+        )
     else:
         why = r.budget_message or "the state space was not explored"
         answers = [FormulaAnswer(q.name, str(q.formula), None, note=f"not decided: {why}") for q in queries]
         reach = [i for i, q in enumerate(queries) if Q.on_the_fly(r.net, (q,))]
-        if reach and r.semantics == "pt":
+        if reach and r.semantics == "pt" and (time_left_s is None or time_left_s > 0):
             found, _ = Q.answer(
                 r.net,
                 [queries[i] for i in reach],
                 max_states=r.options.max_states,
-                time_budget_s=r.options.time_budget_s,
+                time_budget_s=time_left_s,
             )
             for i, a in zip(reach, found, strict=True):
                 if a.value is not None:
                     answers[i] = a
     k = len(r.net.properties)
-    return replace(r, properties=tuple(answers[:k]), formulas=tuple(answers[k:]))
+    r = replace(r, properties=tuple(answers[:k]), formulas=tuple(answers[k:]))
+    late = sum(1 for a in answers if a.value is None and OUT_OF_TIME in (a.note or ""))
+    if late and r.budget_message is None:  # the budget bounds the whole check: its running out is exit 3
+        r = replace(
+            r,
+            budget_message=f"time budget exhausted ({r.options.time_budget_s:g} s) while answering the "
+            f"formulas: {late} of {len(answers)} not decided",
+        )
+    return r
 
 
 # -- semiflows ----------------------------------------------------------------------------------------
@@ -425,15 +437,18 @@ def _pt_base(net: Net, options: CheckOptions, flows: Semiflows) -> CheckResult:
     )
 
 
-def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semiflows) -> CheckResult:
-    """The exploration stopped before the end: decide boundedness where that can be done soundly."""
+def _unbounded(
+    net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semiflows, time_left_s: float | None
+) -> CheckResult:
+    """The exploration stopped before the end: decide boundedness where that can be done soundly, within
+    what is left of the check's time budget (``time_left_s``, None: no budget)."""
     from petrigrasp.analysis.coverability import CoverabilityBudgetExceeded, karp_miller
     from petrigrasp.analysis.invariants import covered_by_p_semiflows
     from petrigrasp.analysis.statespace import UnboundedNet
 
     base = _pt_base(net, options, flows)
     if isinstance(exc, UnboundedNet):  # a transition that only adds tokens can fire forever: definite
-        return _generator_pumps(net, exc, base)
+        return _generator_pumps(net, exc, base, time_left_s)
     if not net.is_monotone:
         return replace(
             base,
@@ -446,8 +461,13 @@ def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semi
             bounded=True,
             budget_message=f"{exc.message} (the net is structurally bounded: P-semiflows cover every place)",
         )
+    km_budget = _least(KARP_MILLER_TIME_S, time_left_s)
+    if km_budget is not None and km_budget <= 0:
+        return replace(
+            base, budget_message=f"{exc.message}; no time was left of the check's budget for Karp-Miller"
+        )
     try:
-        cov = karp_miller(net, max_nodes=KARP_MILLER_MAX_NODES, time_budget_s=KARP_MILLER_TIME_S)
+        cov = karp_miller(net, max_nodes=KARP_MILLER_MAX_NODES, time_budget_s=km_budget)
     except CoverabilityBudgetExceeded as km:
         if km.unbounded_places:  # omega already in some node: definite
             return replace(
@@ -470,7 +490,9 @@ def _unbounded(net: Net, exc: BudgetExceeded, options: CheckOptions, flows: Semi
     return _coverability_unbounded(base, cov)
 
 
-def _generator_pumps(net: Net, exc: UnboundedNet, base: CheckResult) -> CheckResult:
+def _generator_pumps(
+    net: Net, exc: UnboundedNet, base: CheckResult, time_left_s: float | None
+) -> CheckResult:
     """Unbounded by the exploration's witness: ``exc.prefix`` and then ``exc.transition`` forever. The
     places that witness pumps are unbounded; Karp-Miller, within a small budget, finds all of them."""
     from petrigrasp.analysis.coverability import CoverabilityBudgetExceeded, karp_miller
@@ -483,10 +505,13 @@ def _generator_pumps(net: Net, exc: UnboundedNet, base: CheckResult) -> CheckRes
         unbounded_places=pumped,
         pumping=Pumping(tuple(names[t] for t in exc.prefix), (names[exc.transition],), pumped),
     )
-    try:
-        cov = karp_miller(
-            net, max_nodes=KARP_MILLER_AFTER_WITNESS_NODES, time_budget_s=KARP_MILLER_AFTER_WITNESS_S
+    budget = _least(KARP_MILLER_AFTER_WITNESS_S, time_left_s)
+    if budget is not None and budget <= 0:
+        return replace(
+            result, budget_message=f"{exc.message}; other places may be unbounded too (no time was left)"
         )
+    try:
+        cov = karp_miller(net, max_nodes=KARP_MILLER_AFTER_WITNESS_NODES, time_budget_s=budget)
     except CoverabilityBudgetExceeded as km:
         known = set(pumped) | set(km.unbounded_places)
         return replace(
@@ -551,7 +576,7 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
     from petrigrasp.analysis.statespace import explore
 
     started = time.perf_counter()
-    p = semiflows_of(net, "P", options.semiflow_rows, options.semiflow_time_s)
+    p = semiflows_of(net, "P", options.semiflow_rows, _least(options.semiflow_time_s, options.time_budget_s))
     early = _unbounded_early(net, options, Semiflows(p[0], None, p[1]))
     if early is not None:
         return replace(early, semiflows=semiflows(net, options, p, _time_left(options, started)))
@@ -568,7 +593,8 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
             bounds=bounds,
         )
     except BudgetExceeded as exc:
-        return _unbounded(net, exc, options, semiflows(net, options, p, _time_left(options, started)))
+        flows = semiflows(net, options, p, _time_left(options, started))
+        return _unbounded(net, exc, options, flows, _time_left(options, started))
     props = analyse(net, space)
     flows = semiflows(net, options, p, _time_left(options, started), time.perf_counter() - started)
     return _pt_result(net, options, space, props, flows)
@@ -691,5 +717,5 @@ def run_check(
         result, extra = _check_sampled(net, options, extensions)
     else:
         result, extra = _check_pt(net, options), []
-    result = _answer_queries(result)
+    result = _answer_queries(result, _time_left(options, started))
     return replace(_decide(result, extra), elapsed_s=time.perf_counter() - started)

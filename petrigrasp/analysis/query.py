@@ -38,6 +38,7 @@ replay sample by sample on nets with signals.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
@@ -57,7 +58,7 @@ from petrigrasp.analysis.query_graph import (
     pull,
     single,
 )
-from petrigrasp.analysis.result import FormulaAnswer, Witness
+from petrigrasp.analysis.result import OUT_OF_TIME, FormulaAnswer, Witness
 from petrigrasp.analysis.symmetry import generators, invariant, template_name
 from petrigrasp.errors import ModelError
 from petrigrasp.model.expr import (
@@ -105,8 +106,9 @@ class Unsupported(Exception):
 class Evaluator:
     """Evaluates formulas over one graph; subformula answers are shared across formulas."""
 
-    def __init__(self, graph: Graph) -> None:
+    def __init__(self, graph: Graph, deadline: float | None = None) -> None:
         self.g = graph
+        self.deadline = deadline  # a time.perf_counter() value past which an LTL product is abandoned
         self._memo: dict[Expr, np.ndarray] = {}
 
     # -- predicates and values --------------------------------------------------------------------
@@ -200,7 +202,9 @@ class Evaluator:
         existential = e.quantifier == "E"
         try:
             aut = L.automaton(L.nnf(e.path, letters, positive=existential))
-            run = L.accepting_run(g.n, g.indptr, g.dst, g.dead, lambda i: self.sat(letters.exprs[i - 1]), aut)
+            run = L.accepting_run(
+                g.n, g.indptr, g.dst, g.dead, lambda i: self.sat(letters.exprs[i - 1]), aut, self.deadline
+            )
         except L.TooLarge as exc:
             return FormulaAnswer(query.name, str(e), None, note=f"not decided: {exc}")
         except (Unsupported, ModelError) as exc:
@@ -471,16 +475,22 @@ def _symmetry_groups(net: Net, queries: Sequence[Query]) -> list[tuple[list[int]
     return out
 
 
+_OUT_OF_TIME = f"not decided: {OUT_OF_TIME} before this formula"
+
+
 def evaluate(
     space: StateSpace | SampledSpace | Graph,
     queries: Sequence[Query],
     progress: Callable[[int], None] | None = None,
+    deadline: float | None = None,
 ) -> tuple[FormulaAnswer, ...]:
-    """Answer ``queries`` (in order) over one completely explored state space."""
+    """Answer ``queries`` (in order) over one completely explored state space. Past ``deadline`` (a
+    ``time.perf_counter()`` value) the formulas not yet begun, and an LTL product being built, are left
+    undecided, said so."""
     if getattr(space, "complete", True) is False:
         raise ModelError("the state space was not explored completely; use answer() for on-the-fly queries")
     g = space if isinstance(space, Graph) else graph_of(space)
-    ev = Evaluator(g)
+    ev = Evaluator(g, deadline)
     if isinstance(g, SampledGraph) and g.space.symmetric:
         answers = _evaluate_symmetric(ev, g.space.net, queries)
         if progress is not None:
@@ -488,7 +498,10 @@ def evaluate(
         return answers
     out = []
     for i, q in enumerate(queries):
-        out.append(ev.answer(q))
+        if deadline is not None and time.perf_counter() > deadline:
+            out.append(FormulaAnswer(q.name, str(q.formula), None, note=_OUT_OF_TIME))
+        else:
+            out.append(ev.answer(q))
         if progress is not None:
             progress(i + 1)
     return tuple(out)

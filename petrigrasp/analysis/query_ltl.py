@@ -19,11 +19,13 @@ Budgets: a formula whose automaton has more than ``MAX_NODES`` nodes, or whose p
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from petrigrasp.analysis.result import OUT_OF_TIME
 from petrigrasp.model.expr import BoolOp, Const, Expr, Not
 from petrigrasp.model.formula import Finally, Globally, Implies, Next, Until, is_state_formula
 
@@ -266,12 +268,14 @@ def accepting_run(
     dead: np.ndarray,
     letter: Callable[[int], np.ndarray],
     aut: Automaton,
+    deadline: float | None = None,
 ) -> Lasso | None:
     """An accepting lasso of the product of the graph (states ``0..n-1``, 0 initial, a self-loop added at
     every ``dead`` state) with ``aut``, or None when there is none: no path is in its language.
 
     Only the reachable part of the product is built, breadth-first from the initial pairs, one level per
-    pass (a pair is a state and an automaton node that may read it)."""
+    pass (a pair is a state and an automaton node that may read it). Past ``deadline`` (a
+    ``time.perf_counter()`` value) the product is abandoned: :class:`TooLarge`, the formula undecided."""
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -307,6 +311,8 @@ def accepting_run(
     ps, pd, pg = [], [], []
     total = 0
     while frontier.size:
+        if deadline is not None and time.perf_counter() > deadline:
+            raise TooLarge(f"{OUT_OF_TIME} after {total:,} product edges")
         st, nd = frontier // q, frontier % q
         e = ranges(x_indptr, st)
         rep = np.repeat(np.arange(frontier.size), deg[st])

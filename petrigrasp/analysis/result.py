@@ -23,6 +23,8 @@ if TYPE_CHECKING:  # pragma: no cover - annotations only
 
 REQUIREMENTS = ("bounded", "deadlock-free", "live", "quasi-live", "safe", "reversible")
 DEFAULT_REQUIRE = frozenset({"bounded", "deadlock-free"})
+# in the note of a formula the check's --time-budget left undecided (exit 3)
+OUT_OF_TIME = "the check's time budget ran out"
 
 
 def parse_require(text: str | None) -> frozenset[str]:
