@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from petrigrasp.cli import args as A
@@ -101,8 +102,6 @@ def load(args: argparse.Namespace) -> tuple[Any, Any]:
         raise InputError(f"{source_name(args.net)}: --joints applies to .pn files only")
     if args.net_name is not None and fmt != "pnml":
         raise InputError(f"{source_name(args.net)}: --net-name applies to .pn and .pnml files only")
-    import sys
-
     from petrigrasp.io.convert import load_net
 
     def warn(message: str) -> None:

@@ -77,8 +77,6 @@ KNOWN_CHILDREN = {
     "transition": {"name", "orientation", "rate", "timed", "infiniteServer", "priority"},
     "arc": {"inscription", "type", "arctype", "arcpath", "tagged"},
 }
-# what a net or page holds besides its nodes and arcs that this reader reads or knows to be no part of a
-# P/T net's behaviour (names, graphics, tools' notes, PIPE's free-text <labels>)
 # Attributes read, or that only place a node on the canvas or name a player of a TAPAAL game (which does
 # not change what can fire); any other attribute of a place, transition or arc is said not to be read.
 _LAYOUT_ATTRIBUTES = {"displayName", "nameOffsetX", "nameOffsetY", "positionX", "positionY", "angle"}
@@ -87,6 +85,8 @@ KNOWN_ATTRIBUTES = {
     "transition": {"id", "name", "infiniteServer", "urgent", "player", "priority", "guard"},
     "arc": {"id", "source", "target", "type", "inscription", "weight", "transition"},
 }
+# what a net or page holds besides its nodes and arcs that this reader reads or knows to be no part of a
+# P/T net's behaviour (names, graphics, tools' notes, PIPE's free-text <labels>)
 _NET_CHILDREN = {"name", "graphics", "toolspecific", "finalmarkings", "token", "labels"}
 _ARC_TYPES = {
     "": "normal",
@@ -305,7 +305,8 @@ class _Reader:
 
     def check_labels(self, el: ET.Element, kind: str, ident: str) -> None:
         """Reject the labels and ``<structure>`` terms that only high-level nets have; warn of every other
-        child this reader does not read (``KNOWN_CHILDREN``) and of a data Petri net's guard."""
+        child (``KNOWN_CHILDREN``) and attribute (``KNOWN_ATTRIBUTES``) this reader does not read, of a
+        data Petri net's guard and of a TAPAAL priority."""
         hl = _HL_LABELS.get(kind, set())
         known = KNOWN_CHILDREN.get(kind, set())
         if kind == "transition" and el.get("guard") is not None:
