@@ -239,6 +239,7 @@ def _answer_queries(r: CheckResult, time_left_s: float | None) -> CheckResult:
         return r
     from petrigrasp.analysis import query as Q
 
+    _begin(r.options, "formulas")
     if r.space is not None:
         tell = r.options.formula_progress
         n = len(queries)
@@ -315,11 +316,18 @@ def semiflows(
     budget = _least(options.semiflow_time_s, time_left_s)
     if spent_s is not None:
         budget = _least(budget, max(_T_SHARE_MIN_S, spent_s))
+    _begin(options, "T-semiflows")
     t = semiflows_of(net, "T", options.semiflow_rows, budget)
     notes = [n for n in (p[1], t[1]) if n]
     if any(tr.resets for tr in net.transitions):
         notes.append("semiflows avoid reset places and resetting transitions, so they hold with the resets")
     return Semiflows(p[0], t[0], "; ".join(notes) or None)
+
+
+def _begin(options: CheckOptions, phase: str) -> None:
+    """Say that ``phase`` (one of ``PHASES``) begins."""
+    if options.phase is not None:
+        options.phase(phase)
 
 
 def _least(a: float | None, b: float | None) -> float | None:
@@ -466,6 +474,7 @@ def _unbounded(
         return replace(
             base, budget_message=f"{exc.message}; no time was left of the check's budget for Karp-Miller"
         )
+    _begin(options, "Karp-Miller coverability")
     try:
         cov = karp_miller(net, max_nodes=KARP_MILLER_MAX_NODES, time_budget_s=km_budget)
     except CoverabilityBudgetExceeded as km:
@@ -576,6 +585,7 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
     from petrigrasp.analysis.statespace import explore
 
     started = time.perf_counter()
+    _begin(options, "P-semiflows")
     p = semiflows_of(net, "P", options.semiflow_rows, _least(options.semiflow_time_s, options.time_budget_s))
     early = _unbounded_early(net, options, Semiflows(p[0], None, p[1]))
     if early is not None:
@@ -584,6 +594,7 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
     if p[0] is not None:
         by_name = semiflow_bounds(net, [dict(f) for f in p[0]])
         bounds = [by_name[pl.name] for pl in net.places]
+    _begin(options, "exploration")
     try:
         space = explore(
             net,
@@ -595,6 +606,7 @@ def _check_pt(net: Net, options: CheckOptions) -> CheckResult:
     except BudgetExceeded as exc:
         flows = semiflows(net, options, p, _time_left(options, started))
         return _unbounded(net, exc, options, flows, _time_left(options, started))
+    _begin(options, "properties")
     props = analyse(net, space)
     flows = semiflows(net, options, p, _time_left(options, started), time.perf_counter() - started)
     return _pt_result(net, options, space, props, flows)

@@ -23,6 +23,8 @@ if TYPE_CHECKING:  # pragma: no cover - annotations only
 
 REQUIREMENTS = ("bounded", "deadlock-free", "live", "quasi-live", "safe", "reversible")
 DEFAULT_REQUIRE = frozenset({"bounded", "deadlock-free"})
+# the parts of a P/T check, as ``CheckOptions.phase`` names them when each begins
+PHASES = ("P-semiflows", "exploration", "Karp-Miller coverability", "T-semiflows", "properties", "formulas")
 # in the note of a formula the check's --time-budget left undecided (exit 3)
 OUT_OF_TIME = "the check's time budget ran out"
 
@@ -45,12 +47,13 @@ def parse_require(text: str | None) -> frozenset[str]:
 class CheckOptions:
     """Budgets and requirements of one check.
 
-    ``time_budget_s`` bounds the whole check (P-semiflows, exploration, T-semiflows; the analysis of an
-    explored space is not cut). ``progress(states, depth)`` is called now and then during long
-    explorations. ``semiflow_rows`` and ``semiflow_time_s`` cap each semiflow computation (P before the
-    exploration, T after it with at most what is left of ``time_budget_s`` and, on a P/T check, at
-    most as long as the rest of the check took, 0.25 s at least); a computation they cut is reported as
-    not computed, with how far it got.
+    ``time_budget_s`` bounds the whole check (P-semiflows, exploration, Karp-Miller after a state
+    budget, T-semiflows and every formula; the properties of an explored space are not cut).
+    ``progress(states, depth)`` is called now and then during long explorations, ``phase(name)`` as each
+    part of a P/T check begins (``PHASES``). ``semiflow_rows`` and ``semiflow_time_s`` cap each semiflow
+    computation (P before the exploration, T after it with at most what is left of ``time_budget_s``
+    and, on a P/T check, at most as long as the rest of the check took, 0.25 s at least); a computation
+    they cut is reported as not computed, with how far it got.
     """
 
     max_states: int = 5_000_000
@@ -59,6 +62,7 @@ class CheckOptions:
     progress: Callable[[int, int], None] | None = field(default=None, compare=False)
     # ``formula_progress(done, total)`` after every formula answered over the explored space
     formula_progress: Callable[[int, int], None] | None = field(default=None, compare=False)
+    phase: Callable[[str], None] | None = field(default=None, compare=False)
     semiflow_rows: int = 20_000
     semiflow_time_s: float | None = 1.0
     formulas: tuple[Query, ...] = ()  # answered besides the net's own properties (``--formulas``)

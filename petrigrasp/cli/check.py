@@ -136,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
         progress=exploration(line),
         formulas=formulas,
         formula_progress=counter(line, "formulas") if formulas else None,
+        phase=lambda name: line.show(f"  {name} ...", force=True),
     )
     if rules is not None:
         from petrigrasp.grasp.checks import check_coordination

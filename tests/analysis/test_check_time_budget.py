@@ -13,7 +13,7 @@ from petrigrasp.analysis import check as C
 from petrigrasp.analysis import query as Q
 from petrigrasp.analysis import query_ltl as L
 from petrigrasp.analysis.check import run_check
-from petrigrasp.analysis.result import OUT_OF_TIME, CheckOptions
+from petrigrasp.analysis.result import OUT_OF_TIME, PHASES, CheckOptions
 from petrigrasp.analysis.statespace import explore
 from petrigrasp.dsl import loads
 from petrigrasp.errors import EXIT_BUDGET, EXIT_OK, EXIT_VIOLATED
@@ -93,3 +93,14 @@ def test_an_ltl_product_is_abandoned_past_the_deadline() -> None:
     assert answer.note.startswith(f"not decided: {OUT_OF_TIME} after 0 product edges")
     with pytest.raises(L.TooLarge):
         L.accepting_run(g.n, g.indptr, g.dst, g.dead, lambda i: g.dead, L.automaton(L.TRUE), deadline=-1.0)
+
+
+def test_the_check_says_which_phase_runs() -> None:
+    seen: list[str] = []
+    run_check(loads(PUMP), CheckOptions(max_states=1, time_budget_s=60.0, phase=seen.append))
+    # the state budget runs out, so Karp-Miller decides after the T-semiflows; no properties of a space
+    assert seen == ["P-semiflows", "exploration", "T-semiflows", "Karp-Miller coverability"]
+    seen.clear()
+    run_check(loads(RING), CheckOptions(formulas=_ring_queries(), phase=seen.append))
+    assert seen == ["P-semiflows", "exploration", "properties", "T-semiflows", "formulas"]
+    assert set(seen) <= set(PHASES)
