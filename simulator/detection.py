@@ -64,6 +64,33 @@ class ContactDetector:
         self.w_prev = np.zeros(n)
         self.G_prev = np.zeros(n)
 
+    def kernel_constants(self) -> tuple[object, ...]:
+        """The model and thresholds in ``detect_kernel``'s argument order (after ``phi`` and ``p_A``)."""
+        p = self.p
+        return (
+            self.D,
+            self.M0,
+            self.k_el,
+            self.b,
+            self.J,
+            self.hi,
+            p.on_threshold_Nm,
+            p.off_threshold_Nm,
+            p.debounce_samples,
+            p.limit_margin_rad,
+            self.t_a,
+        )
+
+    def kernel_state(self) -> list[np.ndarray]:
+        """Copies of the state ``detect_kernel`` advances in place, in its argument order."""
+        return [
+            self.contact.copy(),
+            self.count.copy(),
+            self.phi_prev.copy(),
+            self.w_prev.copy(),
+            self.G_prev.copy(),
+        ]
+
     def reset(self, phi: np.ndarray, p_A: np.ndarray) -> None:
         self.contact = np.zeros(phi.size, dtype=bool)
         self.count = np.zeros(phi.size, dtype=int)

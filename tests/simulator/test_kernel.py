@@ -152,7 +152,7 @@ def test_detection_kernel_matches_the_detector(gripper) -> None:
     rng = np.random.default_rng(3)
     phi, p_A = np.zeros(n), np.zeros(n)
     det.reset(phi, p_A)
-    state = [det.contact.copy(), det.count.copy(), det.phi_prev.copy(), det.w_prev.copy(), det.G_prev.copy()]
+    state = det.kernel_state()
     finger = np.array(det.finger, dtype=np.int64)
     seen: set[bool] = set()
     widened = 0
@@ -164,17 +164,7 @@ def test_detection_kernel_matches_the_detector(gripper) -> None:
         detection.detect_kernel(
             phi,
             p_A,
-            det.D,
-            det.M0,
-            det.k_el,
-            det.b,
-            det.J,
-            det.hi,
-            p.on_threshold_Nm,
-            p.off_threshold_Nm,
-            p.debounce_samples,
-            p.limit_margin_rad,
-            det.t_a,
+            *det.kernel_constants(),
             *state,
             M_est,
         )

@@ -297,22 +297,12 @@ def _detect(draw: Draw, gripper: str) -> tuple[Any, list[Any], Any, np.ndarray]:
     det.w_prev = _arr(draw, n, -5.0, 5.0)
     det.contact = _bools(draw, n)
     det.count = np.array([draw(st.integers(0, p.debounce_samples - 1)) for _ in range(n)])
-    state = [det.contact.copy(), det.count.copy(), det.phi_prev.copy(), det.w_prev.copy(), det.G_prev.copy()]
+    state = det.kernel_state()
     M_est = np.zeros(n)
     _kernel("simulator.detection.detect_kernel")(
         phi,
         p_A,
-        det.D,
-        det.M0,
-        det.k_el,
-        det.b,
-        det.J,
-        det.hi,
-        p.on_threshold_Nm,
-        p.off_threshold_Nm,
-        p.debounce_samples,
-        p.limit_margin_rad,
-        det.t_a,
+        *det.kernel_constants(),
         *state,
         M_est,
     )
